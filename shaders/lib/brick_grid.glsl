@@ -1,0 +1,140 @@
+// Brick grid lookups and the lattice DDA used at both brick and voxel level.
+// Local index space: voxel v has its centre at integer v; brick b holds voxels
+// [8b, 8b+7] and owns the continuous region [8b-0.5, 8b+7.5] per axis.
+#ifndef EMBER_BRICK_GRID_GLSL
+#define EMBER_BRICK_GRID_GLSL
+#include "lib/resources.glsl"
+
+const float EMBER_FAR = 3.0e38;
+
+uint brick_index(ivec3 b) {
+  uvec3 d = frame.grid.brick_dims;
+  return uint(b.x) + d.x * (uint(b.y) + d.y * uint(b.z));
+}
+
+bool brick_inside(ivec3 b) {
+  return all(greaterThanEqual(b, ivec3(0))) && all(lessThan(b, ivec3(frame.grid.brick_dims)));
+}
+
+uint brick_raw(uint base, uint channel, uint v) {
+  uint w = base + channel * frame.grid.words_per_channel;
+  if (SPEC_STORAGE == EMBER_STORAGE_FLOAT) return brick_voxels[w + v];
+  if (SPEC_STORAGE == EMBER_STORAGE_U16) return (brick_voxels[w + (v >> 1u)] >> ((v & 1u) * 16u)) & 0xFFFFu;
+  return (brick_voxels[w + (v >> 2u)] >> ((v & 3u) * 8u)) & 0xFFu;
+}
+
+float brick_decode(BrickHeader h, uint channel, uint v) {
+  uint q = brick_raw(h.voxel_offset, channel, v);
+  if (SPEC_STORAGE == EMBER_STORAGE_FLOAT) return uintBitsToFloat(q);
+  return quant_decode(h.value_min[channel], h.value_step[channel], q);
+}
+
+// sigma_t of one voxel (1/world unit); 0 outside the table.
+float voxel_sigma_t(ivec3 v) {
+  ivec3 b = v >> 3;
+  if (!brick_inside(b)) return 0.0;
+  BrickHeader h = brick_headers[brick_index(b)];
+  if (h.voxel_offset == EMBER_BRICK_NO_VOXELS) return h.value_min.x;
+  ivec3 l = v & 7;
+  return brick_decode(h, 0u, uint(l.x + 8 * (l.y + 8 * l.z)));
+}
+
+// All channels of one voxel: (sigma_t, k_e.rgb).
+vec4 voxel_all(ivec3 v) {
+  ivec3 b = v >> 3;
+  if (!brick_inside(b)) return vec4(0.0);
+  BrickHeader h = brick_headers[brick_index(b)];
+  if (h.voxel_offset == EMBER_BRICK_NO_VOXELS) return h.value_min;
+  ivec3 l = v & 7;
+  uint i = uint(l.x + 8 * (l.y + 8 * l.z));
+  return vec4(brick_decode(h, 0u, i), brick_decode(h, 1u, i), brick_decode(h, 2u, i), brick_decode(h, 3u, i));
+}
+
+// Filtered sigma_t at local index-space position p.
+float grid_sigma_t(vec3 p) {
+  if (SPEC_FILTER == EMBER_FILTER_NEAREST) return voxel_sigma_t(ivec3(floor(p + 0.5)));
+  vec3 c = floor(p);
+  vec3 f = p - c;
+  ivec3 i = ivec3(c);
+  float s = 0.0;
+  for (uint k = 0u; k < 8u; ++k)
+    s += trilinear_weight(f, k) * voxel_sigma_t(i + ivec3(k & 1u, (k >> 1u) & 1u, (k >> 2u) & 1u));
+  return s;
+}
+
+// Filtered (sigma_t, k_e.rgb) at local index-space position p.
+vec4 grid_all(vec3 p) {
+  if (SPEC_FILTER == EMBER_FILTER_NEAREST) return voxel_all(ivec3(floor(p + 0.5)));
+  vec3 c = floor(p);
+  vec3 f = p - c;
+  ivec3 i = ivec3(c);
+  vec4 s = vec4(0.0);
+  for (uint k = 0u; k < 8u; ++k)
+    s += trilinear_weight(f, k) * voxel_all(i + ivec3(k & 1u, (k >> 1u) & 1u, (k >> 2u) & 1u));
+  return s;
+}
+
+// Amanatides-Woo traversal of a lattice of cells of size `cell_size`, shifted so
+// that cell c spans [c*cell_size - offset, (c+1)*cell_size - offset] per axis.
+// The ray is p(t) = o + t*d in local index space, t in world units.
+struct Dda {
+  ivec3 cell;
+  ivec3 step_dir;
+  vec3 t_next;   // t at which the ray crosses the next boundary, per axis
+  vec3 t_delta;  // t between boundaries, per axis
+  float t;       // start of the current cell piece
+};
+
+Dda dda_begin(vec3 o, vec3 d, float cell_size, float offset, float t_start, ivec3 cell_lo, ivec3 cell_hi) {
+  Dda s;
+  vec3 q = (o + t_start * d + offset) / cell_size;
+  s.cell = clamp(ivec3(floor(q)), cell_lo, cell_hi);
+  s.t = t_start;
+  for (int a = 0; a < 3; ++a) {
+    float da = d[a] / cell_size;
+    if (da > 0.0) {
+      s.step_dir[a] = 1;
+      s.t_delta[a] = 1.0 / da;
+      s.t_next[a] = t_start + max(float(s.cell[a] + 1) - q[a], 0.0) / da;
+    } else if (da < 0.0) {
+      s.step_dir[a] = -1;
+      s.t_delta[a] = -1.0 / da;
+      s.t_next[a] = t_start + min(float(s.cell[a]) - q[a], 0.0) / da;
+    } else {
+      s.step_dir[a] = 0;
+      s.t_delta[a] = EMBER_FAR;
+      s.t_next[a] = EMBER_FAR;
+    }
+  }
+  return s;
+}
+
+// End of the current cell piece.
+float dda_piece_end(Dda s) { return min(s.t_next.x, min(s.t_next.y, s.t_next.z)); }
+
+// Moves to the next cell; the new piece starts where the old one ended.
+void dda_advance(inout Dda s) {
+  float t_end = dda_piece_end(s);
+  int a = (s.t_next.x <= s.t_next.y && s.t_next.x <= s.t_next.z) ? 0 : (s.t_next.y <= s.t_next.z ? 1 : 2);
+  s.cell[a] += s.step_dir[a];
+  s.t_next[a] += s.t_delta[a];
+  s.t = t_end;
+}
+
+// Ray against the brick table's box: [t_enter, t_exit] clipped to t >= 0; empty if t_enter >= t_exit.
+vec2 grid_clip(vec3 o, vec3 d) {
+  vec3 lo = frame.grid.bounds_min, hi = frame.grid.bounds_max;
+  float t0 = 0.0, t1 = EMBER_FAR;
+  for (int a = 0; a < 3; ++a) {
+    if (d[a] == 0.0) {
+      if (o[a] < lo[a] || o[a] > hi[a]) return vec2(1.0, 0.0);
+    } else {
+      float ta = (lo[a] - o[a]) / d[a], tb = (hi[a] - o[a]) / d[a];
+      t0 = max(t0, min(ta, tb));
+      t1 = min(t1, max(ta, tb));
+    }
+  }
+  return vec2(t0, t1);
+}
+
+#endif

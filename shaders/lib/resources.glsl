@@ -1,0 +1,31 @@
+// Descriptor set 0 as every pass sees it, and the specialisation constants that
+// select filter, storage and estimator (dead branches are compiled away).
+#ifndef EMBER_RESOURCES_GLSL
+#define EMBER_RESOURCES_GLSL
+#extension GL_EXT_scalar_block_layout : require
+#extension GL_EXT_shader_explicit_arithmetic_types_float64 : require
+#extension GL_GOOGLE_include_directive : require
+
+#include "shared/bindings.h"
+#include "shared/gpu_types.h"
+#include "shared/sampling.h"
+#include "shared/rng.h"
+
+layout(constant_id = EMBER_SPEC_FILTER) const uint SPEC_FILTER = EMBER_FILTER_TRILINEAR;
+layout(constant_id = EMBER_SPEC_STORAGE) const uint SPEC_STORAGE = EMBER_STORAGE_FLOAT;
+layout(constant_id = EMBER_SPEC_ESTIMATOR) const uint SPEC_ESTIMATOR = EMBER_ESTIMATOR_LINE;
+layout(constant_id = EMBER_SPEC_COMBINED_WEIGHT) const uint SPEC_COMBINED_WEIGHT = EMBER_WEIGHT_MAJORANT;
+
+layout(set = 0, binding = EMBER_BINDING_FRAME, scalar) readonly buffer FrameBuffer { FrameConstants frame; };
+layout(set = 0, binding = EMBER_BINDING_BRICK_HEADERS, scalar) readonly buffer BrickHeaders { BrickHeader brick_headers[]; };
+layout(set = 0, binding = EMBER_BINDING_BRICK_VOXELS, scalar) readonly buffer BrickVoxels { uint brick_voxels[]; };
+layout(set = 0, binding = EMBER_BINDING_RAYS, scalar) buffer Paths { PathState paths[]; };
+layout(set = 0, binding = EMBER_BINDING_FILM, scalar) buffer Film { FilmPixel film[]; };
+layout(set = 0, binding = EMBER_BINDING_COUNTERS, scalar) buffer Counters { uint counters[]; };
+
+layout(push_constant, scalar) uniform PushConstants {
+  uint sample_index;       // sample index of this wave (one sample per pixel)
+  uint pixel_count;
+} pc;
+
+#endif

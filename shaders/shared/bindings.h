@@ -1,0 +1,48 @@
+// Descriptor binding numbers, workgroup sizes and enum values shared by host and
+// shaders. The host computes group counts from the same macros.
+#ifndef EMBER_BINDINGS_H
+#define EMBER_BINDINGS_H
+
+#define EMBER_WORKGROUP_SIZE 64
+
+// One descriptor set (set 0) shared by every pass.
+#define EMBER_BINDING_FRAME 0         // FrameConstants (storage, read-only)
+#define EMBER_BINDING_BRICK_HEADERS 1 // BrickHeader[brick_count]
+#define EMBER_BINDING_BRICK_VOXELS 2  // uint[]: quantised voxel channel blocks
+#define EMBER_BINDING_RAYS 3          // PathState[ray_count]
+#define EMBER_BINDING_FILM 4          // FilmPixel[width*height]
+#define EMBER_BINDING_COUNTERS 5      // uint[] debug/test counters
+#define EMBER_BINDING_COUNT 6
+
+// Specialisation constant ids.
+#define EMBER_SPEC_FILTER 0
+#define EMBER_SPEC_STORAGE 1
+#define EMBER_SPEC_ESTIMATOR 2
+#define EMBER_SPEC_COMBINED_WEIGHT 3
+
+#define EMBER_FILTER_NEAREST 0
+#define EMBER_FILTER_TRILINEAR 1
+
+#define EMBER_STORAGE_FLOAT 0
+#define EMBER_STORAGE_U16 1
+#define EMBER_STORAGE_U8 2
+
+#define EMBER_ESTIMATOR_POINT 0
+#define EMBER_ESTIMATOR_LINE 1
+#define EMBER_ESTIMATOR_COMBINED 2
+
+// Weight u(s) of the combined estimator (estimators.md, "combined").
+#define EMBER_WEIGHT_MAJORANT 0 // u = 1 - exp(-int_s^d sigma_bar)
+#define EMBER_WEIGHT_LOCAL 1    // u = 1 - exp(-sigma_t(s) h)
+
+#define EMBER_PROJECTION_PERSPECTIVE 0
+#define EMBER_PROJECTION_ORTHOGRAPHIC 1
+
+// BrickHeader.voxel_offset of a brick that has no voxel storage (empty or constant).
+#define EMBER_BRICK_NO_VOXELS 0xFFFFFFFFu
+#define EMBER_BRICK_SIZE 8
+#define EMBER_BRICK_VOXELS 512
+// Channels stored per brick: sigma_t, k_e.r, k_e.g, k_e.b.
+#define EMBER_CHANNELS 4
+
+#endif

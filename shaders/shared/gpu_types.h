@@ -1,0 +1,70 @@
+// Structs shared by host and shaders (scalar block layout). Each vec3 is
+// followed by a 4-byte scalar; layouts are pinned by tests/unit/gpu_types_test.cpp.
+#ifndef EMBER_GPU_TYPES_H
+#define EMBER_GPU_TYPES_H
+#include "shared/language.h"
+
+EMBER_BEGIN_NAMESPACE
+
+struct CameraParams {
+  vec3 position;            // world space
+  float tan_half_fov;       // perspective: tan(vertical fov / 2)
+  vec3 forward;             // unit
+  float aspect;             // width / height
+  vec3 right;               // unit
+  float ortho_half_height;  // orthographic: half the view height, world units
+  vec3 up;                  // unit
+  uint projection;          // EMBER_PROJECTION_*
+};
+
+struct BrickGridInfo {
+  mat4 index_from_world;    // world -> local index space (voxel centres at integers, brick (0,0,0) at 0)
+  uvec3 brick_dims;         // brick table size, with one empty brick of margin on every side
+  uint brick_count;
+  vec3 bounds_min;          // local index space box covered by the brick table
+  uint words_per_channel;   // voxel words per channel block of one brick
+  vec3 bounds_max;
+  float voxel_world_length; // world length of one index unit along the shortest axis
+};
+
+struct FrameConstants {
+  CameraParams camera;
+  BrickGridInfo grid;
+  uvec2 film_size;
+  uint seed;
+  uint max_steps;           // bound on tracking steps per segment (a safety net, never reached in valid scenes)
+};
+
+// Per brick-table cell. Voxel value = value_min + q * value_step (float storage:
+// the raw bits, min 0 and step 1 unused). A brick without voxels holds value_min.
+struct BrickHeader {
+  uint voxel_offset;        // word offset of the first channel block, or EMBER_BRICK_NO_VOXELS
+  float sigma_t_majorant;   // bounds sigma_t over every filtered value in the brick's region, 1/world unit
+  float emission_bound;     // bounds every channel of k_e there; 0 lets the line integral skip the brick
+  float sigma_t_mean;       // mean sigma_t over the brick (coarse L~ for later weights)
+  vec4 value_min;           // per channel (sigma_t, k_e.rgb)
+  vec4 value_step;
+};
+
+// One path (camera sample) in flight.
+struct PathState {
+  vec3 origin;              // world space
+  uint pixel;
+  vec3 direction;           // world space, unit
+  uint sample_index;
+  vec3 radiance;            // contribution collected so far
+  uint rng_dimension;
+  vec3 throughput;
+  uint steps;               // voxel + tracking steps taken (benchmark counter)
+};
+
+// Running sums per pixel, in double so 1e6+ samples accumulate without drift.
+struct FilmPixel {
+  double sum[3];
+  double sum_sq[3];
+  double steps;
+  double samples;
+};
+
+EMBER_END_NAMESPACE
+#endif

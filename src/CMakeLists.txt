@@ -1,0 +1,28 @@
+add_library(ember_core STATIC
+  vk/context.cpp
+  vk/compute_passes.cpp
+  scene/scene.cpp
+  scene/effects.cpp
+  volume/volume_field.cpp
+  volume/blackbody.cpp
+  volume/vdb_loader.cpp
+  volume/brick_grid.cpp
+  volume/procedural.cpp
+  render/renderer.cpp
+  render/progressive.cpp
+  io/exr.cpp
+  analysis/image_metrics.cpp)
+target_include_directories(ember_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(ember_core PUBLIC
+  ember_shaders ember_shared_headers Vulkan::Vulkan OpenVDB::openvdb OpenImageIO::OpenImageIO
+  glm::glm nlohmann_json::nlohmann_json fmt::fmt Threads::Threads)
+
+
+add_executable(ember
+  main.cpp
+  cli/render.cpp
+  cli/info.cpp
+  cli/compare.cpp
+  cli/mkvol.cpp)
+target_link_libraries(ember PRIVATE ember_core)
+set_target_properties(ember PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

@@ -1,0 +1,17 @@
+// Error metrics between two images of equal size.
+#pragma once
+#include "render/image.h"
+
+namespace ember {
+
+struct ImageMetrics {
+  double meanA = 0, meanB = 0;  // over pixels and channels
+  double rmse = 0;
+  double relMse = 0;            // mean of (a-b)^2 / (b^2 + 0.01): the reference B in the denominator
+  double maxAbs = 0;
+};
+
+// Throws InputError when the sizes differ.
+ImageMetrics compareImages(const Image& a, const Image& b);
+
+}  // namespace ember

@@ -1,0 +1,14 @@
+// Each subcommand registers itself on the CLI11 app; its callback sets the exit code.
+#pragma once
+#include <CLI/CLI.hpp>
+
+namespace ember::cli {
+
+extern int gExitCode;
+
+void addRenderCommand(CLI::App& app);
+void addInfoCommand(CLI::App& app);
+void addCompareCommand(CLI::App& app);
+void addMkvolCommand(CLI::App& app);
+
+}  // namespace ember::cli

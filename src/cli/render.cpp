@@ -1,0 +1,192 @@
+// ember render SCENE.json: progressive render to EXR (+ PNG preview, stats JSON).
+#include <fmt/format.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <csignal>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
+
+#include "cli/commands.h"
+#include "io/exr.h"
+#include "render/progressive.h"
+#include "render/renderer.h"
+#include "scene/effects.h"
+#include "scene/scene.h"
+#include "volume/brick_grid.h"
+#include "volume/vdb_loader.h"
+
+namespace ember::cli {
+namespace {
+
+std::atomic<bool> gStop{false};
+extern "C" void onSignal(int) { gStop.store(true); }
+
+struct RenderArgs {
+  std::string scene, out, estimator, combinedWeight, device, statsJson;
+  int64_t spp = 0, width = 0, height = 0, seed = -1;
+  double time = 0.0, writeEvery = 10.0, exposure = 0.0;
+  bool quiet = false, noPreview = false, withVariance = false, allowOldDriver = false;
+};
+
+std::string formatDuration(double s) {
+  if (!std::isfinite(s)) return "?";
+  if (s < 60) return fmt::format("{:.0f}s", s);
+  if (s < 3600) return fmt::format("{:.0f}m{:02.0f}s", std::floor(s / 60), std::fmod(s, 60));
+  return fmt::format("{:.0f}h{:02.0f}m", std::floor(s / 3600), std::fmod(s / 60, 60));
+}
+
+void checkOutputPath(const std::filesystem::path& out) {
+  if (out.extension() != ".exr") throw InputError(out.string() + ": output must be an .exr file");
+  std::filesystem::path dir = out.parent_path().empty() ? "." : out.parent_path();
+  std::error_code ec;
+  if (!std::filesystem::is_directory(dir, ec)) throw OutputError(out.string() + ": output folder does not exist");
+  if (::access(dir.c_str(), W_OK) != 0) throw OutputError(out.string() + ": output folder is not writable");
+  if (std::filesystem::is_directory(out, ec)) throw OutputError(out.string() + ": is a directory");
+}
+
+void run(const RenderArgs& a) {
+  Scene scene = loadScene(a.scene);
+  const std::string where = "command line";
+  if (a.spp) checkSpp(where + " --spp", a.spp), scene.integrator.spp = uint32_t(a.spp);
+  if (a.width || a.height) {
+    int64_t w = a.width ? a.width : scene.width, h = a.height ? a.height : scene.height;
+    checkFilmSize(where, w, h);
+    scene.width = uint32_t(w);
+    scene.height = uint32_t(h);
+  }
+  if (!a.estimator.empty()) scene.integrator.estimator = parseEstimator("--estimator", a.estimator);
+  if (!a.combinedWeight.empty()) scene.integrator.combinedWeight = parseCombinedWeight("--combined-weight", a.combinedWeight);
+  if (a.seed >= 0) {
+    if (a.seed > int64_t(0xFFFFFFFF)) throw InputError(fmt::format("--seed {}: must lie in [0, 2^32)", a.seed));
+    scene.integrator.seed = uint32_t(a.seed);
+  }
+  if (a.time < 0 || !std::isfinite(a.time)) throw InputError("--time must be >= 0 seconds");
+  if (a.writeEvery <= 0 || !std::isfinite(a.writeEvery)) throw InputError("--write-every must be > 0 seconds");
+  std::filesystem::path out = a.out.empty() ? std::filesystem::path(scene.path.stem().string() + ".exr") : std::filesystem::path(a.out);
+  checkOutputPath(out);
+
+  const bool tty = !a.quiet && ::isatty(STDERR_FILENO);
+  auto warn = [](const std::string& m) { std::cerr << "ember: warning: " << m << "\n"; };
+  VolumeField field = loadVolumeField(scene.volume, warn);
+  BrickGrid grid = buildBrickGrid(field, scene.volume.storage);
+
+  vkx::ContextOptions co;
+  co.device = a.device;
+  co.allowOldDriver = a.allowOldDriver;
+  vkx::Context ctx(co);
+  if (!a.quiet) {
+    std::cerr << fmt::format("ember: {} ({}), {}x{}, {} spp, estimator {}\n", ctx.deviceName(), ctx.driverInfo(),
+                             scene.width, scene.height, scene.integrator.spp, estimatorName(scene.integrator.estimator));
+    for (auto& e : sceneEffects(scene, grid.stats)) std::cerr << "ember: " << formatEffect(e) << "\n";
+  }
+
+  RenderSettings rs;
+  rs.width = scene.width;
+  rs.height = scene.height;
+  rs.camera = scene.camera;
+  rs.estimator = scene.integrator.estimator;
+  rs.combinedWeight = scene.integrator.combinedWeight;
+  rs.filter = scene.volume.filter;
+  rs.seed = scene.integrator.seed;
+  Renderer renderer(ctx, grid, rs);
+
+  ProgressiveOptions po;
+  po.spp = scene.integrator.spp;
+  po.timeLimit = a.time;
+  po.writeEvery = a.writeEvery;
+  po.stop = &gStop;
+  std::signal(SIGINT, onSignal);
+  std::signal(SIGTERM, onSignal);
+
+  auto write = [&](const Progress& p) {
+    Image img = renderer.readImage();
+    Attributes attr;
+    attr["ember:spp"] = int(p.samplesDone);
+    attr["ember:seconds"] = float(p.seconds);
+    attr["ember:estimator"] = std::string(estimatorName(rs.estimator));
+    if (rs.estimator == EMBER_ESTIMATOR_COMBINED) attr["ember:combined_weight"] = std::string(combinedWeightName(rs.combinedWeight));
+    attr["ember:technique"] = scene.integrator.technique;
+    attr["ember:seed"] = int(rs.seed);
+    attr["ember:scene"] = std::filesystem::absolute(scene.path).string();
+    attr["ember:device"] = ctx.deviceName();
+    attr["ember:filter"] = std::string(filterName(rs.filter));
+    attr["ember:storage"] = std::string(storageName(grid.storage));
+    writeExr(out, img, attr, a.withVariance);
+    if (!a.noPreview) writePreviewPng(std::filesystem::path(out.string() + ".png"), img, float(a.exposure));
+  };
+  auto progress = [&](const Progress& p) {
+    if (!tty) return;
+    double frac = double(p.samplesDone) / p.samplesTarget;
+    if (a.time > 0) frac = std::max(frac, std::min(1.0, p.seconds / a.time));
+    int bar = int(frac * 30);
+    double eta = frac > 0 ? p.seconds * (1 - frac) / frac : NAN;
+    std::cerr << fmt::format("\r[{:<30}] {}/{} spp  {:.3g} Msamples/s  ETA {}   ", std::string(size_t(bar), '#'),
+                             p.samplesDone, p.samplesTarget, p.samplesPerSecond * 1e-6, formatDuration(eta))
+              << std::flush;
+  };
+  ProgressiveResult r = renderProgressive(renderer, po, progress, write);
+  if (tty) std::cerr << "\n";
+  FilmTotals t = renderer.totals();
+  double sps = r.seconds > 0 ? double(t.samples) / r.seconds : 0.0;
+  if (!a.quiet || !tty)
+    std::cerr << fmt::format("ember: {} spp in {:.2f}s ({:.3g} Msamples/s, {:.3g} Gsteps/s){} -> {}\n", r.spp, r.seconds,
+                             sps * 1e-6, r.seconds > 0 ? t.steps / r.seconds * 1e-9 : 0.0,
+                             r.stopped ? " (interrupted)" : "", out.string());
+  if (t.nonFinite) std::cerr << fmt::format("ember: warning: {} non-finite samples were skipped\n", t.nonFinite);
+  if (!a.statsJson.empty()) {
+    nlohmann::json j = {{"spp", r.spp},
+                        {"seconds", r.seconds},
+                        {"samples_per_second", sps},
+                        {"steps_per_second", r.seconds > 0 ? t.steps / r.seconds : 0.0},
+                        {"steps_per_sample", t.samples ? t.steps / double(t.samples) : 0.0},
+                        {"non_finite_samples", t.nonFinite},
+                        {"width", rs.width},
+                        {"height", rs.height},
+                        {"estimator", estimatorName(rs.estimator)},
+                        {"device", ctx.deviceName()},
+                        {"driver", ctx.driverInfo()},
+                        {"interrupted", r.stopped}};
+    std::filesystem::path sj = a.statsJson, tmp = sj.string() + ".tmp";
+    {
+      std::ofstream f(tmp);
+      f << j.dump(2) << "\n";
+      if (!f) throw OutputError(sj.string() + ": cannot write stats");
+    }
+    std::filesystem::rename(tmp, sj);
+  }
+  if (r.stopped) gExitCode = 130;
+}
+
+}  // namespace
+
+void addRenderCommand(CLI::App& app) {
+  auto a = std::make_shared<RenderArgs>();
+  CLI::App* c = app.add_subcommand("render", "Render a scene progressively to EXR");
+  c->add_option("scene", a->scene, "Scene file (JSON)")->required();
+  c->add_option("-o,--output", a->out, "Output EXR (default: <scene name>.exr)");
+  c->add_option("--spp", a->spp, "Samples per pixel (overrides integrator.spp)");
+  c->add_option("--time", a->time, "Stop after this many seconds of rendering");
+  c->add_option("--estimator", a->estimator, "point | line | combined");
+  c->add_option("--combined-weight", a->combinedWeight, "majorant | local");
+  c->add_option("--seed", a->seed, "Random seed");
+  c->add_option("--width", a->width, "Film width");
+  c->add_option("--height", a->height, "Film height");
+  c->add_option("--write-every", a->writeEvery, "Seconds between intermediate writes (default 10)");
+  c->add_option("--exposure", a->exposure, "Preview exposure in stops");
+  c->add_option("--stats-json", a->statsJson, "Write figures (spp, seconds, samples/s, device) as JSON");
+  c->add_option("--device", a->device, "Vulkan device index or name (default: lavapipe)");
+  c->add_flag("--quiet", a->quiet, "No progress bar");
+  c->add_flag("--no-preview", a->noPreview, "Do not write OUT.png");
+  c->add_flag("--variance", a->withVariance, "Also write the variance of each pixel mean (variance.R/G/B)");
+  c->add_flag("--allow-old-driver", a->allowOldDriver, "Run on lavapipe older than Mesa 24 (wrong images)");
+  c->callback([a] { run(*a); });
+}
+
+}  // namespace ember::cli
+
+namespace ember::cli {
+int gExitCode = 0;
+}

@@ -1,0 +1,105 @@
+#include "render/renderer.h"
+
+#include <cstring>
+
+#include "render/camera.h"
+
+namespace ember {
+
+Renderer::Renderer(const vkx::Context& ctx, const BrickGrid& grid, const RenderSettings& settings)
+    : ctx_(ctx), settings_(settings), pixelCount_(settings.width * settings.height) {
+  spec_.filter = settings.filter;
+  spec_.storage = grid.storage;
+  spec_.estimator = settings.estimator;
+  spec_.combinedWeight = settings.combinedWeight;
+
+  gpu::FrameConstants fc{};
+  fc.camera = makeCameraParams(settings.camera, settings.width, settings.height);
+  fc.grid = grid.info;
+  fc.film_size = glm::uvec2(settings.width, settings.height);
+  fc.seed = settings.seed;
+  fc.max_steps = 1u << 26;
+
+  frame_ = ctx.createStorageBuffer(sizeof(fc), "frameConstants");
+  std::memcpy(frame_.mapped, &fc, sizeof(fc));
+  headers_ = ctx.createStorageBuffer(grid.headers.size() * sizeof(gpu::BrickHeader), "brickHeaders");
+  std::memcpy(headers_.mapped, grid.headers.data(), grid.headers.size() * sizeof(gpu::BrickHeader));
+  voxels_ = ctx.createStorageBuffer(grid.voxels.size() * 4, "brickVoxels");
+  if (!grid.voxels.empty()) std::memcpy(voxels_.mapped, grid.voxels.data(), grid.voxels.size() * 4);
+  paths_ = ctx.createStorageBuffer(size_t(pixelCount_) * sizeof(gpu::PathState), "paths");
+  film_ = ctx.createStorageBuffer(size_t(pixelCount_) * sizeof(gpu::FilmPixel), "film");
+  counters_ = ctx.createStorageBuffer(64, "counters");
+
+  std::array<const vkx::Buffer*, EMBER_BINDING_COUNT> b{};
+  b[EMBER_BINDING_FRAME] = &frame_;
+  b[EMBER_BINDING_BRICK_HEADERS] = &headers_;
+  b[EMBER_BINDING_BRICK_VOXELS] = &voxels_;
+  b[EMBER_BINDING_RAYS] = &paths_;
+  b[EMBER_BINDING_FILM] = &film_;
+  b[EMBER_BINDING_COUNTERS] = &counters_;
+  passes_ = std::make_unique<vkx::ComputePasses>(ctx, b);
+}
+
+void Renderer::generateCameraRays(vk::CommandBuffer cb, uint32_t sampleIndex) {
+  passes_->dispatch(cb, "generate_camera_rays", spec_, {sampleIndex, pixelCount_}, pixelCount_);
+  vkx::ComputePasses::shaderBarrier(cb);
+}
+
+void Renderer::trackSegments(vk::CommandBuffer cb, uint32_t sampleIndex) {
+  passes_->dispatch(cb, "track_segments", spec_, {sampleIndex, pixelCount_}, pixelCount_);
+  vkx::ComputePasses::shaderBarrier(cb);
+}
+
+void Renderer::accumulateFilm(vk::CommandBuffer cb, uint32_t sampleIndex) {
+  passes_->dispatch(cb, "accumulate_film", spec_, {sampleIndex, pixelCount_}, pixelCount_);
+  vkx::ComputePasses::shaderBarrier(cb);
+}
+
+// The pass order of one wave; a reader finds the algorithm here.
+void Renderer::renderSamples(uint32_t firstSample, uint32_t count) {
+  ctx_.submitAndWait([&](vk::CommandBuffer cb) {
+    for (uint32_t s = firstSample; s < firstSample + count; ++s) {
+      generateCameraRays(cb, s);
+      trackSegments(cb, s);
+      accumulateFilm(cb, s);
+    }
+    vkx::ComputePasses::hostBarrier(cb);
+  });
+}
+
+void Renderer::clearFilm() {
+  std::memset(film_.mapped, 0, film_.size);
+  std::memset(counters_.mapped, 0, counters_.size);
+}
+
+Image Renderer::readImage() const {
+  Image img;
+  img.width = settings_.width;
+  img.height = settings_.height;
+  img.rgb.resize(pixelCount_);
+  img.variance.resize(pixelCount_);
+  const gpu::FilmPixel* f = filmPixels();
+  for (uint32_t i = 0; i < pixelCount_; ++i) {
+    double n = f[i].samples;
+    for (int c = 0; c < 3; ++c) {
+      double mean = n > 0 ? f[i].sum[c] / n : 0.0;
+      double var = n > 1 ? std::max(0.0, (f[i].sum_sq[c] - n * mean * mean) / (n - 1.0)) / n : 0.0;
+      img.rgb[i][c] = float(mean);
+      img.variance[i][c] = float(var);
+    }
+  }
+  return img;
+}
+
+FilmTotals Renderer::totals() const {
+  FilmTotals t;
+  const gpu::FilmPixel* f = filmPixels();
+  for (uint32_t i = 0; i < pixelCount_; ++i) {
+    t.samples += uint64_t(f[i].samples);
+    t.steps += f[i].steps;
+  }
+  t.nonFinite = counters_.as<uint32_t>()[0];
+  return t;
+}
+
+}  // namespace ember

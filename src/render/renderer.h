@@ -1,0 +1,59 @@
+// The frame loop: uploads the brick grid once, then renders waves of one
+// sample per pixel through the compute passes, accumulating into the film.
+#pragma once
+#include <cstdint>
+#include <memory>
+
+#include "render/image.h"
+#include "scene/scene.h"
+#include "volume/brick_grid.h"
+#include "vk/compute_passes.h"
+#include "vk/context.h"
+
+namespace ember {
+
+struct RenderSettings {
+  uint32_t width = 256, height = 256;
+  CameraSpec camera;
+  uint32_t estimator = EMBER_ESTIMATOR_COMBINED;
+  uint32_t combinedWeight = EMBER_WEIGHT_MAJORANT;
+  uint32_t filter = EMBER_FILTER_TRILINEAR;
+  uint32_t seed = 1;
+};
+
+struct FilmTotals {
+  uint64_t samples = 0;        // path samples accumulated over all pixels
+  double steps = 0;            // voxel + tracking steps over all samples
+  uint32_t nonFinite = 0;      // samples skipped because they were NaN or infinite
+};
+
+class Renderer {
+ public:
+  Renderer(const vkx::Context& ctx, const BrickGrid& grid, const RenderSettings& settings);
+
+  // Renders samples [firstSample, firstSample + count) of every pixel in one submit.
+  void renderSamples(uint32_t firstSample, uint32_t count);
+  void clearFilm();
+
+  // Mean and variance of the mean per pixel (variance needs >= 2 samples).
+  Image readImage() const;
+  FilmTotals totals() const;
+  // Raw running sums (double) per pixel.
+  const gpu::FilmPixel* filmPixels() const { return film_.as<gpu::FilmPixel>(); }
+
+  const RenderSettings& settings() const { return settings_; }
+
+ private:
+  void generateCameraRays(vk::CommandBuffer cb, uint32_t sampleIndex);
+  void trackSegments(vk::CommandBuffer cb, uint32_t sampleIndex);
+  void accumulateFilm(vk::CommandBuffer cb, uint32_t sampleIndex);
+
+  const vkx::Context& ctx_;
+  RenderSettings settings_;
+  vkx::SpecConstants spec_;
+  uint32_t pixelCount_;
+  vkx::Buffer frame_, headers_, voxels_, paths_, film_, counters_;
+  std::unique_ptr<vkx::ComputePasses> passes_;
+};
+
+}  // namespace ember

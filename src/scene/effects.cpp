@@ -1,0 +1,35 @@
+#include "scene/effects.h"
+
+#include <fmt/format.h>
+
+namespace ember {
+
+std::vector<Effect> sceneEffects(const Scene& scene, const BrickGridStats& stats) {
+  const VolumeSpec& v = scene.volume;
+  std::vector<Effect> e;
+  float maxKe = std::max(stats.maxValue[1], std::max(stats.maxValue[2], stats.maxValue[3]));
+  if (v.emission.mode == EmissionMode::None) e.push_back({"emission", false, "no emission in the scene"});
+  else if (maxKe <= 0.0f) e.push_back({"emission", false, fmt::format("grid \"{}\" emits nothing", v.emission.grid)});
+  else
+    e.push_back({"emission", true,
+                 fmt::format("{} grid \"{}\", max k_e {:.4g}",
+                             v.emission.mode == EmissionMode::Grid ? "emission" : "blackbody of temperature",
+                             v.emission.grid, maxKe)});
+  float maxAlbedo = std::max(v.albedo.x, std::max(v.albedo.y, v.albedo.z));
+  if (maxAlbedo <= 0.0f) e.push_back({"scattering", false, "albedo is 0"});
+  else
+    e.push_back({"scattering", false,
+                 fmt::format("albedo {:.3g} requested, not simulated yet: paths end at their first collision", maxAlbedo)});
+  e.push_back({"environment", false, "the scene has no environment light"});
+  e.push_back({"motion", false, "the scene has no motion"});
+  e.push_back({"filter", v.filter == EMBER_FILTER_TRILINEAR, filterName(v.filter)});
+  e.push_back({"quantised storage", v.storage != EMBER_STORAGE_FLOAT, storageName(v.storage)});
+  return e;
+}
+
+std::string formatEffect(const Effect& e) {
+  if (e.name == "filter" || e.name == "quantised storage") return fmt::format("{}: {}", e.name, e.reason);
+  return fmt::format("{}: {} - {}", e.name, e.on ? "on" : "off", e.reason);
+}
+
+}  // namespace ember

@@ -1,0 +1,278 @@
+#include "scene/scene.h"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <fstream>
+#include <glm/gtc/matrix_transform.hpp>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+#include <vector>
+
+namespace ember {
+namespace {
+
+using nlohmann::json;
+
+// A JSON object being read, with its dotted path for error messages; keys not
+// read by the parser are reported as unknown (they are usually typos).
+class Reader {
+ public:
+  Reader(const std::string& file, const json& j, std::string path) : file_(file), j_(j), path_(std::move(path)) {
+    if (!j_.is_object()) fail(path_.empty() ? "the scene must be a JSON object" : path_ + " must be an object");
+  }
+  ~Reader() noexcept(false) {
+    if (std::uncaught_exceptions()) return;
+    for (auto it = j_.begin(); it != j_.end(); ++it)
+      if (!used_.count(it.key())) fail(fmt::format("unknown key {}", key(it.key())));
+  }
+  [[noreturn]] void fail(const std::string& msg) const { throw InputError(file_ + ": " + msg); }
+  std::string key(const std::string& k) const { return path_.empty() ? k : path_ + "." + k; }
+  bool has(const std::string& k) const { return j_.contains(k); }
+  const json& raw(const std::string& k) {
+    used_.insert(k);
+    return j_.at(k);
+  }
+  Reader object(const std::string& k) { return Reader(file_, raw(k), key(k)); }
+
+  double number(const std::string& k, double def, double lo, double hi) {
+    if (!has(k)) return def;
+    const json& v = raw(k);
+    if (!v.is_number()) fail(fmt::format("{} must be a number, got {}", key(k), v.dump()));
+    double x = v.get<double>();
+    if (!std::isfinite(x) || x < lo || x > hi) fail(fmt::format("{} = {}, must lie in [{}, {}]", key(k), v.dump(), lo, hi));
+    return x;
+  }
+  int64_t integer(const std::string& k, int64_t def) {
+    if (!has(k)) return def;
+    const json& v = raw(k);
+    if (!v.is_number_integer() && !(v.is_number_float() && std::floor(v.get<double>()) == v.get<double>() &&
+                                    std::fabs(v.get<double>()) < 9e15))
+      fail(fmt::format("{} must be an integer, got {}", key(k), v.dump()));
+    return v.is_number_integer() ? v.get<int64_t>() : int64_t(v.get<double>());
+  }
+  std::string string(const std::string& k, const std::string& def) {
+    if (!has(k)) return def;
+    const json& v = raw(k);
+    if (!v.is_string()) fail(fmt::format("{} must be a string, got {}", key(k), v.dump()));
+    return v.get<std::string>();
+  }
+  glm::vec3 vec3(const std::string& k, glm::vec3 def, double lo = -1e30, double hi = 1e30) {
+    if (!has(k)) return def;
+    const json& v = raw(k);
+    if (v.is_number()) {  // a single number means all three components
+      double x = v.get<double>();
+      if (!std::isfinite(x) || x < lo || x > hi) fail(fmt::format("{} = {}, must lie in [{}, {}]", key(k), v.dump(), lo, hi));
+      return glm::vec3(float(x));
+    }
+    if (!v.is_array() || v.size() != 3) fail(fmt::format("{} must be an array of 3 numbers, got {}", key(k), v.dump()));
+    glm::vec3 r;
+    for (int i = 0; i < 3; ++i) {
+      if (!v[i].is_number()) fail(fmt::format("{} must be an array of 3 numbers, got {}", key(k), v.dump()));
+      double x = v[i].get<double>();
+      if (!std::isfinite(x) || x < lo || x > hi)
+        fail(fmt::format("{}[{}] = {}, must lie in [{}, {}]", key(k), i, v[i].dump(), lo, hi));
+      r[i] = float(x);
+    }
+    return r;
+  }
+  template <class F>
+  uint32_t enumeration(const std::string& k, uint32_t def, F parse) {
+    if (!has(k)) return def;
+    return parse(key(k), string(k, ""));
+  }
+
+ private:
+  const std::string& file_;
+  const json& j_;
+  std::string path_;
+  std::set<std::string> used_;
+};
+
+}  // namespace
+
+void checkFilmSize(const std::string& where, int64_t width, int64_t height) {
+  // 16384^2 pixels of film state is 16 GiB: well past any device; reject before allocating.
+  if (width < 1 || width > 16384) throw InputError(fmt::format("{}: film.width = {}, must lie in [1, 16384]", where, width));
+  if (height < 1 || height > 16384) throw InputError(fmt::format("{}: film.height = {}, must lie in [1, 16384]", where, height));
+  if (width * height > (int64_t(1) << 26))
+    throw InputError(fmt::format("{}: film {}x{} has more than 2^26 pixels", where, width, height));
+}
+
+void checkSpp(const std::string& where, int64_t spp) {
+  if (spp < 1 || spp > (int64_t(1) << 31))
+    throw InputError(fmt::format("{}: integrator.spp = {}, must lie in [1, 2^31]", where, spp));
+}
+
+uint32_t parseEstimator(const std::string& where, const std::string& v) {
+  if (v == "point") return EMBER_ESTIMATOR_POINT;
+  if (v == "line") return EMBER_ESTIMATOR_LINE;
+  if (v == "combined") return EMBER_ESTIMATOR_COMBINED;
+  throw InputError(fmt::format("{} = \"{}\", must be one of point, line, combined", where, v));
+}
+
+uint32_t parseCombinedWeight(const std::string& where, const std::string& v) {
+  if (v == "majorant") return EMBER_WEIGHT_MAJORANT;
+  if (v == "local") return EMBER_WEIGHT_LOCAL;
+  throw InputError(fmt::format("{} = \"{}\", must be one of majorant, local", where, v));
+}
+
+const char* estimatorName(uint32_t e) {
+  return e == EMBER_ESTIMATOR_POINT ? "point" : e == EMBER_ESTIMATOR_LINE ? "line" : "combined";
+}
+const char* combinedWeightName(uint32_t w) { return w == EMBER_WEIGHT_MAJORANT ? "majorant" : "local"; }
+const char* filterName(uint32_t f) { return f == EMBER_FILTER_NEAREST ? "nearest" : "trilinear"; }
+const char* storageName(uint32_t s) {
+  return s == EMBER_STORAGE_FLOAT ? "float" : s == EMBER_STORAGE_U16 ? "u16" : "u8";
+}
+
+// Scene file keys (all optional unless marked required):
+//
+// camera.position [3]        world, default [0,0,5]
+// camera.look_at  [3]        world, default [0,0,0]; must differ from position
+// camera.up       [3]        default [0,1,0]; must not be parallel to the view direction
+// camera.fov_deg  number     vertical field of view, (0, 180), default 35
+// camera.projection string   "perspective" (default) | "orthographic"
+// camera.ortho_height number orthographic view height in world units, > 0, default 2
+// film.width, film.height    integers in [1, 16384], default 256
+// volume.file     string     required; VDB path relative to the scene file
+// volume.density_grid string float grid name, default "density"
+// volume.sigma_t_scale number sigma_t = density * this, 1/world unit, [0, 1e12], default 1
+// volume.albedo   [3]|number in [0,1] per channel, default 0 (scattering lands with the FNEE issue)
+// volume.emission object     {"grid", "scale" >= 0 (default 1), "color" [3] >= 0 (default 1)}: k_e = grid*scale*color;
+//                            or {"temperature_grid", "temperature_scale" (1), "temperature_offset" (0),
+//                            "reference_kelvin" (1500), "scale" (1)}: blackbody, k_e = scale * B_rgb(T) / Y(B(reference_kelvin)),
+//                            i.e. a voxel at reference_kelvin emits luminance `scale` per unit length
+// volume.filter   string     "trilinear" (default) | "nearest"
+// volume.storage  string     "float" (default) | "u16" | "u8": per-brick quantisation of voxel values
+// volume.transform object    {"scale" number|[3] > 0, "rotate_deg" [3] (x, then y, then z), "translate" [3]},
+//                            applied after the VDB's own index-to-world transform
+// integrator.estimator string "point" | "line" | "combined" (default)
+// integrator.combined_weight string "majorant" (default) | "local": u(s) of the combined estimator
+// integrator.technique string "pt" (the only one until scattering lands)
+// integrator.max_depth integer [1, 1024], default 16
+// integrator.spp  integer [1, 2^31], default 64
+// integrator.seed integer [0, 2^32), default 1
+Scene loadScene(const std::filesystem::path& path) {
+  const std::string file = path.string();
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) throw InputError(file + ": scene file not found");
+  if (std::filesystem::is_directory(path, ec)) throw InputError(file + ": is a directory, not a scene file");
+  std::ifstream in(path);
+  if (!in) throw InputError(file + ": cannot open the scene file");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  json j;
+  try {
+    j = json::parse(ss.str());
+  } catch (const json::parse_error& e) {
+    std::string what = e.what();
+    auto pos = what.find("parse error");
+    throw InputError(file + ": malformed JSON: " + (pos == std::string::npos ? what : what.substr(pos)));
+  }
+
+  Scene scene;
+  scene.path = path;
+  Reader root(file, j, "");
+
+  if (root.has("camera")) {
+    Reader c = root.object("camera");
+    CameraSpec& cam = scene.camera;
+    cam.position = c.vec3("position", cam.position);
+    cam.lookAt = c.vec3("look_at", cam.lookAt);
+    cam.up = c.vec3("up", cam.up);
+    cam.fovDeg = float(c.number("fov_deg", cam.fovDeg, 1e-3, 179.0));
+    std::string proj = c.string("projection", "perspective");
+    if (proj == "perspective") cam.projection = EMBER_PROJECTION_PERSPECTIVE;
+    else if (proj == "orthographic") cam.projection = EMBER_PROJECTION_ORTHOGRAPHIC;
+    else c.fail(fmt::format("camera.projection = \"{}\", must be one of perspective, orthographic", proj));
+    cam.orthoHeight = float(c.number("ortho_height", cam.orthoHeight, 1e-6, 1e9));
+    glm::vec3 fwd = cam.lookAt - cam.position;
+    if (glm::length(fwd) < 1e-12f) c.fail("camera.look_at equals camera.position");
+    if (glm::length(cam.up) < 1e-12f || glm::length(glm::cross(glm::normalize(fwd), glm::normalize(cam.up))) < 1e-6f)
+      c.fail("camera.up is zero or parallel to the view direction");
+  }
+
+  if (root.has("film")) {
+    Reader f = root.object("film");
+    int64_t w = f.integer("width", scene.width), h = f.integer("height", scene.height);
+    checkFilmSize(file, w, h);
+    scene.width = uint32_t(w);
+    scene.height = uint32_t(h);
+  }
+
+  if (!root.has("volume")) root.fail("volume is required");
+  {
+    Reader v = root.object("volume");
+    VolumeSpec& vol = scene.volume;
+    if (!v.has("file")) v.fail("volume.file is required");
+    std::string f = v.string("file", "");
+    if (f.empty()) v.fail("volume.file is empty");
+    vol.file = std::filesystem::path(f).is_absolute() ? std::filesystem::path(f) : path.parent_path() / f;
+    vol.densityGrid = v.string("density_grid", vol.densityGrid);
+    vol.sigmaTScale = float(v.number("sigma_t_scale", vol.sigmaTScale, 0.0, 1e12));
+    vol.albedo = v.vec3("albedo", vol.albedo, 0.0, 1.0);
+    if (v.has("emission")) {
+      Reader e = v.object("emission");
+      EmissionSpec& em = vol.emission;
+      bool grid = e.has("grid"), temp = e.has("temperature_grid");
+      if (grid == temp) e.fail("volume.emission needs exactly one of grid, temperature_grid");
+      em.scale = float(e.number("scale", em.scale, 0.0, 1e30));
+      if (grid) {
+        em.mode = EmissionMode::Grid;
+        em.grid = e.string("grid", "");
+        em.color = e.vec3("color", em.color, 0.0, 1e30);
+      } else {
+        em.mode = EmissionMode::Blackbody;
+        em.grid = e.string("temperature_grid", "");
+        em.temperatureScale = float(e.number("temperature_scale", em.temperatureScale, 0.0, 1e9));
+        em.temperatureOffset = float(e.number("temperature_offset", em.temperatureOffset, -1e9, 1e9));
+        em.referenceKelvin = float(e.number("reference_kelvin", em.referenceKelvin, 100.0, 1e6));
+      }
+      if (em.grid.empty()) e.fail("volume.emission grid name is empty");
+    }
+    std::string filter = v.string("filter", "trilinear");
+    if (filter == "trilinear") vol.filter = EMBER_FILTER_TRILINEAR;
+    else if (filter == "nearest") vol.filter = EMBER_FILTER_NEAREST;
+    else v.fail(fmt::format("volume.filter = \"{}\", must be one of trilinear, nearest", filter));
+    std::string storage = v.string("storage", "float");
+    if (storage == "float") vol.storage = EMBER_STORAGE_FLOAT;
+    else if (storage == "u16") vol.storage = EMBER_STORAGE_U16;
+    else if (storage == "u8") vol.storage = EMBER_STORAGE_U8;
+    else v.fail(fmt::format("volume.storage = \"{}\", must be one of float, u16, u8", storage));
+    if (v.has("transform")) {
+      Reader t = v.object("transform");
+      glm::vec3 s = t.vec3("scale", glm::vec3(1), 1e-9, 1e9);
+      glm::vec3 r = t.vec3("rotate_deg", glm::vec3(0), -1e4, 1e4);
+      glm::vec3 tr = t.vec3("translate", glm::vec3(0));
+      glm::mat4 m = glm::translate(glm::mat4(1), tr);
+      m = glm::rotate(m, glm::radians(r.z), glm::vec3(0, 0, 1));
+      m = glm::rotate(m, glm::radians(r.y), glm::vec3(0, 1, 0));
+      m = glm::rotate(m, glm::radians(r.x), glm::vec3(1, 0, 0));
+      vol.worldFromVdbWorld = glm::scale(m, s);
+    }
+  }
+
+  if (root.has("integrator")) {
+    Reader g = root.object("integrator");
+    IntegratorSpec& in = scene.integrator;
+    in.estimator = g.enumeration("estimator", in.estimator, parseEstimator);
+    in.combinedWeight = g.enumeration("combined_weight", in.combinedWeight, parseCombinedWeight);
+    in.technique = g.string("technique", in.technique);
+    if (in.technique != "pt")
+      g.fail(fmt::format("integrator.technique = \"{}\", must be pt (nee, nee-rr, fnee arrive with scattering)", in.technique));
+    int64_t depth = g.integer("max_depth", in.maxDepth);
+    if (depth < 1 || depth > 1024) g.fail(fmt::format("integrator.max_depth = {}, must lie in [1, 1024]", depth));
+    in.maxDepth = uint32_t(depth);
+    int64_t spp = g.integer("spp", in.spp);
+    checkSpp(file, spp);
+    in.spp = uint32_t(spp);
+    int64_t seed = g.integer("seed", in.seed);
+    if (seed < 0 || seed > int64_t(0xFFFFFFFF)) g.fail(fmt::format("integrator.seed = {}, must lie in [0, 2^32)", seed));
+    in.seed = uint32_t(seed);
+  }
+  return scene;
+}
+
+}  // namespace ember

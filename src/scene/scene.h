@@ -1,0 +1,82 @@
+// The scene file (JSON), validated at load. Every key, its type, default and
+// valid range is documented in scene.cpp next to the code that parses it.
+#pragma once
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <stdexcept>
+#include <string>
+
+#include <glm/glm.hpp>
+
+#include "shared/bindings.h"
+
+namespace ember {
+
+// Bad input: the message names the file and the field ("scene.json: film.width = 0, must be ...").
+struct InputError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+struct CameraSpec {
+  glm::vec3 position{0, 0, 5};
+  glm::vec3 lookAt{0, 0, 0};
+  glm::vec3 up{0, 1, 0};
+  float fovDeg = 35.0f;
+  uint32_t projection = EMBER_PROJECTION_PERSPECTIVE;
+  float orthoHeight = 2.0f;  // world units, orthographic only
+};
+
+enum class EmissionMode { None, Grid, Blackbody };
+
+struct EmissionSpec {
+  EmissionMode mode = EmissionMode::None;
+  std::string grid;                 // Grid: emission grid; Blackbody: temperature grid
+  float scale = 1.0f;
+  glm::vec3 color{1, 1, 1};         // Grid only
+  float temperatureScale = 1.0f;    // Blackbody: kelvin = grid * scale + offset
+  float temperatureOffset = 0.0f;
+  float referenceKelvin = 1500.0f;  // Blackbody: this temperature emits luminance `scale` per unit length
+};
+
+struct VolumeSpec {
+  std::filesystem::path file;       // absolute (resolved against the scene file's folder)
+  std::string densityGrid = "density";
+  float sigmaTScale = 1.0f;         // sigma_t = density * sigmaTScale, 1/world unit
+  glm::vec3 albedo{0, 0, 0};
+  EmissionSpec emission;
+  uint32_t filter = EMBER_FILTER_TRILINEAR;
+  uint32_t storage = EMBER_STORAGE_FLOAT;
+  glm::mat4 worldFromVdbWorld{1.0f};  // optional scene transform after the VDB's own
+};
+
+struct IntegratorSpec {
+  uint32_t estimator = EMBER_ESTIMATOR_COMBINED;
+  uint32_t combinedWeight = EMBER_WEIGHT_MAJORANT;
+  std::string technique = "pt";
+  uint32_t maxDepth = 16;
+  uint32_t spp = 64;
+  uint32_t seed = 1;
+};
+
+struct Scene {
+  std::filesystem::path path;       // the scene file
+  CameraSpec camera;
+  uint32_t width = 256, height = 256;
+  VolumeSpec volume;
+  IntegratorSpec integrator;
+};
+
+Scene loadScene(const std::filesystem::path& path);
+
+// Validation shared by the scene file and command-line overrides; `where` names the source.
+void checkFilmSize(const std::string& where, int64_t width, int64_t height);
+void checkSpp(const std::string& where, int64_t spp);
+uint32_t parseEstimator(const std::string& where, const std::string& value);
+uint32_t parseCombinedWeight(const std::string& where, const std::string& value);
+const char* estimatorName(uint32_t estimator);
+const char* combinedWeightName(uint32_t weight);
+const char* filterName(uint32_t filter);
+const char* storageName(uint32_t storage);
+
+}  // namespace ember

@@ -1,0 +1,199 @@
+#include "vk/context.h"
+
+#include <fmt/format.h>
+
+#include <cstdlib>
+#include <cstring>
+#include <iostream>
+#include <regex>
+#include <stdexcept>
+
+namespace ember::vkx {
+namespace {
+
+std::atomic<uint32_t> gValidationMessages{0};
+
+VKAPI_ATTR VkBool32 VKAPI_CALL onValidationMessage(VkDebugUtilsMessageSeverityFlagBitsEXT severity,
+                                                   VkDebugUtilsMessageTypeFlagsEXT,
+                                                   const VkDebugUtilsMessengerCallbackDataEXT* data, void*) {
+  if (severity >= VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT) {
+    ++gValidationMessages;
+    std::cerr << "ember: Vulkan validation: " << (data->pMessage ? data->pMessage : "") << "\n";
+  }
+  return VK_FALSE;
+}
+
+bool envFlag(const char* name) {
+  const char* v = std::getenv(name);
+  return v && *v && std::strcmp(v, "0") != 0;
+}
+
+bool hasLayer(const vk::raii::Context& ctx, const char* name) {
+  for (const auto& l : ctx.enumerateInstanceLayerProperties())
+    if (std::strcmp(l.layerName, name) == 0) return true;
+  return false;
+}
+
+bool hasInstanceExtension(const vk::raii::Context& ctx, const char* name) {
+  for (const auto& e : ctx.enumerateInstanceExtensionProperties())
+    if (std::strcmp(e.extensionName, name) == 0) return true;
+  return false;
+}
+
+// Mesa's major version from driverInfo ("Mesa 25.0.7-2~bpo12+1 (LLVM 15.0.6)"), or -1.
+int mesaMajor(const std::string& driverInfo) {
+  std::smatch m;
+  static const std::regex re("Mesa ([0-9]+)\\.");
+  if (std::regex_search(driverInfo, m, re)) return std::stoi(m[1]);
+  return -1;
+}
+
+}  // namespace
+
+uint32_t validationMessageCount() { return gValidationMessages.load(); }
+
+Context::Context(const ContextOptions& options) {
+  validation_ = options.validation || envFlag("EMBER_VALIDATION");
+  std::vector<const char*> layers, extensions;
+  if (validation_) {
+    if (!hasLayer(context_, "VK_LAYER_KHRONOS_validation"))
+      throw std::runtime_error("validation requested but VK_LAYER_KHRONOS_validation is not installed (vulkan-validationlayers)");
+    layers.push_back("VK_LAYER_KHRONOS_validation");
+  }
+  debugUtils_ = hasInstanceExtension(context_, VK_EXT_DEBUG_UTILS_EXTENSION_NAME);
+  if (debugUtils_) extensions.push_back(VK_EXT_DEBUG_UTILS_EXTENSION_NAME);
+
+  vk::ApplicationInfo app("ember", 1, "ember", 1, VK_API_VERSION_1_3);
+  vk::InstanceCreateInfo ici({}, &app, layers, extensions);
+  instance_ = vk::raii::Instance(context_, ici);
+  if (validation_ && debugUtils_) {
+    vk::DebugUtilsMessengerCreateInfoEXT mci(
+        {},
+        vk::DebugUtilsMessageSeverityFlagBitsEXT::eWarning | vk::DebugUtilsMessageSeverityFlagBitsEXT::eError,
+        vk::DebugUtilsMessageTypeFlagBitsEXT::eGeneral | vk::DebugUtilsMessageTypeFlagBitsEXT::eValidation |
+            vk::DebugUtilsMessageTypeFlagBitsEXT::ePerformance,
+        &onValidationMessage);
+    messenger_ = vk::raii::DebugUtilsMessengerEXT(instance_, mci);
+  }
+
+  vk::raii::PhysicalDevices devices(instance_);
+  if (devices.empty()) throw std::runtime_error("no Vulkan device found (is mesa-vulkan-drivers installed?)");
+  int chosen = -1;
+  std::string available;
+  for (size_t i = 0; i < devices.size(); ++i) {
+    auto props = devices[i].getProperties2<vk::PhysicalDeviceProperties2, vk::PhysicalDeviceDriverProperties>();
+    const auto& p = props.get<vk::PhysicalDeviceProperties2>().properties;
+    const auto& drv = props.get<vk::PhysicalDeviceDriverProperties>();
+    std::string name = p.deviceName.data();
+    available += fmt::format("{}{}: {}", available.empty() ? "" : ", ", i, name);
+    if (options.device.empty()) {
+      if (chosen < 0 && drv.driverID == vk::DriverId::eMesaLlvmpipe) chosen = int(i);
+    } else if (options.device == std::to_string(i) || name.find(options.device) != std::string::npos) {
+      if (chosen < 0) chosen = int(i);
+    }
+  }
+  if (chosen < 0 && options.device.empty()) chosen = 0;
+  if (chosen < 0) throw std::runtime_error(fmt::format("--device {}: no such device (found: {})", options.device, available));
+  physical_ = std::move(devices[size_t(chosen)]);
+
+  auto props = physical_.getProperties2<vk::PhysicalDeviceProperties2, vk::PhysicalDeviceDriverProperties>();
+  properties_ = props.get<vk::PhysicalDeviceProperties2>().properties;
+  const auto& drv = props.get<vk::PhysicalDeviceDriverProperties>();
+  deviceName_ = properties_.deviceName.data();
+  driverInfo_ = drv.driverInfo.data();
+  if (drv.driverID == vk::DriverId::eMesaLlvmpipe) {
+    int major = mesaMajor(driverInfo_);
+    if (major >= 0 && major < 24) {
+      std::string msg = fmt::format(
+          "lavapipe from {} silently truncates shader loops after ~65535 iterations and renders wrong images; "
+          "install Mesa 24+ (scripts/install-deps.sh uses bookworm-backports)", driverInfo_);
+      if (!options.allowOldDriver) throw std::runtime_error(msg + ", or pass --allow-old-driver");
+      std::cerr << "ember: warning: " << msg << "\n";
+    }
+  }
+
+  auto families = physical_.getQueueFamilyProperties();
+  bool found = false;
+  for (uint32_t i = 0; i < families.size(); ++i)
+    if (families[i].queueFlags & vk::QueueFlagBits::eCompute) { queueFamily_ = i; found = true; break; }
+  if (!found) throw std::runtime_error(deviceName_ + ": no compute queue");
+
+  auto features = physical_.getFeatures2<vk::PhysicalDeviceFeatures2, vk::PhysicalDeviceVulkan12Features>();
+  if (!features.get<vk::PhysicalDeviceFeatures2>().features.shaderFloat64)
+    throw std::runtime_error(deviceName_ + ": shaderFloat64 is required (film accumulation in double)");
+  if (!features.get<vk::PhysicalDeviceVulkan12Features>().scalarBlockLayout)
+    throw std::runtime_error(deviceName_ + ": scalarBlockLayout is required");
+
+  vk::StructureChain<vk::PhysicalDeviceFeatures2, vk::PhysicalDeviceVulkan12Features> enabled;
+  enabled.get<vk::PhysicalDeviceFeatures2>().features.shaderFloat64 = VK_TRUE;
+  enabled.get<vk::PhysicalDeviceVulkan12Features>().scalarBlockLayout = VK_TRUE;
+  float priority = 1.0f;
+  vk::DeviceQueueCreateInfo qci({}, queueFamily_, 1, &priority);
+  vk::DeviceCreateInfo dci({}, qci, {}, {}, nullptr);
+  dci.pNext = &enabled.get<vk::PhysicalDeviceFeatures2>();
+  device_ = vk::raii::Device(physical_, dci);
+  queue_ = device_.getQueue(queueFamily_, 0);
+  commandPool_ = vk::raii::CommandPool(device_, {vk::CommandPoolCreateFlagBits::eResetCommandBuffer, queueFamily_});
+
+  // Host-visible coherent memory; on lavapipe the only kind and as fast as any.
+  auto mem = physical_.getMemoryProperties();
+  const auto want = vk::MemoryPropertyFlagBits::eHostVisible | vk::MemoryPropertyFlagBits::eHostCoherent;
+  int best = -1;
+  for (uint32_t i = 0; i < mem.memoryTypeCount; ++i) {
+    auto f = mem.memoryTypes[i].propertyFlags;
+    if ((f & want) != want) continue;
+    if (best < 0 || (f & vk::MemoryPropertyFlagBits::eDeviceLocal)) best = int(i);
+    if (f & vk::MemoryPropertyFlagBits::eDeviceLocal) break;
+  }
+  if (best < 0) throw std::runtime_error(deviceName_ + ": no host-visible coherent memory type");
+  memoryType_ = uint32_t(best);
+}
+
+void Context::setDebugName(vk::ObjectType type, uint64_t handle, const char* name) const {
+  if (!debugUtils_) return;
+  vk::DebugUtilsObjectNameInfoEXT info(type, handle, name);
+  device_.setDebugUtilsObjectNameEXT(info);
+}
+
+Buffer Context::createStorageBuffer(vk::DeviceSize size, const char* debugName) const {
+  size = std::max<vk::DeviceSize>(size, 16);
+  if (size > properties_.limits.maxStorageBufferRange)
+    throw std::runtime_error(fmt::format("{} needs {:.1f} MiB, above {}'s storage buffer limit of {:.1f} MiB", debugName,
+                                         double(size) / (1 << 20), deviceName_,
+                                         double(properties_.limits.maxStorageBufferRange) / (1 << 20)));
+  Buffer b;
+  b.size = size;
+  b.buffer = vk::raii::Buffer(device_, vk::BufferCreateInfo({}, size, vk::BufferUsageFlagBits::eStorageBuffer |
+                                                                         vk::BufferUsageFlagBits::eTransferSrc |
+                                                                         vk::BufferUsageFlagBits::eTransferDst));
+  auto req = b.buffer.getMemoryRequirements();
+  if (!(req.memoryTypeBits & (1u << memoryType_)))
+    throw std::runtime_error(std::string(debugName) + ": buffer cannot use the host-visible memory type");
+  try {
+    b.memory = vk::raii::DeviceMemory(device_, vk::MemoryAllocateInfo(req.size, memoryType_));
+  } catch (const vk::SystemError& e) {
+    throw std::runtime_error(fmt::format("{}: cannot allocate {:.1f} MiB of device memory ({})", debugName,
+                                         double(req.size) / (1 << 20), e.what()));
+  }
+  b.buffer.bindMemory(*b.memory, 0);
+  b.mapped = b.memory.mapMemory(0, size);
+  std::memset(b.mapped, 0, size);
+  setDebugName(vk::ObjectType::eBuffer, uint64_t(static_cast<VkBuffer>(*b.buffer)), debugName);
+  return b;
+}
+
+void Context::submitAndWait(const std::function<void(vk::CommandBuffer)>& record, double timeoutSeconds) const {
+  vk::raii::CommandBuffers cbs(device_, {*commandPool_, vk::CommandBufferLevel::ePrimary, 1});
+  vk::CommandBuffer cb = *cbs[0];
+  cb.begin(vk::CommandBufferBeginInfo(vk::CommandBufferUsageFlagBits::eOneTimeSubmit));
+  record(cb);
+  cb.end();
+  vk::raii::Fence fence(device_, vk::FenceCreateInfo());
+  vk::SubmitInfo si({}, {}, cb);
+  queue_.submit(si, *fence);
+  auto r = device_.waitForFences(*fence, VK_TRUE, uint64_t(timeoutSeconds * 1e9));
+  if (r == vk::Result::eTimeout)
+    throw std::runtime_error(fmt::format("GPU work did not finish within {:.0f} s", timeoutSeconds));
+}
+
+}  // namespace ember::vkx

@@ -1,0 +1,66 @@
+// Vulkan instance, device and queue for headless compute (lavapipe by default),
+// host-visible buffers, and submission with a bounded wait (lavapipe has no
+// watchdog: an endless dispatch would otherwise hang the process).
+#pragma once
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vulkan/vulkan_raii.hpp>
+
+namespace ember::vkx {
+
+struct ContextOptions {
+  bool validation = false;       // also on when EMBER_VALIDATION=1 in the environment
+  std::string device;            // index or name substring; empty = lavapipe, else the first device
+  bool allowOldDriver = false;   // accept lavapipe older than Mesa 24 (truncates long loops)
+};
+
+struct Buffer {
+  vk::raii::Buffer buffer = nullptr;
+  vk::raii::DeviceMemory memory = nullptr;
+  void* mapped = nullptr;        // persistently mapped, host-coherent
+  vk::DeviceSize size = 0;
+  template <class T> T* as() const { return static_cast<T*>(mapped); }
+};
+
+// Validation messages (warnings and errors) seen by any context in this process.
+uint32_t validationMessageCount();
+
+class Context {
+ public:
+  explicit Context(const ContextOptions& options = {});
+  Context(const Context&) = delete;
+  Context& operator=(const Context&) = delete;
+
+  const vk::raii::Device& device() const { return device_; }
+  const vk::PhysicalDeviceProperties& properties() const { return properties_; }
+  const std::string& deviceName() const { return deviceName_; }
+  const std::string& driverInfo() const { return driverInfo_; }
+  bool validationEnabled() const { return validation_; }
+
+  // Host-visible, coherent storage buffer of at least `size` bytes, zero-filled.
+  Buffer createStorageBuffer(vk::DeviceSize size, const char* debugName) const;
+
+  // Records with `record`, submits and waits up to `timeoutSeconds`; throws on timeout.
+  void submitAndWait(const std::function<void(vk::CommandBuffer)>& record, double timeoutSeconds = 600.0) const;
+
+  void setDebugName(vk::ObjectType type, uint64_t handle, const char* name) const;
+
+ private:
+  vk::raii::Context context_;
+  vk::raii::Instance instance_ = nullptr;
+  vk::raii::DebugUtilsMessengerEXT messenger_ = nullptr;
+  vk::raii::PhysicalDevice physical_ = nullptr;
+  vk::raii::Device device_ = nullptr;
+  vk::raii::Queue queue_ = nullptr;
+  vk::raii::CommandPool commandPool_ = nullptr;
+  vk::PhysicalDeviceProperties properties_;
+  std::string deviceName_, driverInfo_;
+  uint32_t queueFamily_ = 0;
+  uint32_t memoryType_ = 0;
+  bool validation_ = false;
+  bool debugUtils_ = false;
+};
+
+}  // namespace ember::vkx

@@ -1,0 +1,175 @@
+#include "volume/brick_grid.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <stdexcept>
+
+#include "shared/bindings.h"
+#include "shared/sampling.h"
+
+namespace ember {
+namespace {
+
+uint32_t wordsPerChannel(uint32_t storage) {
+  return storage == EMBER_STORAGE_FLOAT ? 512u : storage == EMBER_STORAGE_U16 ? 256u : 128u;
+}
+
+uint32_t quantLevels(uint32_t storage) { return storage == EMBER_STORAGE_U16 ? 65535u : 255u; }
+
+// Safety factor on majorants: covers float rounding of the decode on the GPU
+// (FMA contraction) and of trilinear weights whose sum exceeds 1 by a few ulps.
+constexpr float kMajorantRounding = 1.0f + 1e-5f;
+
+}  // namespace
+
+glm::vec4 BrickGrid::voxel(glm::ivec3 v) const {
+  glm::ivec3 b(v.x >> 3, v.y >> 3, v.z >> 3);
+  glm::uvec3 d = info.brick_dims;
+  if (b.x < 0 || b.y < 0 || b.z < 0 || uint32_t(b.x) >= d.x || uint32_t(b.y) >= d.y || uint32_t(b.z) >= d.z)
+    return glm::vec4(0.0f);
+  const gpu::BrickHeader& h = headers[size_t(b.x) + d.x * (size_t(b.y) + d.y * size_t(b.z))];
+  if (h.voxel_offset == EMBER_BRICK_NO_VOXELS) return h.value_min;
+  uint32_t i = uint32_t((v.x & 7) + 8 * ((v.y & 7) + 8 * (v.z & 7)));
+  glm::vec4 out;
+  for (uint32_t c = 0; c < 4; ++c) {
+    uint32_t w = h.voxel_offset + c * info.words_per_channel;
+    if (storage == EMBER_STORAGE_FLOAT) {
+      std::memcpy(&out[int(c)], &voxels[w + i], 4);
+    } else {
+      uint32_t q = storage == EMBER_STORAGE_U16 ? (voxels[w + (i >> 1)] >> ((i & 1) * 16)) & 0xFFFFu
+                                                : (voxels[w + (i >> 2)] >> ((i & 3) * 8)) & 0xFFu;
+      out[int(c)] = gpu::quant_decode(h.value_min[int(c)], h.value_step[int(c)], q);
+    }
+  }
+  return out;
+}
+
+BrickGrid buildBrickGrid(const VolumeField& field, uint32_t storage, float majorantScale) {
+  BrickGrid g;
+  g.storage = storage;
+  const uint32_t wpc = wordsPerChannel(storage);
+  g.info.words_per_channel = wpc;
+
+  glm::ivec3 bmin(0), bmax(-1);
+  if (!field.bricks.empty()) {
+    bmin = bmax = field.bricks.begin()->first;
+    for (auto& [c, b] : field.bricks) {
+      bmin = glm::min(bmin, c);
+      bmax = glm::max(bmax, c);
+    }
+  }
+  // One empty brick of margin per side: trilinear filtering reaches half a voxel
+  // beyond the outermost voxels, and the DDA needs nothing outside the table.
+  glm::ivec3 tableMin = bmin - 1;
+  glm::ivec3 dims = bmax - bmin + 3;
+  uint64_t count = uint64_t(dims.x) * uint64_t(dims.y) * uint64_t(dims.z);
+  if (count > (uint64_t(1) << 27)) throw std::runtime_error("brick table too large");
+  g.info.brick_dims = glm::uvec3(dims);
+  g.info.brick_count = uint32_t(count);
+  g.originVoxel = tableMin * 8;
+  g.info.bounds_min = glm::vec3(-0.5f);
+  g.info.bounds_max = glm::vec3(dims * 8) - 0.5f;
+  glm::mat4 localFromIndex(1.0f);
+  localFromIndex[3] = glm::vec4(-glm::vec3(g.originVoxel), 1.0f);
+  g.info.index_from_world = localFromIndex * glm::inverse(field.worldFromIndex);
+  glm::vec3 axisLen(glm::length(glm::vec3(field.worldFromIndex[0])), glm::length(glm::vec3(field.worldFromIndex[1])),
+                    glm::length(glm::vec3(field.worldFromIndex[2])));
+  g.info.voxel_world_length = std::min(axisLen.x, std::min(axisLen.y, axisLen.z));
+
+  g.headers.assign(count, gpu::BrickHeader{EMBER_BRICK_NO_VOXELS, 0.0f, 0.0f, 0.0f, glm::vec4(0.0f), glm::vec4(0.0f)});
+  auto idx = [&](glm::ivec3 t) { return size_t(t.x) + size_t(dims.x) * (size_t(t.y) + size_t(dims.y) * size_t(t.z)); };
+  std::vector<float> ownMaxSigma(count, 0.0f), ownMaxEmission(count, 0.0f);
+
+  BrickGridStats& s = g.stats;
+  for (auto& [coord, src] : field.bricks) {
+    glm::ivec3 t = coord - tableMin;
+    gpu::BrickHeader& h = g.headers[idx(t)];
+    if (src.constant || std::all_of(src.voxels.begin(), src.voxels.end(), [&](const glm::vec4& v) { return v == src.voxels[0]; })) {
+      glm::vec4 v = src.constant ? src.value : src.voxels[0];
+      h.value_min = v;
+      h.value_step = glm::vec4(0.0f);
+      h.sigma_t_mean = v.x;
+      ownMaxSigma[idx(t)] = v.x;
+      ownMaxEmission[idx(t)] = gpu::max_component(glm::vec3(v.y, v.z, v.w));
+      for (int c = 0; c < 4; ++c) s.maxValue[c] = std::max(s.maxValue[c], v[c]);
+      continue;
+    }
+    h.voxel_offset = uint32_t(g.voxels.size());
+    g.voxels.resize(g.voxels.size() + 4 * size_t(wpc), 0u);
+    glm::vec4 lo(std::numeric_limits<float>::max()), hi(std::numeric_limits<float>::lowest());
+    for (auto& v : src.voxels) {
+      lo = glm::min(lo, v);
+      hi = glm::max(hi, v);
+    }
+    double sigmaSum = 0.0;
+    float maxSigma = 0.0f, maxEmission = 0.0f;
+    for (uint32_t c = 0; c < 4; ++c) {
+      uint32_t* block = g.voxels.data() + h.voxel_offset + c * wpc;
+      float step = 0.0f;
+      if (storage == EMBER_STORAGE_FLOAT) {
+        h.value_min[int(c)] = 0.0f;
+        h.value_step[int(c)] = 1.0f;
+      } else {
+        step = (hi[int(c)] - lo[int(c)]) / float(quantLevels(storage));
+        h.value_min[int(c)] = lo[int(c)];
+        h.value_step[int(c)] = step;
+      }
+      for (uint32_t i = 0; i < 512; ++i) {
+        float v = src.voxels[i][int(c)];
+        float decoded = v;
+        if (storage == EMBER_STORAGE_FLOAT) {
+          std::memcpy(&block[i], &v, 4);
+        } else {
+          uint32_t q = step > 0.0f ? uint32_t(std::lround((v - lo[int(c)]) / step)) : 0u;
+          q = std::min(q, quantLevels(storage));
+          decoded = gpu::quant_decode(lo[int(c)], step, q);
+          if (storage == EMBER_STORAGE_U16) block[i >> 1] |= q << ((i & 1) * 16);
+          else block[i >> 2] |= q << ((i & 3) * 8);
+        }
+        s.maxQuantisationError[c] = std::max(s.maxQuantisationError[c], std::fabs(decoded - v));
+        s.maxValue[c] = std::max(s.maxValue[c], decoded);
+        if (c == 0) {
+          sigmaSum += decoded;
+          maxSigma = std::max(maxSigma, decoded);
+        } else {
+          maxEmission = std::max(maxEmission, decoded);
+        }
+      }
+    }
+    h.sigma_t_mean = float(sigmaSum / 512.0);
+    ownMaxSigma[idx(t)] = maxSigma;
+    ownMaxEmission[idx(t)] = maxEmission;
+  }
+
+  // A brick's region is [8b-0.5, 8b+7.5]; filtered values there use voxels
+  // 8b-1 .. 8b+8, so the bound is the maximum over the 27 neighbouring bricks.
+  for (int z = 0; z < dims.z; ++z)
+    for (int y = 0; y < dims.y; ++y)
+      for (int x = 0; x < dims.x; ++x) {
+        float ms = 0.0f, me = 0.0f;
+        for (int dz = -1; dz <= 1; ++dz)
+          for (int dy = -1; dy <= 1; ++dy)
+            for (int dx = -1; dx <= 1; ++dx) {
+              glm::ivec3 n(x + dx, y + dy, z + dz);
+              if (glm::any(glm::lessThan(n, glm::ivec3(0))) || glm::any(glm::greaterThanEqual(n, dims))) continue;
+              ms = std::max(ms, ownMaxSigma[idx(n)]);
+              me = std::max(me, ownMaxEmission[idx(n)]);
+            }
+        gpu::BrickHeader& h = g.headers[idx({x, y, z})];
+        h.sigma_t_majorant = ms * kMajorantRounding * majorantScale;
+        h.emission_bound = me * kMajorantRounding;
+        bool empty = h.voxel_offset == EMBER_BRICK_NO_VOXELS && h.value_min == glm::vec4(0.0f);
+        if (h.voxel_offset != EMBER_BRICK_NO_VOXELS) ++s.bricksWithVoxels;
+        else if (empty) ++s.bricksEmpty;
+        else ++s.bricksConstant;
+      }
+  s.bricksTotal = count;
+  s.headerBytes = count * sizeof(gpu::BrickHeader);
+  s.voxelBytes = g.voxels.size() * 4;
+  glm::dvec3 ext = glm::dvec3(field.voxelMax - field.voxelMin + 1);
+  s.denseFloatBytes = field.voxelMax.x >= field.voxelMin.x ? uint64_t(ext.x * ext.y * ext.z * 4.0 * 4.0) : 0;
+  return g;
+}
+
+}  // namespace ember

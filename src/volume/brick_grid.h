@@ -1,0 +1,38 @@
+// Sparse brick grid: the VolumeField compressed for the GPU. One brick per
+// 8^3 voxels (one per OpenVDB leaf); bricks that are constant need no voxel
+// storage; a dense brick table (with one empty brick of margin per side) maps
+// brick coordinates to headers holding the quantisation range and the majorant.
+#pragma once
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "shared/gpu_types.h"
+#include "volume/volume_field.h"
+
+namespace ember {
+
+struct BrickGridStats {
+  uint64_t bricksTotal = 0, bricksWithVoxels = 0, bricksConstant = 0, bricksEmpty = 0;
+  std::array<float, 4> maxQuantisationError{};   // per channel (sigma_t, k_e.rgb), absolute
+  std::array<float, 4> maxValue{};
+  uint64_t headerBytes = 0, voxelBytes = 0;
+  uint64_t denseFloatBytes = 0;   // density + 3 emission channels as dense float over the active bbox
+};
+
+struct BrickGrid {
+  gpu::BrickGridInfo info{};                // index_from_world includes the scene transform
+  std::vector<gpu::BrickHeader> headers;    // brick table, x fastest
+  std::vector<uint32_t> voxels;             // channel blocks of bricks with voxels
+  glm::ivec3 originVoxel{0};                // VDB index of local index (0,0,0)
+  uint32_t storage = 0;
+  BrickGridStats stats;
+
+  // Decoded value of one voxel (local index), as the shader reads it; 0 outside.
+  glm::vec4 voxel(glm::ivec3 local) const;
+};
+
+// `majorantScale` < 1 deliberately breaks the majorant bound (negative-control tests only).
+BrickGrid buildBrickGrid(const VolumeField& field, uint32_t storage, float majorantScale = 1.0f);
+
+}  // namespace ember

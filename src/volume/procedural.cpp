@@ -1,0 +1,127 @@
+#include "volume/procedural.h"
+
+#include <openvdb/openvdb.h>
+#include <openvdb/tools/Prune.h>
+
+#include <cmath>
+#include <unistd.h>
+#include <fmt/format.h>
+
+#include "io/exr.h"
+
+namespace ember {
+namespace {
+
+uint32_t hash3(int x, int y, int z, uint32_t seed) {
+  uint32_t h = uint32_t(x) * 0x8da6b343u ^ uint32_t(y) * 0xd8163841u ^ uint32_t(z) * 0xcb1ab31fu ^ seed * 0x9e3779b9u;
+  h ^= h >> 16;
+  h *= 0x7feb352du;
+  h ^= h >> 15;
+  h *= 0x846ca68bu;
+  h ^= h >> 16;
+  return h;
+}
+
+// Value noise in [-1, 1] with quintic interpolation.
+float valueNoise(float x, float y, float z, uint32_t seed) {
+  int ix = int(std::floor(x)), iy = int(std::floor(y)), iz = int(std::floor(z));
+  float fx = x - float(ix), fy = y - float(iy), fz = z - float(iz);
+  auto q = [](float t) { return t * t * t * (t * (t * 6 - 15) + 10); };
+  float ux = q(fx), uy = q(fy), uz = q(fz);
+  float v = 0.0f;
+  for (int k = 0; k < 8; ++k) {
+    int dx = k & 1, dy = (k >> 1) & 1, dz = (k >> 2) & 1;
+    float r = float(hash3(ix + dx, iy + dy, iz + dz, seed) >> 8) * (2.0f / 16777216.0f) - 1.0f;
+    v += r * (dx ? ux : 1 - ux) * (dy ? uy : 1 - uy) * (dz ? uz : 1 - uz);
+  }
+  return v;
+}
+
+float fbm(float x, float y, float z, uint32_t seed, int octaves) {
+  float s = 0.0f, a = 0.5f, f = 1.0f;
+  for (int o = 0; o < octaves; ++o) {
+    s += a * valueNoise(x * f, y * f, z * f, seed + uint32_t(o) * 101u);
+    a *= 0.5f;
+    f *= 2.03f;
+  }
+  return s;
+}
+
+float smoothstep(float e0, float e1, float x) {
+  float t = std::clamp((x - e0) / (e1 - e0), 0.0f, 1.0f);
+  return t * t * (3 - 2 * t);
+}
+
+void writeGrids(const std::filesystem::path& out, openvdb::GridPtrVec grids) {
+  std::filesystem::path tmp = out.parent_path() / fmt::format(".{}.tmp{}", out.filename().string(), ::getpid());
+  try {
+    openvdb::io::File f(tmp.string());
+    f.write(grids);
+    f.close();
+  } catch (const std::exception& e) {
+    std::error_code ec;
+    std::filesystem::remove(tmp, ec);
+    throw OutputError(fmt::format("{}: cannot write VDB ({})", out.string(), e.what()));
+  }
+  std::filesystem::rename(tmp, out);
+}
+
+}  // namespace
+
+void writeExplosionVdb(const std::filesystem::path& out, const ExplosionParams& p) {
+  openvdb::initialize();
+  const int n = p.resolution;
+  const float voxel = 2.4f / float(n);  // the cube [-1.2, 1.2]^3 in world units
+  auto density = openvdb::FloatGrid::create(0.0f);
+  auto temperature = openvdb::FloatGrid::create(0.0f);
+  auto xf = openvdb::math::Transform::createLinearTransform(voxel);
+  density->setTransform(xf);
+  temperature->setTransform(xf->copy());
+  density->setName("density");
+  temperature->setName("temperature");
+  density->setGridClass(openvdb::GRID_FOG_VOLUME);
+  auto da = density->getAccessor();
+  auto ta = temperature->getAccessor();
+  const int h = n / 2;
+  for (int k = -h; k < n - h; ++k)
+    for (int j = -h; j < n - h; ++j)
+      for (int i = -h; i < n - h; ++i) {
+        float x = float(i) * voxel, y = float(j) * voxel, z = float(k) * voxel;
+        float r = std::sqrt(x * x + y * y + z * z);
+        if (r > 1.2f) continue;
+        // Billowing surface: large-scale displacement plus finer detail.
+        float disp = 0.22f * fbm(2.2f * x, 2.2f * y, 2.2f * z, p.seed, 4);
+        float radius = 0.78f + disp;
+        float inside = smoothstep(radius + 0.06f, radius - 0.04f, r);
+        if (inside <= 0.0f) continue;
+        float detail = 0.5f + 0.5f * fbm(6.0f * x, 6.0f * y, 6.0f * z, p.seed + 17u, 3);
+        // Thin hot core, denser smoky rim.
+        float rim = smoothstep(0.25f * radius, 0.9f * radius, r);
+        float d = inside * (0.15f + 0.85f * rim) * (0.4f + 0.9f * detail);
+        float heat = std::sqrt(std::clamp(1.0f - r / (0.95f * radius), 0.0f, 1.0f));
+        float t = 3000.0f * heat * (0.7f + 0.4f * detail);
+        openvdb::Coord c(i, j, k);
+        if (d > 1e-4f) da.setValue(c, d);
+        if (t > 1.0f) ta.setValue(c, t);
+      }
+  openvdb::tools::prune(density->tree());
+  openvdb::tools::prune(temperature->tree());
+  writeGrids(out, {density, temperature});
+}
+
+void writeBoxVdb(const std::filesystem::path& out, const BoxParams& p) {
+  openvdb::initialize();
+  auto density = openvdb::FloatGrid::create(0.0f);
+  auto emission = openvdb::FloatGrid::create(0.0f);
+  auto xf = openvdb::math::Transform::createLinearTransform(p.voxelSize);
+  density->setTransform(xf);
+  emission->setTransform(xf->copy());
+  density->setName("density");
+  emission->setName("emission");
+  openvdb::CoordBBox box(openvdb::Coord(0), openvdb::Coord(p.size - 1));
+  density->tree().denseFill(box, p.density, true);
+  emission->tree().denseFill(box, p.emission, true);
+  writeGrids(out, {density, emission});
+}
+
+}  // namespace ember

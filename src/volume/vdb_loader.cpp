@@ -1,0 +1,231 @@
+#include "volume/vdb_loader.h"
+
+#include <fmt/format.h>
+#include <openvdb/openvdb.h>
+
+#include <cmath>
+#include <limits>
+#include <mutex>
+
+#include "volume/blackbody.h"
+
+namespace ember {
+namespace {
+
+void initOpenVdb() {
+  static std::once_flag once;
+  std::call_once(once, [] { openvdb::initialize(); });
+}
+
+openvdb::io::File openFile(const std::filesystem::path& file) {
+  std::error_code ec;
+  if (!std::filesystem::exists(file, ec)) throw InputError(file.string() + ": VDB file not found");
+  if (std::filesystem::is_directory(file, ec)) throw InputError(file.string() + ": is a directory, not a VDB file");
+  initOpenVdb();
+  openvdb::io::File f(file.string());
+  try {
+    f.open(false);
+  } catch (const std::exception& e) {
+    throw InputError(fmt::format("{}: not a readable VDB file ({})", file.string(), e.what()));
+  }
+  return f;
+}
+
+glm::mat4 toGlm(const openvdb::Mat4d& m) {
+  // OpenVDB multiplies row vectors (v' = v M); glm column vectors (v' = G v): G = M^T,
+  // which in glm's column-major indexing is G[i][j] = M(i, j).
+  glm::mat4 g;
+  for (int i = 0; i < 4; ++i)
+    for (int j = 0; j < 4; ++j) g[i][j] = float(m(i, j));
+  return g;
+}
+
+struct Channel {
+  openvdb::FloatGrid::Ptr grid;
+  std::string name;
+};
+
+Channel readFloatGrid(openvdb::io::File& f, const std::filesystem::path& file, const std::string& name,
+                      const std::string& field) {
+  std::vector<std::string> names;
+  for (auto it = f.beginName(); it != f.endName(); ++it) names.push_back(it.gridName());
+  bool found = false;
+  for (auto& n : names) found = found || n == name;
+  if (!found) {
+    std::string list;
+    for (auto& n : names) list += (list.empty() ? "\"" : ", \"") + n + "\"";
+    throw InputError(fmt::format("{}: no grid named \"{}\" ({}; found: {})", file.string(), name, field,
+                                 list.empty() ? "no grids" : list));
+  }
+  openvdb::GridBase::Ptr base;
+  try {
+    base = f.readGrid(name);
+  } catch (const std::exception& e) {
+    throw InputError(fmt::format("{}: grid \"{}\" cannot be read ({})", file.string(), name, e.what()));
+  }
+  auto grid = openvdb::gridPtrCast<openvdb::FloatGrid>(base);
+  if (!grid)
+    throw InputError(fmt::format("{}: grid \"{}\" ({}) has type {}, must be a float grid", file.string(), name, field,
+                                 base->valueType()));
+  if (!grid->transform().isLinear())
+    throw InputError(fmt::format("{}: grid \"{}\" has a non-linear (frustum) transform, which ember does not support",
+                                 file.string(), name));
+  return {grid, name};
+}
+
+// Values of one grid over the 512 voxels of brick `b` (x fastest), or a constant.
+bool fetchBrick(const openvdb::FloatGrid& grid, const openvdb::Coord& origin, std::vector<float>& out, float& constant) {
+  const auto* leaf = grid.tree().probeConstLeaf(origin);
+  if (!leaf) {
+    constant = grid.tree().getValue(origin);  // tile or background: constant over the brick
+    return false;
+  }
+  out.resize(512);
+  // OpenVDB leaf offset = x << 6 | y << 3 | z; bricks are x-fastest.
+  for (int x = 0; x < 8; ++x)
+    for (int y = 0; y < 8; ++y)
+      for (int z = 0; z < 8; ++z) out[size_t(x + 8 * (y + 8 * z))] = leaf->getValue(unsigned(x << 6 | y << 3 | z));
+  return true;
+}
+
+}  // namespace
+
+std::vector<GridSummary> listVdbGrids(const std::filesystem::path& file) {
+  auto f = openFile(file);
+  std::vector<GridSummary> out;
+  openvdb::GridPtrVecPtr grids;
+  try {
+    grids = f.getGrids();
+  } catch (const std::exception& e) {
+    throw InputError(fmt::format("{}: grids cannot be read ({})", file.string(), e.what()));
+  }
+  for (auto& g : *grids) {
+    GridSummary s;
+    s.name = g->getName();
+    s.type = g->valueType();
+    auto bb = g->evalActiveVoxelBoundingBox();
+    s.voxelMin = {bb.min().x(), bb.min().y(), bb.min().z()};
+    s.voxelMax = {bb.max().x(), bb.max().y(), bb.max().z()};
+    s.activeVoxels = g->activeVoxelCount();
+    if (auto fg = openvdb::gridPtrCast<openvdb::FloatGrid>(g)) s.leafNodes = fg->tree().leafCount();
+    out.push_back(s);
+  }
+  return out;
+}
+
+VolumeField loadVolumeField(const VolumeSpec& spec, const std::function<void(const std::string&)>& warn) {
+  const std::filesystem::path& file = spec.file;
+  auto f = openFile(file);
+  VolumeField field;
+  for (auto it = f.beginName(); it != f.endName(); ++it) field.gridNames.push_back(it.gridName());
+  field.fileBytes = std::filesystem::file_size(file);
+
+  Channel density = readFloatGrid(f, file, spec.densityGrid, "volume.density_grid");
+  Channel emission;
+  const EmissionSpec& em = spec.emission;
+  if (em.mode != EmissionMode::None)
+    emission = readFloatGrid(f, file, em.grid,
+                             em.mode == EmissionMode::Grid ? "volume.emission.grid" : "volume.emission.temperature_grid");
+  if (emission.grid && !(emission.grid->transform() == density.grid->transform()))
+    throw InputError(fmt::format("{}: grids \"{}\" and \"{}\" have different transforms (resampling is not supported)",
+                                 file.string(), density.name, emission.name));
+
+  field.worldFromIndex = spec.worldFromVdbWorld *
+                         toGlm(density.grid->transform().baseMap()->getAffineMap()->getMat4());
+
+  // Union of the brick topologies of both grids: every leaf and every non-zero tile.
+  openvdb::CoordBBox bbox = density.grid->evalActiveVoxelBoundingBox();
+  if (emission.grid) bbox.expand(emission.grid->evalActiveVoxelBoundingBox());
+  if (bbox.empty())
+    throw InputError(fmt::format("{}: grid \"{}\" has no active voxels (an empty volume renders black)", file.string(),
+                                 density.name));
+  field.voxelMin = {bbox.min().x(), bbox.min().y(), bbox.min().z()};
+  field.voxelMax = {bbox.max().x(), bbox.max().y(), bbox.max().z()};
+
+  // Blackbody table at 1 K steps up to the hottest voxel, normalised so that
+  // reference_kelvin has luminance 1.
+  std::vector<glm::vec3> bbTable;
+  float kelvinMax = 0.0f;
+  if (em.mode == EmissionMode::Blackbody) {
+    float lo, hi;
+    emission.grid->evalMinMax(lo, hi);
+    if (!std::isfinite(hi) || !std::isfinite(lo))
+      throw InputError(fmt::format("{}: grid \"{}\" holds NaN or infinite values", file.string(), emission.name));
+    kelvinMax = std::max(0.0f, hi * em.temperatureScale + em.temperatureOffset);
+    if (kelvinMax > 1e6f)
+      throw InputError(fmt::format("{}: grid \"{}\" reaches {} K (volume.emission.temperature_scale too large?)",
+                                   file.string(), emission.name, kelvinMax));
+    double norm = 1.0 / blackbodyLuminance(em.referenceKelvin);
+    bbTable.resize(size_t(std::ceil(kelvinMax)) + 2);
+    for (size_t k = 0; k < bbTable.size(); ++k) bbTable[k] = blackbodyRgb(double(k)) * float(norm);
+  }
+  auto kE = [&](float g) -> glm::vec3 {
+    if (em.mode == EmissionMode::Grid) return std::max(g, 0.0f) * em.scale * em.color;
+    if (em.mode == EmissionMode::Blackbody) {
+      float k = std::clamp(g * em.temperatureScale + em.temperatureOffset, 0.0f, kelvinMax);
+      size_t i = size_t(k);
+      float fr = k - float(i);
+      return em.scale * ((1.0f - fr) * bbTable[i] + fr * bbTable[std::min(i + 1, bbTable.size() - 1)]);
+    }
+    return glm::vec3(0.0f);
+  };
+
+  uint64_t negative = 0, nonFinite = 0, negativeEmission = 0;
+  float mostNegative = 0.0f;
+  std::string nonFiniteGrid;
+  std::vector<float> dv, ev;
+  openvdb::Coord lo = bbox.min(), hi = bbox.max();
+  auto floor8 = [](int v) { return v >= 0 ? v / 8 : -((-v + 7) / 8); };
+  for (int bz = floor8(lo.z()); bz <= floor8(hi.z()); ++bz)
+    for (int by = floor8(lo.y()); by <= floor8(hi.y()); ++by)
+      for (int bx = floor8(lo.x()); bx <= floor8(hi.x()); ++bx) {
+        openvdb::Coord origin(bx * 8, by * 8, bz * 8);
+        float dc = 0.0f, ec = 0.0f;
+        bool dLeaf = fetchBrick(*density.grid, origin, dv, dc);
+        bool eLeaf = emission.grid ? fetchBrick(*emission.grid, origin, ev, ec) : false;
+        auto densityAt = [&](size_t i) { return dLeaf ? dv[i] : dc; };
+        auto emissionAt = [&](size_t i) { return eLeaf ? ev[i] : ec; };
+        auto channels = [&](size_t i) {
+          float d = densityAt(i), e = emissionAt(i);
+          if (!std::isfinite(d) || !std::isfinite(e)) {
+            ++nonFinite;
+            if (nonFiniteGrid.empty()) nonFiniteGrid = !std::isfinite(d) ? density.name : emission.name;
+            return glm::vec4(0.0f);
+          }
+          if (d < 0.0f) {
+            ++negative;
+            mostNegative = std::min(mostNegative, d);
+            d = 0.0f;
+          }
+          if (em.mode == EmissionMode::Grid && e < 0.0f) ++negativeEmission;
+          return glm::vec4(d * spec.sigmaTScale, kE(e));
+        };
+        SourceBrick b;
+        if (!dLeaf && !eLeaf) {
+          b.constant = true;
+          b.value = channels(0);
+          if (b.value == glm::vec4(0.0f)) continue;
+        } else {
+          b.voxels.resize(512);
+          bool any = false;
+          for (size_t i = 0; i < 512; ++i) {
+            b.voxels[i] = channels(i);
+            any = any || b.voxels[i] != glm::vec4(0.0f);
+          }
+          if (!any) continue;
+        }
+        field.bricks.emplace(glm::ivec3(bx, by, bz), std::move(b));
+      }
+  if (nonFinite)
+    throw InputError(fmt::format("{}: grid \"{}\" holds {} NaN or infinite voxel values", file.string(), nonFiniteGrid,
+                                 nonFinite));
+  if (negative)
+    warn(fmt::format("{}: clamped {} negative voxel values of grid \"{}\" to 0 (most negative: {:g})", file.string(),
+                     negative, density.name, mostNegative));
+  if (negativeEmission)
+    warn(fmt::format("{}: clamped {} negative voxel values of grid \"{}\" to 0", file.string(), negativeEmission,
+                     emission.name));
+  return field;
+}
+
+}  // namespace ember

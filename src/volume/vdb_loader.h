@@ -1,0 +1,26 @@
+// OpenVDB file -> VolumeField: reads the density grid and the emission (or
+// temperature) grid of a scene, maps them to sigma_t and k_e, and validates
+// them (missing grids, non-finite voxels, negative densities).
+#pragma once
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "scene/scene.h"
+#include "volume/volume_field.h"
+
+namespace ember {
+
+struct GridSummary {
+  std::string name, type;
+  glm::ivec3 voxelMin{0}, voxelMax{-1};
+  uint64_t activeVoxels = 0, leafNodes = 0;
+};
+
+// Grids of a VDB file (name, value type, active bounding box).
+std::vector<GridSummary> listVdbGrids(const std::filesystem::path& file);
+
+// `warn` receives warnings (one line each, e.g. clamped negative densities).
+VolumeField loadVolumeField(const VolumeSpec& spec, const std::function<void(const std::string&)>& warn);
+
+}  // namespace ember

@@ -1,0 +1,32 @@
+#include "volume/volume_field.h"
+
+namespace ember {
+
+VolumeField makeVolumeField(glm::ivec3 dims, const std::function<glm::vec4(glm::ivec3)>& value,
+                            const glm::mat4& worldFromIndex) {
+  VolumeField f;
+  f.worldFromIndex = worldFromIndex;
+  f.voxelMin = glm::ivec3(0);
+  f.voxelMax = dims - 1;
+  glm::ivec3 nb = (dims + 7) / 8;
+  for (int bz = 0; bz < nb.z; ++bz)
+    for (int by = 0; by < nb.y; ++by)
+      for (int bx = 0; bx < nb.x; ++bx) {
+        SourceBrick b;
+        b.voxels.resize(512);
+        bool any = false;
+        for (int z = 0; z < 8; ++z)
+          for (int y = 0; y < 8; ++y)
+            for (int x = 0; x < 8; ++x) {
+              glm::ivec3 v(bx * 8 + x, by * 8 + y, bz * 8 + z);
+              glm::vec4 s(0.0f);
+              if (v.x < dims.x && v.y < dims.y && v.z < dims.z) s = value(v);
+              b.voxels[size_t(x + 8 * (y + 8 * z))] = s;
+              any = any || s != glm::vec4(0.0f);
+            }
+        if (any) f.bricks.emplace(glm::ivec3(bx, by, bz), std::move(b));
+      }
+  return f;
+}
+
+}  // namespace ember
