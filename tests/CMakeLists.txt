@@ -1,1 +1,44 @@
+include(GoogleTest)
 
+# CPU-only tests.
+add_executable(ember_unit_tests
+  unit/gpu_types_test.cpp
+  unit/brick_grid_test.cpp
+  unit/scene_test.cpp
+  unit/rng_test.cpp)
+target_link_libraries(ember_unit_tests PRIVATE ember_core GTest::gtest_main)
+gtest_discover_tests(ember_unit_tests DISCOVERY_MODE PRE_TEST PROPERTIES LABELS unit TIMEOUT 120)
+
+# Tests on the Vulkan device (lavapipe in CI) with validation on: any
+# validation message fails the test. Environment goes through the emulator
+# because gtest_discover_tests keeps only one ENVIRONMENT entry on CMake 3.25.
+add_executable(ember_gpu_tests
+  gpu/canary_test.cpp
+  gpu/estimator_test.cpp
+  gpu/determinism_test.cpp
+  support/gpu_fixture.cpp)
+target_include_directories(ember_gpu_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(ember_gpu_tests PRIVATE ember_core GTest::gtest_main)
+set_target_properties(ember_gpu_tests PROPERTIES
+  CROSSCOMPILING_EMULATOR "${CMAKE_COMMAND};-E;env;EMBER_VALIDATION=1;LP_NUM_THREADS=2")
+gtest_discover_tests(ember_gpu_tests DISCOVERY_MODE PRE_TEST PROPERTIES LABELS gpu TIMEOUT 600)
+
+# Volumes and scenes the CLI tests use, made by the ember binary itself.
+add_executable(ember_make_test_vdbs support/make_test_vdbs.cpp)
+target_link_libraries(ember_make_test_vdbs PRIVATE ember_core)
+set(EMBER_TEST_SCENES ${CMAKE_BINARY_DIR}/test-scenes)
+add_test(NAME make_test_scenes
+  COMMAND ${CMAKE_COMMAND} -DEMBER=$<TARGET_FILE:ember> -DMAKE_VDBS=$<TARGET_FILE:ember_make_test_vdbs>
+          -DSRC=${CMAKE_SOURCE_DIR} -DOUT=${EMBER_TEST_SCENES} -P ${CMAKE_CURRENT_SOURCE_DIR}/support/make_test_scenes.cmake)
+set_tests_properties(make_test_scenes PROPERTIES FIXTURES_SETUP test_scenes LABELS cli TIMEOUT 300)
+
+add_executable(ember_cli_tests cli/bad_input_test.cpp cli/render_test.cpp)
+target_link_libraries(ember_cli_tests PRIVATE ember_core GTest::gtest_main)
+target_compile_definitions(ember_cli_tests PRIVATE
+  EMBER_BINARY="$<TARGET_FILE:ember>"
+  EMBER_TEST_SCENES="${EMBER_TEST_SCENES}"
+  EMBER_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
+set_target_properties(ember_cli_tests PROPERTIES
+  CROSSCOMPILING_EMULATOR "${CMAKE_COMMAND};-E;env;EMBER_VALIDATION=1;LP_NUM_THREADS=2")
+gtest_discover_tests(ember_cli_tests DISCOVERY_MODE PRE_TEST
+  PROPERTIES LABELS cli TIMEOUT 600 FIXTURES_REQUIRED test_scenes)

@@ -15,3 +15,13 @@ struct ImageMetrics {
 ImageMetrics compareImages(const Image& a, const Image& b);
 
 }  // namespace ember
+
+namespace ember {
+
+// Per-pixel z-test of two images that carry the variance of their pixel means:
+// a pixel fails when any channel has |a - b| > z * sqrt(var_a + var_b). Pixels
+// where both variances are 0 fail only if the values differ. Returns the
+// fraction of pixels that fail.
+double zTestFailFraction(const Image& a, const Image& b, double z);
+
+}  // namespace ember

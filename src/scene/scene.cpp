@@ -80,7 +80,11 @@ class Reader {
   template <class F>
   uint32_t enumeration(const std::string& k, uint32_t def, F parse) {
     if (!has(k)) return def;
-    return parse(key(k), string(k, ""));
+    try {
+      return parse(key(k), string(k, ""));
+    } catch (const InputError& e) {
+      fail(e.what());
+    }
   }
 
  private:

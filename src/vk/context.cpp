@@ -118,13 +118,19 @@ Context::Context(const ContextOptions& options) {
     if (families[i].queueFlags & vk::QueueFlagBits::eCompute) { queueFamily_ = i; found = true; break; }
   if (!found) throw std::runtime_error(deviceName_ + ": no compute queue");
 
-  auto features = physical_.getFeatures2<vk::PhysicalDeviceFeatures2, vk::PhysicalDeviceVulkan12Features>();
+  auto features = physical_.getFeatures2<vk::PhysicalDeviceFeatures2, vk::PhysicalDeviceVulkan12Features,
+                                        vk::PhysicalDeviceVulkan13Features>();
+  if (!features.get<vk::PhysicalDeviceVulkan13Features>().maintenance4)
+    throw std::runtime_error(deviceName_ + ": maintenance4 (Vulkan 1.3) is required");
   if (!features.get<vk::PhysicalDeviceFeatures2>().features.shaderFloat64)
     throw std::runtime_error(deviceName_ + ": shaderFloat64 is required (film accumulation in double)");
   if (!features.get<vk::PhysicalDeviceVulkan12Features>().scalarBlockLayout)
     throw std::runtime_error(deviceName_ + ": scalarBlockLayout is required");
 
-  vk::StructureChain<vk::PhysicalDeviceFeatures2, vk::PhysicalDeviceVulkan12Features> enabled;
+  vk::StructureChain<vk::PhysicalDeviceFeatures2, vk::PhysicalDeviceVulkan12Features, vk::PhysicalDeviceVulkan13Features>
+      enabled;
+  // glslang emits LocalSizeId for Vulkan 1.3 targets, which needs maintenance4 (core in 1.3).
+  enabled.get<vk::PhysicalDeviceVulkan13Features>().maintenance4 = VK_TRUE;
   enabled.get<vk::PhysicalDeviceFeatures2>().features.shaderFloat64 = VK_TRUE;
   enabled.get<vk::PhysicalDeviceVulkan12Features>().scalarBlockLayout = VK_TRUE;
   float priority = 1.0f;

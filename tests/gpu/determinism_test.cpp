@@ -1,0 +1,59 @@
+// Counter-based random numbers: the image depends on the seed only, not on how
+// samples are split into submits.
+#include <cstring>
+
+#include <glm/gtc/matrix_transform.hpp>
+
+#include "support/gpu_fixture.h"
+#include "volume/brick_grid.h"
+
+using namespace ember;
+using ember::test::GpuTest;
+
+namespace {
+
+BrickGrid blob() {
+  return buildBrickGrid(makeVolumeField(glm::ivec3(20), [](glm::ivec3 v) {
+    float r = glm::length(glm::vec3(v) - 9.5f);
+    float d = r < 9 ? 20.0f * (1 - r / 9) : 0.0f;
+    return glm::vec4(d, 0.5f * d, 0.2f * d, 0.1f * d);
+  }, glm::scale(glm::mat4(1.0f), glm::vec3(0.1f))), EMBER_STORAGE_U16);
+}
+
+RenderSettings settings(uint32_t seed) {
+  RenderSettings s;
+  s.width = 24;
+  s.height = 20;
+  s.camera.position = {1.0f, 1.2f, 4.0f};
+  s.camera.lookAt = {1.0f, 1.0f, 1.0f};
+  s.estimator = EMBER_ESTIMATOR_COMBINED;
+  s.seed = seed;
+  return s;
+}
+
+bool sameFilm(const Renderer& a, const Renderer& b) {
+  size_t n = size_t(a.settings().width) * a.settings().height * sizeof(gpu::FilmPixel);
+  return std::memcmp(a.filmPixels(), b.filmPixels(), n) == 0;
+}
+
+}  // namespace
+
+TEST_F(GpuTest, SameSeedGivesIdenticalImage) {
+  BrickGrid g = blob();
+  Renderer a(test::gpuContext(), g, settings(5)), b(test::gpuContext(), g, settings(5)), c(test::gpuContext(), g, settings(6));
+  a.renderSamples(0, 8);
+  b.renderSamples(0, 8);
+  c.renderSamples(0, 8);
+  EXPECT_TRUE(sameFilm(a, b));
+  EXPECT_FALSE(sameFilm(a, c));
+  EXPECT_GT(test::filmMean(a), 0.0);
+}
+
+TEST_F(GpuTest, TwoPassesOfEightEqualOnePassOfSixteen) {
+  BrickGrid g = blob();
+  Renderer one(test::gpuContext(), g, settings(9)), two(test::gpuContext(), g, settings(9));
+  one.renderSamples(0, 16);
+  two.renderSamples(0, 8);
+  two.renderSamples(8, 8);
+  EXPECT_TRUE(sameFilm(one, two));
+}

@@ -1,0 +1,172 @@
+// Unbiasedness of the segment estimators against exact values (estimators.md,
+// "What tests can check"). Each case renders K independent runs (seeds) of a
+// small orthographic film in which every pixel sees the same exact radiance;
+// the mean of the runs must lie within 4 standard errors (from the runs' own
+// spread) of the exact value. A float term covers float32 evaluation (below).
+#include <cmath>
+#include <functional>
+#include <numeric>
+#include <vector>
+
+#include <glm/gtc/matrix_transform.hpp>
+
+#include "support/gpu_fixture.h"
+#include "volume/brick_grid.h"
+
+using namespace ember;
+using ember::test::GpuTest;
+
+namespace {
+
+constexpr int kRuns = 16;
+constexpr uint32_t kSpp = 16;
+constexpr int kN = 32;                    // voxels along each axis
+constexpr double kH = 1.0 / kN;           // world size of a voxel
+
+struct Profile {                          // per-voxel values along z (the ray axis)
+  std::function<double(int)> sigmaT;      // 1/world unit
+  std::function<double(int)> kE;          // channel 0 of k_e
+};
+
+VolumeField profileField(const Profile& p) {
+  return makeVolumeField(glm::ivec3(kN), [&](glm::ivec3 v) {
+    double ke = p.kE(v.z);
+    return glm::vec4(float(p.sigmaT(v.z)), float(ke), float(0.5 * ke), float(0.25 * ke));
+  }, glm::scale(glm::mat4(1.0f), glm::vec3(float(kH))));
+}
+
+// Nearest filter: per-voxel closed form, the ray crossing voxels kN-1 .. 0.
+double exactNearest(const Profile& p) {
+  double L = 0, T = 1;
+  for (int k = kN - 1; k >= 0; --k) {
+    double s = p.sigmaT(k), e = p.kE(k);
+    L += T * (s > 0 ? e / s * -std::expm1(-s * kH) : e * kH);
+    T *= std::exp(-s * kH);
+  }
+  return L;
+}
+
+// Trilinear filter: along z the field is linear between voxel centres (zero at
+// the centres -1 and kN); composite Simpson in double, far below float error.
+double exactTrilinear(const Profile& p) {
+  auto val = [&](const std::function<double(int)>& f, int k) { return k < 0 || k >= kN ? 0.0 : f(k); };
+  auto lerp = [&](const std::function<double(int)>& f, double z) {
+    int k = int(std::floor(z));
+    double t = z - k;
+    return (1 - t) * val(f, k) + t * val(f, k + 1);
+  };
+  const int steps = 400;  // per cell, even
+  double L = 0, depth = 0;
+  for (int cell = kN - 1; cell >= -1; --cell) {   // z from kN down to -1, index units
+    double z0 = cell + 1, dz = 1.0 / steps;
+    std::vector<double> tau(steps + 1), f(steps + 1);
+    for (int i = 0; i <= steps; ++i) {
+      double z = z0 - i * dz;
+      f[size_t(i)] = lerp(p.kE, z);
+    }
+    // Optical depth is the integral of a linear function: exact trapezoid.
+    for (int i = 0; i <= steps; ++i) {
+      if (i > 0) depth += 0.5 * (lerp(p.sigmaT, z0 - (i - 1) * dz) + lerp(p.sigmaT, z0 - i * dz)) * dz * kH;
+      tau[size_t(i)] = depth;
+    }
+    for (int i = 0; i <= steps; ++i) {
+      double w = (i == 0 || i == steps) ? 1 : (i % 2 ? 4 : 2);
+      L += w * f[size_t(i)] * std::exp(-tau[size_t(i)]) * dz * kH / 3.0;
+    }
+  }
+  return L;
+}
+
+RenderSettings orthoSettings(uint32_t estimator, uint32_t filter, uint32_t weight, uint32_t seed) {
+  RenderSettings s;
+  s.width = s.height = 16;
+  double c = (kN - 1) * 0.5 * kH;  // centre of the box in world space
+  s.camera.position = glm::vec3(float(c), float(c), 3.0f);
+  s.camera.lookAt = glm::vec3(float(c), float(c), 0.0f);
+  s.camera.projection = EMBER_PROJECTION_ORTHOGRAPHIC;
+  s.camera.orthoHeight = 0.5f;     // rays stay a quarter of the box away from its sides
+  s.estimator = estimator;
+  s.filter = filter;
+  s.combinedWeight = weight;
+  s.seed = seed;
+  return s;
+}
+
+struct RunStats {
+  double mean = 0, standardError = 0;
+};
+
+RunStats runMany(const BrickGrid& grid, uint32_t estimator, uint32_t filter, uint32_t weight) {
+  std::vector<double> means;
+  for (int r = 0; r < kRuns; ++r) {
+    Renderer ren(test::gpuContext(), grid, orthoSettings(estimator, filter, weight, 1000u + uint32_t(r)));
+    ren.renderSamples(0, kSpp);
+    EXPECT_EQ(ren.totals().nonFinite, 0u);
+    means.push_back(test::filmMean(ren));
+  }
+  RunStats s;
+  s.mean = std::accumulate(means.begin(), means.end(), 0.0) / kRuns;
+  double var = 0;
+  for (double m : means) var += (m - s.mean) * (m - s.mean);
+  s.standardError = std::sqrt(var / (kRuns - 1) / kRuns);
+  return s;
+}
+
+// float32 evaluation: a sample sums at most ~3 kN pieces, each with a few
+// roundings of relative size 2^-24; 16 roundings per piece bound it.
+double floatTolerance(double exact) { return 3.0 * kN * 16.0 * std::ldexp(1.0, -24) * std::fabs(exact); }
+
+struct Config {
+  uint32_t estimator, weight;
+  const char* name;
+};
+const Config kConfigs[] = {{EMBER_ESTIMATOR_POINT, 0, "point"},
+                           {EMBER_ESTIMATOR_LINE, 0, "line"},
+                           {EMBER_ESTIMATOR_COMBINED, EMBER_WEIGHT_MAJORANT, "combined/majorant"},
+                           {EMBER_ESTIMATOR_COMBINED, EMBER_WEIGHT_LOCAL, "combined/local"}};
+
+void expectUnbiased(const Profile& p, uint32_t filter, double exact) {
+  for (uint32_t storage : {uint32_t(EMBER_STORAGE_FLOAT)}) {
+    BrickGrid grid = buildBrickGrid(profileField(p), storage);
+    for (const Config& c : kConfigs) {
+      RunStats s = runMany(grid, c.estimator, filter, c.weight);
+      double tol = 4.0 * s.standardError + floatTolerance(exact);
+      EXPECT_NEAR(s.mean, exact, tol) << c.name << ": standard error " << s.standardError;
+    }
+  }
+}
+
+const Profile kHomogeneous{[](int) { return 2.0; }, [](int) { return 1.0; }};
+const Profile kDenseHomogeneous{[](int) { return 40.0; }, [](int) { return 3.0; }};
+const Profile kOneAxis{[](int k) { return 0.5 + 3.0 * (1.0 + std::sin(0.7 * k)); },
+                       [](int k) { return k % 4 == 0 ? 4.0 : 0.5 + 0.1 * k; }};
+
+}  // namespace
+
+TEST_F(GpuTest, HomogeneousBoxMatchesClosedForm) {
+  // L = (k_e / sigma_t)(1 - exp(-sigma_t d)) with d = 1.
+  double exact = 1.0 / 2.0 * -std::expm1(-2.0);
+  EXPECT_NEAR(exactNearest(kHomogeneous), exact, 1e-12);
+  expectUnbiased(kHomogeneous, EMBER_FILTER_NEAREST, exact);
+}
+
+TEST_F(GpuTest, DenseHomogeneousBoxMatchesClosedForm) {
+  expectUnbiased(kDenseHomogeneous, EMBER_FILTER_NEAREST, 3.0 / 40.0 * -std::expm1(-40.0));
+}
+
+TEST_F(GpuTest, OneAxisVolumeNearestMatchesPerVoxelSum) {
+  expectUnbiased(kOneAxis, EMBER_FILTER_NEAREST, exactNearest(kOneAxis));
+}
+
+TEST_F(GpuTest, OneAxisVolumeTrilinearMatchesQuadrature) {
+  expectUnbiased(kOneAxis, EMBER_FILTER_TRILINEAR, exactTrilinear(kOneAxis));
+}
+
+// Negative control: a majorant below sigma_t biases delta tracking, and the
+// test above must be able to see it.
+TEST_F(GpuTest, MajorantBelowDensityIsDetected) {
+  BrickGrid grid = buildBrickGrid(profileField(kHomogeneous), EMBER_STORAGE_FLOAT, 0.5f);
+  double exact = 1.0 / 2.0 * -std::expm1(-2.0);
+  RunStats s = runMany(grid, EMBER_ESTIMATOR_POINT, EMBER_FILTER_NEAREST, 0);
+  EXPECT_GT(std::fabs(s.mean - exact), 4.0 * s.standardError + floatTolerance(exact));
+}

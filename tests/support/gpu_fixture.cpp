@@ -1,0 +1,21 @@
+#include "support/gpu_fixture.h"
+
+namespace ember::test {
+
+const vkx::Context& gpuContext() {
+  static vkx::Context ctx;
+  return ctx;
+}
+
+double filmMean(const Renderer& r) {
+  const gpu::FilmPixel* f = r.filmPixels();
+  size_t n = size_t(r.settings().width) * r.settings().height;
+  double sum = 0, count = 0;
+  for (size_t i = 0; i < n; ++i) {
+    sum += f[i].sum[0];
+    count += f[i].samples;
+  }
+  return sum / count;
+}
+
+}  // namespace ember::test

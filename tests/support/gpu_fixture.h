@@ -1,0 +1,27 @@
+// Shared set-up of GPU tests: one Vulkan context per test binary, validation on
+// (EMBER_VALIDATION=1 from ctest), and a check that no validation message appeared.
+#pragma once
+#include <gtest/gtest.h>
+
+#include "render/renderer.h"
+#include "vk/context.h"
+
+namespace ember::test {
+
+const vkx::Context& gpuContext();
+
+class GpuTest : public ::testing::Test {
+ protected:
+  void SetUp() override { messagesBefore_ = vkx::validationMessageCount(); }
+  void TearDown() override {
+    EXPECT_EQ(vkx::validationMessageCount(), messagesBefore_) << "Vulkan validation reported problems";
+  }
+
+ private:
+  uint32_t messagesBefore_ = 0;
+};
+
+// Mean over all pixels and samples of channel 0 of a rendered film.
+double filmMean(const Renderer& r);
+
+}  // namespace ember::test

@@ -1,0 +1,150 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <random>
+
+#include "shared/bindings.h"
+#include "shared/sampling.h"
+#include "volume/brick_grid.h"
+#include "volume/procedural.h"
+#include "volume/vdb_loader.h"
+
+using namespace ember;
+
+namespace {
+
+// A sparse, non-negative test field with smooth and discontinuous parts and a
+// constant region, on voxels [0, 40)^3 (not a multiple of 8).
+VolumeField testField() {
+  return makeVolumeField(glm::ivec3(40, 36, 33), [](glm::ivec3 v) {
+    glm::vec3 p(v);
+    float r = glm::length(p - glm::vec3(20, 18, 16));
+    if (r > 15) return glm::vec4(0.0f);
+    if (v.x < 8 && v.y < 8 && v.z < 8) return glm::vec4(3.0f, 1.0f, 1.0f, 1.0f);
+    float s = 5.0f * (1.0f + std::sin(0.7f * p.x) * std::cos(0.3f * p.y)) + (v.z % 5 == 0 ? 7.0f : 0.0f);
+    return glm::vec4(s, 0.1f * s, 0.2f * r, v.x % 3 == 0 ? 4.0f : 0.0f);
+  });
+}
+
+glm::vec4 sourceVoxel(const VolumeField& f, glm::ivec3 v) {
+  glm::ivec3 b(v.x >> 3, v.y >> 3, v.z >> 3);
+  auto it = f.bricks.find(b);
+  if (it == f.bricks.end()) return glm::vec4(0.0f);
+  if (it->second.constant) return it->second.value;
+  glm::ivec3 l = v & 7;
+  return it->second.voxels[size_t(l.x + 8 * (l.y + 8 * l.z))];
+}
+
+// Trilinear value at local index position p, as the shader computes it.
+glm::vec4 trilinear(const BrickGrid& g, glm::vec3 p) {
+  glm::vec3 c = glm::floor(p), f = p - c;
+  glm::vec4 s(0.0f);
+  for (uint32_t k = 0; k < 8; ++k)
+    s += gpu::trilinear_weight(f, k) * g.voxel(glm::ivec3(c) + glm::ivec3(k & 1, (k >> 1) & 1, (k >> 2) & 1));
+  return s;
+}
+
+class BrickGridStorage : public ::testing::TestWithParam<uint32_t> {};
+
+}  // namespace
+
+TEST_P(BrickGridStorage, DecodeEqualsSourceWithinQuantisationBound) {
+  VolumeField f = testField();
+  BrickGrid g = buildBrickGrid(f, GetParam());
+  double worst = 0;
+  for (int z = -2; z < 44; ++z)
+    for (int y = -2; y < 40; ++y)
+      for (int x = -2; x < 44; ++x) {
+        glm::ivec3 v(x, y, z);
+        glm::vec4 src = sourceVoxel(f, v), dec = g.voxel(v - g.originVoxel);
+        glm::ivec3 b(x >> 3, y >> 3, z >> 3);
+        const gpu::BrickHeader& h = g.headers[size_t(b.x - g.originVoxel.x / 8) +
+                                              g.info.brick_dims.x * (size_t(b.y - g.originVoxel.y / 8) +
+                                                                     g.info.brick_dims.y * size_t(b.z - g.originVoxel.z / 8))];
+        for (int c = 0; c < 4; ++c) {
+          // Bound: half a quantisation step (plus float rounding of min + q*step).
+          double bound = GetParam() == EMBER_STORAGE_FLOAT || h.voxel_offset == EMBER_BRICK_NO_VOXELS
+                             ? 0.0
+                             : 0.5 * h.value_step[c] + 4e-7 * std::fabs(src[c]) + 1e-7;
+          double err = std::fabs(double(dec[c]) - double(src[c]));
+          ASSERT_LE(err, bound) << "voxel " << x << "," << y << "," << z << " channel " << c;
+          worst = std::max(worst, err);
+        }
+      }
+  EXPECT_NEAR(worst, double(*std::max_element(g.stats.maxQuantisationError.begin(), g.stats.maxQuantisationError.end())),
+              1e-6);
+  if (GetParam() == EMBER_STORAGE_FLOAT) EXPECT_EQ(worst, 0.0);
+}
+
+TEST_P(BrickGridStorage, MajorantBoundsEveryFilteredValue) {
+  BrickGrid g = buildBrickGrid(testField(), GetParam());
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> u(0.0f, 1.0f);
+  glm::uvec3 d = g.info.brick_dims;
+  for (uint32_t bz = 0; bz < d.z; ++bz)
+    for (uint32_t by = 0; by < d.y; ++by)
+      for (uint32_t bx = 0; bx < d.x; ++bx) {
+        const gpu::BrickHeader& h = g.headers[bx + d.x * (by + d.y * bz)];
+        for (int s = 0; s < 200; ++s) {
+          // A point of the brick's region [8b-0.5, 8b+7.5]^3, corners included.
+          glm::vec3 t(u(rng), u(rng), u(rng));
+          if (s < 8) t = glm::vec3(s & 1, (s >> 1) & 1, (s >> 2) & 1);
+          glm::vec3 p = glm::vec3(bx, by, bz) * 8.0f - 0.5f + 8.0f * t;
+          glm::vec4 tri = trilinear(g, p);
+          glm::vec4 near = g.voxel(glm::ivec3(glm::floor(p + 0.5f)));
+          ASSERT_LE(tri.x, h.sigma_t_majorant) << "brick " << bx << "," << by << "," << bz;
+          ASSERT_LE(near.x, h.sigma_t_majorant);
+          ASSERT_LE(gpu::max_component(glm::vec3(tri.y, tri.z, tri.w)), h.emission_bound);
+          ASSERT_LE(gpu::max_component(glm::vec3(near.y, near.z, near.w)), h.emission_bound);
+        }
+      }
+}
+
+INSTANTIATE_TEST_SUITE_P(AllStorages, BrickGridStorage,
+                         ::testing::Values(EMBER_STORAGE_FLOAT, EMBER_STORAGE_U16, EMBER_STORAGE_U8));
+
+TEST(BrickGrid, ConstantAndEmptyBricksHaveNoVoxelStorage) {
+  // A 24^3 constant box: every brick constant, none with voxels.
+  BrickGrid g = buildBrickGrid(makeVolumeField(glm::ivec3(24), [](glm::ivec3) { return glm::vec4(2, 1, 1, 1); }),
+                               EMBER_STORAGE_U8);
+  EXPECT_EQ(g.stats.bricksWithVoxels, 0u);
+  EXPECT_EQ(g.stats.bricksConstant, 27u);
+  EXPECT_EQ(g.stats.bricksEmpty, g.stats.bricksTotal - 27u);
+  EXPECT_TRUE(g.voxels.empty());
+}
+
+TEST(VdbLoader, BoxRoundTripsThroughOpenVdb) {
+  auto dir = std::filesystem::temp_directory_path() / "ember_unit_vdb";
+  std::filesystem::create_directories(dir);
+  BoxParams p;
+  p.size = 12;
+  p.voxelSize = 0.5f;
+  p.density = 0.75f;
+  p.emission = 2.0f;
+  writeBoxVdb(dir / "box.vdb", p);
+  VolumeSpec spec;
+  spec.file = dir / "box.vdb";
+  spec.sigmaTScale = 4.0f;
+  spec.emission.mode = EmissionMode::Grid;
+  spec.emission.grid = "emission";
+  spec.emission.color = glm::vec3(1, 0.5, 0.25);
+  VolumeField f = loadVolumeField(spec, [](const std::string&) {});
+  EXPECT_EQ(f.voxelMin, glm::ivec3(0));
+  EXPECT_EQ(f.voxelMax, glm::ivec3(11));
+  EXPECT_FLOAT_EQ(f.worldFromIndex[0][0], 0.5f);
+  for (glm::ivec3 v : {glm::ivec3(0), glm::ivec3(11), glm::ivec3(5, 7, 3)})
+    EXPECT_EQ(sourceVoxel(f, v), glm::vec4(3.0f, 2.0f, 1.0f, 0.5f));
+  EXPECT_EQ(sourceVoxel(f, glm::ivec3(12, 0, 0)), glm::vec4(0.0f));
+  // Missing grids name the file, the field and the grids found.
+  spec.densityGrid = "smoke";
+  try {
+    loadVolumeField(spec, [](const std::string&) {});
+    FAIL() << "expected an error";
+  } catch (const InputError& e) {
+    std::string m = e.what();
+    EXPECT_NE(m.find("box.vdb"), std::string::npos) << m;
+    EXPECT_NE(m.find("volume.density_grid"), std::string::npos) << m;
+    EXPECT_NE(m.find("\"density\""), std::string::npos) << m;
+  }
+}

@@ -1,0 +1,27 @@
+// Pins the host/device struct layouts (scalar block layout): a change here must
+// be a deliberate change of both sides of the contract.
+#include <gtest/gtest.h>
+
+#include <cstddef>
+
+#include "shared/gpu_types.h"
+
+using namespace ember::gpu;
+
+TEST(GpuTypes, LayoutsMatchScalarBlockLayout) {
+  EXPECT_EQ(sizeof(CameraParams), 64u);
+  EXPECT_EQ(offsetof(CameraParams, up), 48u);
+  EXPECT_EQ(offsetof(CameraParams, projection), 60u);
+  EXPECT_EQ(sizeof(BrickGridInfo), 112u);
+  EXPECT_EQ(offsetof(BrickGridInfo, brick_dims), 64u);
+  EXPECT_EQ(offsetof(BrickGridInfo, voxel_world_length), 108u);
+  EXPECT_EQ(sizeof(FrameConstants), 192u);
+  EXPECT_EQ(offsetof(FrameConstants, grid), 64u);
+  EXPECT_EQ(offsetof(FrameConstants, film_size), 176u);
+  EXPECT_EQ(offsetof(FrameConstants, max_steps), 188u);
+  EXPECT_EQ(sizeof(BrickHeader), 48u);
+  EXPECT_EQ(offsetof(BrickHeader, value_min), 16u);
+  EXPECT_EQ(sizeof(PathState), 64u);
+  EXPECT_EQ(offsetof(PathState, steps), 60u);
+  EXPECT_EQ(sizeof(FilmPixel), 64u);
+}

@@ -1,0 +1,77 @@
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "scene/scene.h"
+
+using namespace ember;
+
+namespace {
+
+std::filesystem::path writeScene(const std::string& name, const std::string& text) {
+  auto dir = std::filesystem::temp_directory_path() / "ember_scene_test";
+  std::filesystem::create_directories(dir);
+  auto p = dir / name;
+  std::ofstream(p) << text;
+  return p;
+}
+
+std::string errorOf(const std::string& text) {
+  try {
+    loadScene(writeScene("s.json", text));
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+}  // namespace
+
+TEST(Scene, ParsesContractKeysAndResolvesTheVolumePath) {
+  Scene s = loadScene(writeScene("ok.json", R"({
+    "camera": {"position": [1,2,3], "look_at": [0,0,0], "up": [0,1,0], "fov_deg": 40},
+    "film": {"width": 32, "height": 16},
+    "volume": {"file": "v.vdb", "density_grid": "d", "sigma_t_scale": 10, "albedo": [0.8,0.8,0.8],
+               "emission": {"grid": "e", "scale": 2, "color": [1,0.5,0.25]}, "filter": "nearest", "storage": "u8"},
+    "integrator": {"estimator": "line", "technique": "pt", "max_depth": 16, "spp": 8, "seed": 3}})"));
+  EXPECT_EQ(s.width, 32u);
+  EXPECT_EQ(s.height, 16u);
+  EXPECT_EQ(s.volume.file.filename(), "v.vdb");
+  EXPECT_TRUE(s.volume.file.is_absolute() || s.volume.file.parent_path() == s.path.parent_path());
+  EXPECT_EQ(s.volume.filter, uint32_t(EMBER_FILTER_NEAREST));
+  EXPECT_EQ(s.volume.storage, uint32_t(EMBER_STORAGE_U8));
+  EXPECT_EQ(s.volume.emission.mode, EmissionMode::Grid);
+  EXPECT_EQ(s.volume.emission.color, glm::vec3(1, 0.5, 0.25));
+  EXPECT_EQ(s.integrator.estimator, uint32_t(EMBER_ESTIMATOR_LINE));
+  EXPECT_EQ(s.integrator.spp, 8u);
+  EXPECT_EQ(s.integrator.seed, 3u);
+}
+
+TEST(Scene, ErrorsNameTheFileAndTheField) {
+  struct Case { const char* json; const char* field; };
+  const Case cases[] = {
+      {R"({"volume": {"file": "v.vdb"}, "film": {"width": 0}})", "film.width"},
+      {R"({"volume": {"file": "v.vdb"}, "film": {"height": 100000}})", "film.height"},
+      {R"({"volume": {"file": "v.vdb"}, "integrator": {"spp": 0}})", "integrator.spp"},
+      {R"({"volume": {"file": "v.vdb"}, "integrator": {"estimator": "pointy"}})", "integrator.estimator"},
+      {R"({"volume": {"file": "v.vdb", "filter": "cubic"}})", "volume.filter"},
+      {R"({"volume": {"file": "v.vdb", "storage": "u4"}})", "volume.storage"},
+      {R"({"volume": {"file": "v.vdb", "sigma_t_scale": -1}})", "volume.sigma_t_scale"},
+      {R"({"volume": {"file": "v.vdb", "albedo": [1, 2]}})", "volume.albedo"},
+      {R"({"volume": {"file": "v.vdb", "emission": {"grid": "e", "scale": "x"}}})", "volume.emission.scale"},
+      {R"({"volume": {"file": "v.vdb"}, "camera": {"fov_deg": 0}})", "camera.fov_deg"},
+      {R"({"volume": {"file": "v.vdb"}, "camera": {"position": [0,0,0], "look_at": [0,0,0]}})", "camera.look_at"},
+      {R"({"volume": {"file": "v.vdb"}, "cmaera": {}})", "cmaera"},
+      {R"({"film": {}})", "volume"},
+      {R"({"volume": {"file": "v.vdb"}, "integrator": {"technique": "bdpt"}})", "integrator.technique"},
+  };
+  for (const Case& c : cases) {
+    std::string m = errorOf(c.json);
+    EXPECT_NE(m.find("s.json"), std::string::npos) << c.json << " -> " << m;
+    EXPECT_NE(m.find(c.field), std::string::npos) << c.json << " -> " << m;
+    EXPECT_EQ(m.find('\n'), std::string::npos) << m;
+  }
+  EXPECT_NE(errorOf("{\"volume\": ").find("malformed JSON"), std::string::npos);
+  EXPECT_THROW(loadScene("/nonexistent/scene.json"), InputError);
+}
