@@ -34,6 +34,7 @@ set_tests_properties(make_test_scenes PROPERTIES FIXTURES_SETUP test_scenes LABE
 
 add_executable(ember_cli_tests cli/bad_input_test.cpp cli/render_test.cpp)
 target_link_libraries(ember_cli_tests PRIVATE ember_core GTest::gtest_main)
+target_include_directories(ember_cli_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(ember_cli_tests PRIVATE
   EMBER_BINARY="$<TARGET_FILE:ember>"
   EMBER_TEST_SCENES="${EMBER_TEST_SCENES}"

@@ -39,14 +39,14 @@ namespace ember {
 double zTestFailFraction(const Image& a, const Image& b, double z) {
   if (a.width != b.width || a.height != b.height)
     throw InputError(fmt::format("image sizes differ: {}x{} vs {}x{}", a.width, a.height, b.width, b.height));
-  if (a.variance.size() != a.rgb.size() || b.variance.size() != b.rgb.size())
-    throw InputError("the z-test needs both images to carry variance channels (render with --variance)");
+  if (a.stdError.size() != a.rgb.size() || b.stdError.size() != b.rgb.size())
+    throw InputError("the z-test needs both images to carry stderr channels (render with --error-channels)");
   size_t fails = 0;
   for (size_t i = 0; i < a.rgb.size(); ++i) {
     bool fail = false;
     for (int c = 0; c < 3; ++c) {
       double d = std::fabs(double(a.rgb[i][c]) - double(b.rgb[i][c]));
-      double s = std::sqrt(double(a.variance[i][c]) + double(b.variance[i][c]));
+      double s = std::hypot(double(a.stdError[i][c]), double(b.stdError[i][c]));
       fail = fail || (s > 0 ? d > z * s : d > 0);
     }
     fails += fail;

@@ -18,9 +18,9 @@ ImageMetrics compareImages(const Image& a, const Image& b);
 
 namespace ember {
 
-// Per-pixel z-test of two images that carry the variance of their pixel means:
-// a pixel fails when any channel has |a - b| > z * sqrt(var_a + var_b). Pixels
-// where both variances are 0 fail only if the values differ. Returns the
+// Per-pixel z-test of two images that carry the standard error of their pixel means:
+// a pixel fails when any channel has |a - b| > z * sqrt(se_a^2 + se_b^2). Pixels
+// where both errors are 0 fail only if the values differ. Returns the
 // fraction of pixels that fail.
 double zTestFailFraction(const Image& a, const Image& b, double z);
 

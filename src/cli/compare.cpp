@@ -21,7 +21,7 @@ void addCompareCommand(CLI::App& app) {
   c->add_option("a", a->a, "Image")->required();
   c->add_option("b", a->b, "Reference image")->required();
   c->add_option("--max-relmse", a->maxRelMse, "Exit 1 when the relative MSE exceeds this");
-  c->add_option("--z", a->z, "Also report the fraction of pixels failing a per-pixel z-test at this z (needs variance channels)");
+  c->add_option("--z", a->z, "Also report the fraction of pixels failing a per-pixel z-test at this z (needs stderr channels)");
   c->callback([a] {
     Image x = readExr(a->a), y = readExr(a->b);
     ImageMetrics m = compareImages(x, y);

@@ -26,9 +26,9 @@ extern "C" void onSignal(int) { gStop.store(true); }
 
 struct RenderArgs {
   std::string scene, out, estimator, combinedWeight, device, statsJson;
-  int64_t spp = 0, width = 0, height = 0, seed = -1;
+  int64_t spp = -1, width = -1, height = -1, seed = -1;  // -1: not given
   double time = 0.0, writeEvery = 10.0, exposure = 0.0;
-  bool quiet = false, noPreview = false, withVariance = false, allowOldDriver = false;
+  bool quiet = false, noPreview = false, withError = false, allowOldDriver = false;
 };
 
 std::string formatDuration(double s) {
@@ -50,9 +50,9 @@ void checkOutputPath(const std::filesystem::path& out) {
 void run(const RenderArgs& a) {
   Scene scene = loadScene(a.scene);
   const std::string where = "command line";
-  if (a.spp) checkSpp(where + " --spp", a.spp), scene.integrator.spp = uint32_t(a.spp);
-  if (a.width || a.height) {
-    int64_t w = a.width ? a.width : scene.width, h = a.height ? a.height : scene.height;
+  if (a.spp >= 0) checkSpp(where + " --spp", a.spp), scene.integrator.spp = uint32_t(a.spp);
+  if (a.width >= 0 || a.height >= 0) {
+    int64_t w = a.width >= 0 ? a.width : scene.width, h = a.height >= 0 ? a.height : scene.height;
     checkFilmSize(where, w, h);
     scene.width = uint32_t(w);
     scene.height = uint32_t(h);
@@ -114,7 +114,7 @@ void run(const RenderArgs& a) {
     attr["ember:device"] = ctx.deviceName();
     attr["ember:filter"] = std::string(filterName(rs.filter));
     attr["ember:storage"] = std::string(storageName(grid.storage));
-    writeExr(out, img, attr, a.withVariance);
+    writeExr(out, img, attr, a.withError);
     if (!a.noPreview) writePreviewPng(std::filesystem::path(out.string() + ".png"), img, float(a.exposure));
   };
   auto progress = [&](const Progress& p) {
@@ -166,7 +166,7 @@ void addRenderCommand(CLI::App& app) {
   auto a = std::make_shared<RenderArgs>();
   CLI::App* c = app.add_subcommand("render", "Render a scene progressively to EXR");
   c->add_option("scene", a->scene, "Scene file (JSON)")->required();
-  c->add_option("-o,--output", a->out, "Output EXR (default: <scene name>.exr)");
+  c->add_option("-o,--output", a->out, "Output EXR (default: <scene name>.exr)")->take_last();
   c->add_option("--spp", a->spp, "Samples per pixel (overrides integrator.spp)");
   c->add_option("--time", a->time, "Stop after this many seconds of rendering");
   c->add_option("--estimator", a->estimator, "point | line | combined");
@@ -180,7 +180,7 @@ void addRenderCommand(CLI::App& app) {
   c->add_option("--device", a->device, "Vulkan device index or name (default: lavapipe)");
   c->add_flag("--quiet", a->quiet, "No progress bar");
   c->add_flag("--no-preview", a->noPreview, "Do not write OUT.png");
-  c->add_flag("--variance", a->withVariance, "Also write the variance of each pixel mean (variance.R/G/B)");
+  c->add_flag("--error-channels", a->withError, "Also write the standard error of each pixel mean (stderr.R/G/B)");
   c->add_flag("--allow-old-driver", a->allowOldDriver, "Run on lavapipe older than Mesa 24 (wrong images)");
   c->callback([a] { run(*a); });
 }

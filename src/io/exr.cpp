@@ -46,13 +46,13 @@ void writeAtomically(const std::filesystem::path& path, const OIIO::ImageSpec& s
 
 }  // namespace
 
-void writeExr(const std::filesystem::path& path, const Image& image, const Attributes& attributes, bool withVariance) {
-  withVariance = withVariance && image.variance.size() == image.rgb.size();
-  int nch = withVariance ? 6 : 3;
+void writeExr(const std::filesystem::path& path, const Image& image, const Attributes& attributes, bool withError) {
+  withError = withError && image.stdError.size() == image.rgb.size();
+  int nch = withError ? 6 : 3;
   OIIO::ImageSpec spec(int(image.width), int(image.height), nch, OIIO::TypeDesc::FLOAT);
   spec.channelnames = {"R", "G", "B"};
-  if (withVariance) {
-    spec.channelnames.insert(spec.channelnames.end(), {"variance.R", "variance.G", "variance.B"});
+  if (withError) {
+    spec.channelnames.insert(spec.channelnames.end(), {"stderr.R", "stderr.G", "stderr.B"});
   }
   spec.attribute("compression", "zip");
   for (auto& [k, v] : attributes) {
@@ -63,8 +63,8 @@ void writeExr(const std::filesystem::path& path, const Image& image, const Attri
   std::vector<float> data(size_t(image.width) * image.height * size_t(nch));
   for (size_t i = 0; i < image.rgb.size(); ++i) {
     for (int c = 0; c < 3; ++c) data[i * size_t(nch) + size_t(c)] = image.rgb[i][c];
-    if (withVariance)
-      for (int c = 0; c < 3; ++c) data[i * size_t(nch) + 3 + size_t(c)] = image.variance[i][c];
+    if (withError)
+      for (int c = 0; c < 3; ++c) data[i * size_t(nch) + 3 + size_t(c)] = image.stdError[i][c];
   }
   writeAtomically(path, spec, data.data(), OIIO::TypeDesc::FLOAT);
 }
@@ -83,7 +83,7 @@ Image readExr(const std::filesystem::path& path, std::map<std::string, std::stri
   };
   int r = channel("R"), g = channel("G"), b = channel("B");
   if (r < 0 || g < 0 || b < 0) throw InputError(path.string() + ": image has no R, G, B channels");
-  int vr = channel("variance.R"), vg = channel("variance.G"), vb = channel("variance.B");
+  int vr = channel("stderr.R"), vg = channel("stderr.G"), vb = channel("stderr.B");
   std::vector<float> data(size_t(spec.width) * size_t(spec.height) * size_t(spec.nchannels));
   if (!in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, data.data()))
     throw InputError(fmt::format("{}: cannot read pixels ({})", path.string(), in->geterror()));
@@ -93,10 +93,10 @@ Image readExr(const std::filesystem::path& path, std::map<std::string, std::stri
   size_t n = size_t(spec.width) * size_t(spec.height), nc = size_t(spec.nchannels);
   img.rgb.resize(n);
   bool var = vr >= 0 && vg >= 0 && vb >= 0;
-  if (var) img.variance.resize(n);
+  if (var) img.stdError.resize(n);
   for (size_t i = 0; i < n; ++i) {
     img.rgb[i] = {data[i * nc + size_t(r)], data[i * nc + size_t(g)], data[i * nc + size_t(b)]};
-    if (var) img.variance[i] = {data[i * nc + size_t(vr)], data[i * nc + size_t(vg)], data[i * nc + size_t(vb)]};
+    if (var) img.stdError[i] = {data[i * nc + size_t(vr)], data[i * nc + size_t(vg)], data[i * nc + size_t(vb)]};
   }
   if (attributes)
     for (const auto& p : spec.extra_attribs) (*attributes)[p.name().string()] = p.get_string();

@@ -77,7 +77,7 @@ Image Renderer::readImage() const {
   img.width = settings_.width;
   img.height = settings_.height;
   img.rgb.resize(pixelCount_);
-  img.variance.resize(pixelCount_);
+  img.stdError.resize(pixelCount_);
   const gpu::FilmPixel* f = filmPixels();
   for (uint32_t i = 0; i < pixelCount_; ++i) {
     double n = f[i].samples;
@@ -85,7 +85,7 @@ Image Renderer::readImage() const {
       double mean = n > 0 ? f[i].sum[c] / n : 0.0;
       double var = n > 1 ? std::max(0.0, (f[i].sum_sq[c] - n * mean * mean) / (n - 1.0)) / n : 0.0;
       img.rgb[i][c] = float(mean);
-      img.variance[i][c] = float(var);
+      img.stdError[i][c] = float(std::sqrt(var));
     }
   }
   return img;

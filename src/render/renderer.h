@@ -15,7 +15,7 @@ namespace ember {
 struct RenderSettings {
   uint32_t width = 256, height = 256;
   CameraSpec camera;
-  uint32_t estimator = EMBER_ESTIMATOR_COMBINED;
+  uint32_t estimator = EMBER_ESTIMATOR_LINE;
   uint32_t combinedWeight = EMBER_WEIGHT_MAJORANT;
   uint32_t filter = EMBER_FILTER_TRILINEAR;
   uint32_t seed = 1;
@@ -35,7 +35,7 @@ class Renderer {
   void renderSamples(uint32_t firstSample, uint32_t count);
   void clearFilm();
 
-  // Mean and variance of the mean per pixel (variance needs >= 2 samples).
+  // Mean and standard error of the mean per pixel (the error needs >= 2 samples).
   Image readImage() const;
   FilmTotals totals() const;
   // Raw running sums (double) per pixel.

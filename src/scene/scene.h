@@ -51,7 +51,7 @@ struct VolumeSpec {
 };
 
 struct IntegratorSpec {
-  uint32_t estimator = EMBER_ESTIMATOR_COMBINED;
+  uint32_t estimator = EMBER_ESTIMATOR_LINE;  // measured best on the explosion scenes (docs/performance.md)
   uint32_t combinedWeight = EMBER_WEIGHT_MAJORANT;
   std::string technique = "pt";
   uint32_t maxDepth = 16;

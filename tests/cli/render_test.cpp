@@ -1,1 +1,115 @@
+// End-to-end: the default scene rendered by the CLI against a stored
+// reference, output metadata, preview, stats, and `compare` / `info`.
+#include <gtest/gtest.h>
 
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
+#include "analysis/image_metrics.h"
+#include "io/exr.h"
+#include "support/cli_runner.h"
+
+using namespace ember;
+using namespace ember::test;
+namespace fs = std::filesystem;
+
+namespace {
+
+const fs::path kScenes = EMBER_TEST_SCENES;
+const fs::path kData = EMBER_TEST_DATA;
+
+fs::path workDir(const char* name) {
+  fs::path d = fs::temp_directory_path() / "ember_render_test" / name;
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+}  // namespace
+
+// Regenerate the reference with scripts/make-test-reference.sh (a deliberate
+// commit that says why). Per-pixel z-test with the standard errors of both images: at
+// |z| > 4.5 per channel a correct render fails about 3e-5 of its pixels (t
+// distribution with 255 degrees of freedom); the test passes when at least
+// 99.75% of the pixels pass (Mitsuba's criterion).
+TEST(DefaultScene, MatchesStoredReference) {
+  fs::path dir = workDir("reference");
+  CliResult r = runEmber("render '" + (kScenes / "explosion.json").string() +
+                             "' -o low.exr --width 64 --height 64 --spp 256 --seed 77 --error-channels --quiet "
+                             "--stats-json stats.json",
+                         dir);
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  std::map<std::string, std::string> attr;
+  Image low = readExr(dir / "low.exr", &attr);
+  Image ref = readExr(kData / "explosion_64.exr");
+  double fail = zTestFailFraction(low, ref, 4.5);
+  ImageMetrics m = compareImages(low, ref);
+  EXPECT_LE(fail, 0.0025) << "relMSE " << m.relMse << ", means " << m.meanA << " vs " << m.meanB;
+  EXPECT_GT(m.meanB, 0.0);
+
+  EXPECT_EQ(attr["ember:spp"], "256");
+  EXPECT_EQ(attr["ember:estimator"], "line");
+  EXPECT_EQ(attr["ember:technique"], "pt");
+  EXPECT_EQ(attr["ember:seed"], "77");
+  EXPECT_NE(attr["ember:scene"].find("explosion.json"), std::string::npos);
+  EXPECT_GT(std::stod(attr["ember:seconds"]), 0.0);
+  EXPECT_TRUE(fs::exists(dir / "low.exr.png"));
+  auto stats = nlohmann::json::parse(slurp(dir / "stats.json"));
+  EXPECT_EQ(stats["spp"], 256);
+  EXPECT_GT(stats["samples_per_second"].get<double>(), 0.0);
+  EXPECT_FALSE(stats["device"].get<std::string>().empty());
+}
+
+TEST(DefaultScene, EstimatorsAgreeWithEachOther) {
+  fs::path dir = workDir("agree");
+  // Independent seeds. The local weight bounds the point term by h k_e; the
+  // plain point estimator's k_e / sigma_t is heavy-tailed where emission sits in
+  // thin medium, so its standard errors at 256 spp are not trustworthy there
+  // (the GPU tests check it against exact values instead).
+  const char* runs[][2] = {{"line", "--estimator line --seed 1"},
+                           {"combined", "--estimator combined --combined-weight local --seed 2"}};
+  for (auto& run : runs) {
+    CliResult r = runEmber("render '" + (kScenes / "explosion.json").string() + "' -o " + run[0] +
+                               ".exr --width 48 --height 48 --spp 256 --error-channels --quiet --no-preview " + run[1],
+                           dir);
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+  }
+  Image line = readExr(dir / "line.exr"), combined = readExr(dir / "combined.exr");
+  EXPECT_LE(zTestFailFraction(line, combined, 4.5), 0.0025);
+}
+
+TEST(Compare, ReportsMetricsAndGatesOnRelMse) {
+  fs::path dir = workDir("compare");
+  const fs::path ref = kData / "explosion_64.exr";
+  CliResult same = runEmber("compare '" + ref.string() + "' '" + ref.string() + "' --max-relmse 0", dir);
+  EXPECT_EQ(same.exitCode, 0) << same.out << same.err;
+  EXPECT_NE(same.out.find("RMSE 0"), std::string::npos) << same.out;
+  CliResult r = runEmber("render '" + (kScenes / "explosion.json").string() +
+                             "' -o noisy.exr --width 64 --height 64 --spp 1 --quiet --no-preview",
+                         dir);
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  CliResult diff = runEmber("compare noisy.exr '" + ref.string() + "' --max-relmse 1e-9", dir);
+  EXPECT_EQ(diff.exitCode, 1) << diff.out << diff.err;
+  EXPECT_NE(diff.out.find("relMSE"), std::string::npos);
+  CliResult size = runEmber("compare noisy.exr '" + (kData / "does_not_exist.exr").string() + "'", dir);
+  EXPECT_NE(size.exitCode, 0);
+  EXPECT_NE(size.err.find("does_not_exist.exr"), std::string::npos) << size.err;
+}
+
+TEST(Info, DescribesGridsBricksAndEffects) {
+  CliResult r = runEmber("info '" + (kScenes / "explosion.json").string() + "'", workDir("info"));
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  for (const char* s : {"device:", "grid \"density\"", "grid \"temperature\"", "bricks:", "with voxels", "empty",
+                        "ratio", "max quantisation error", "emission: on", "scattering: off - albedo is 0"})
+    EXPECT_NE(r.out.find(s), std::string::npos) << "missing '" << s << "' in:\n" << r.out;
+}
+
+TEST(Render, KeepsThePreviousImageWhenItCannotStart) {
+  fs::path dir = workDir("keep");
+  CliResult ok = runEmber("render '" + (kScenes / "explosion.json").string() + "' -o img.exr --width 16 --height 16 --spp 2 --quiet", dir);
+  ASSERT_EQ(ok.exitCode, 0) << ok.err;
+  auto before = fs::file_size(dir / "img.exr");
+  CliResult bad = runEmber("render '" + (kScenes / "explosion.json").string() + "' -o img.exr --spp 0 --quiet", dir);
+  EXPECT_NE(bad.exitCode, 0);
+  EXPECT_EQ(fs::file_size(dir / "img.exr"), before);
+}

@@ -1,0 +1,49 @@
+// Runs the ember binary for CLI tests and captures its exit code and output.
+#pragma once
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace ember::test {
+
+struct CliResult {
+  int exitCode = -1;
+  std::string out, err;
+  std::vector<std::string> errLines() const {
+    std::vector<std::string> lines;
+    std::istringstream s(err);
+    for (std::string l; std::getline(s, l);)
+      if (!l.empty()) lines.push_back(l);
+    return lines;
+  }
+};
+
+inline std::string slurp(const std::filesystem::path& p) {
+  std::ifstream f(p);
+  std::stringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+// `args` is appended to the binary path as shell words.
+inline CliResult runEmber(const std::string& args, const std::filesystem::path& workDir) {
+  std::filesystem::create_directories(workDir);
+  auto out = workDir / "stdout.txt", err = workDir / "stderr.txt";
+  std::string cmd = std::string("cd '") + workDir.string() + "' && '" + EMBER_BINARY + "' " + args + " >'" +
+                    out.string() + "' 2>'" + err.string() + "' </dev/null";
+  int status = std::system(cmd.c_str());
+  CliResult r;
+  r.exitCode = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  r.out = slurp(out);
+  r.err = slurp(err);
+  return r;
+}
+
+inline void writeText(const std::filesystem::path& p, const std::string& text) { std::ofstream(p) << text; }
+
+}  // namespace ember::test
