@@ -39,15 +39,18 @@ float voxel_sigma_t(ivec3 v) {
   return brick_decode(h, 0u, uint(l.x + 8 * (l.y + 8 * l.z)));
 }
 
+// All channels (sigma_t, k_e.rgb) of the voxel at brick-local position l of a brick.
+vec4 brick_voxel_all(BrickHeader h, ivec3 l) {
+  if (h.voxel_offset == EMBER_BRICK_NO_VOXELS) return h.value_min;
+  uint i = uint(l.x + 8 * (l.y + 8 * l.z));
+  return vec4(brick_decode(h, 0u, i), brick_decode(h, 1u, i), brick_decode(h, 2u, i), brick_decode(h, 3u, i));
+}
+
 // All channels of one voxel: (sigma_t, k_e.rgb).
 vec4 voxel_all(ivec3 v) {
   ivec3 b = v >> 3;
   if (!brick_inside(b)) return vec4(0.0);
-  BrickHeader h = brick_headers[brick_index(b)];
-  if (h.voxel_offset == EMBER_BRICK_NO_VOXELS) return h.value_min;
-  ivec3 l = v & 7;
-  uint i = uint(l.x + 8 * (l.y + 8 * l.z));
-  return vec4(brick_decode(h, 0u, i), brick_decode(h, 1u, i), brick_decode(h, 2u, i), brick_decode(h, 3u, i));
+  return brick_voxel_all(brick_headers[brick_index(b)], v & 7);
 }
 
 // Filtered sigma_t at local index-space position p.

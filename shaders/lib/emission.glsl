@@ -1,17 +1,70 @@
 // Emission collected on one segment by the point, line or combined estimator
 // (estimators.md, "Collecting emission along one segment").
 //
-// The combined weight u(s) is piecewise constant: one value per piece, where the
-// pieces are the filter's lattice cells cut by brick boundaries over the whole
-// ray [0, d]. It depends only on the ray, never on the sampled t, so every choice
-// is unbiased, and (1 - u) k_e stays a polynomial per piece: the line integral is
-// exact (nearest: constant per voxel; trilinear: cubic along the ray, integrated
-// exactly by 2-point Gauss-Legendre).
+// Pieces: the filter's lattice cells (nearest: voxels; trilinear: cells between
+// voxel centres) cut by brick boundaries, over the whole ray [0, d]. On one
+// piece sigma_t and k_e are polynomials in s (constant, or cubic for
+// trilinear), so 2-point Gauss-Legendre integrates them exactly.
+//
+// The combined estimator's weight u (and the residual form's g) is constant per
+// piece, evaluated at the midpoint of the *full* piece: it depends only on the
+// ray, never on the sampled t, so every choice is unbiased, and (1 - u) k_e and
+// k_e - sigma_t g stay polynomials per piece, integrated exactly.
 #ifndef EMBER_EMISSION_GLSL
 #define EMBER_EMISSION_GLSL
 #include "lib/tracking.glsl"
 
 const float EMBER_GAUSS_HALF = 0.28867513459481287;  // 1 / (2 sqrt 3): nodes at mid +- len * this
+
+// The filtered field on one lattice cell: the voxel (nearest) or the 8 corners (trilinear).
+struct CellValues {
+  ivec3 cell;
+  vec4 corner[8];  // (sigma_t, k_e.rgb); nearest uses corner[0]
+};
+
+CellValues cell_fetch(ivec3 cell) {
+  CellValues c;
+  c.cell = cell;
+  if (SPEC_FILTER == EMBER_FILTER_NEAREST) {
+    c.corner[0] = voxel_all(cell);
+  } else {
+    for (uint k = 0u; k < 8u; ++k) c.corner[k] = voxel_all(cell + ivec3(k & 1u, (k >> 1u) & 1u, (k >> 2u) & 1u));
+  }
+  return c;
+}
+
+vec4 cell_eval(CellValues c, vec3 p) {
+  if (SPEC_FILTER == EMBER_FILTER_NEAREST) return c.corner[0];
+  vec3 f = p - vec3(c.cell);
+  vec4 s = vec4(0.0);
+  for (uint k = 0u; k < 8u; ++k) s += trilinear_weight(f, k) * c.corner[k];
+  return s;
+}
+
+// Exact integral of (sigma_t, k_e.rgb) over the ray piece [a, b] inside the cell.
+vec4 cell_integral(CellValues c, vec3 o, vec3 d, float a, float b) {
+  float len = b - a;
+  if (SPEC_FILTER == EMBER_FILTER_NEAREST) return c.corner[0] * len;
+  float m = 0.5 * (a + b);
+  return 0.5 * len * (cell_eval(c, o + (m - len * EMBER_GAUSS_HALF) * d) + cell_eval(c, o + (m + len * EMBER_GAUSS_HALF) * d));
+}
+
+const float EMBER_CELL_OFFSET = SPEC_FILTER == EMBER_FILTER_NEAREST ? 0.5 : 0.0;
+
+// The lattice cells a brick's region touches.
+Dda cell_dda_begin(vec3 o, vec3 d, ivec3 brick, float t_start) {
+  ivec3 lo = brick * EMBER_BRICK_SIZE - (SPEC_FILTER == EMBER_FILTER_NEAREST ? 0 : 1);
+  ivec3 hi = brick * EMBER_BRICK_SIZE + (EMBER_BRICK_SIZE - 1);
+  return dda_begin(o, d, 1.0, EMBER_CELL_OFFSET, t_start, lo, hi);
+}
+
+// Start of the current cell along the ray (the DDA may have begun inside it).
+float dda_cell_entry(Dda s) {
+  float e = -EMBER_FAR;
+  for (int a = 0; a < 3; ++a)
+    if (s.step_dir[a] != 0) e = max(e, s.t_next[a] - s.t_delta[a]);
+  return e;
+}
 
 float combined_weight(float majorant_depth_to_exit, float sigma_t_mid, float voxel_length) {
   if (SPEC_COMBINED_WEIGHT == EMBER_WEIGHT_MAJORANT) return 1.0 - exp(-majorant_depth_to_exit);
@@ -23,7 +76,6 @@ float combined_weight(float majorant_depth_to_exit, float sigma_t_mid, float vox
 vec3 line_integral(vec3 o, vec3 d, float s_end, float d_exit, float majorant_depth_total,
                    inout uint steps, out float u_end) {
   const bool weighted = SPEC_ESTIMATOR == EMBER_ESTIMATOR_COMBINED;
-  const float offset = SPEC_FILTER == EMBER_FILTER_NEAREST ? 0.5 : 0.0;
   float voxel_length = 1.0 / length(d);  // world length of one index unit along the ray
   vec3 sum = vec3(0.0);
   u_end = 0.0;
@@ -33,40 +85,17 @@ vec3 line_integral(vec3 o, vec3 d, float s_end, float d_exit, float majorant_dep
     float brick_end = min(dda_piece_end(b), d_exit);
     BrickHeader h = brick_headers[brick_index(b.cell)];
     if (h.emission_bound > 0.0) {
-      ivec3 lo = b.cell * EMBER_BRICK_SIZE - (SPEC_FILTER == EMBER_FILTER_NEAREST ? 0 : 1);
-      ivec3 hi = b.cell * EMBER_BRICK_SIZE + (EMBER_BRICK_SIZE - 1);
-      Dda v = dda_begin(o, d, 1.0, offset, b.t, lo, hi);
+      Dda v = cell_dda_begin(o, d, b.cell, b.t);
       while (v.t < s_end && v.t < brick_end) {
         float piece_end = min(dda_piece_end(v), brick_end);  // the full piece, independent of s_end
-        float len = min(piece_end, s_end) - v.t;
         float mid = 0.5 * (v.t + piece_end);
         ++steps;
-        vec3 k_e_integral;
-        float sigma_t_mid;
-        if (SPEC_FILTER == EMBER_FILTER_NEAREST) {
-          vec4 value = voxel_all(v.cell);
-          k_e_integral = value.yzw * len;
-          sigma_t_mid = value.x;
-        } else {
-          vec4 corner[8];
-          for (uint k = 0u; k < 8u; ++k)
-            corner[k] = voxel_all(v.cell + ivec3(k & 1u, (k >> 1u) & 1u, (k >> 2u) & 1u));
-          float m_int = v.t + 0.5 * len;
-          vec3 f1 = o + (m_int - len * EMBER_GAUSS_HALF) * d - vec3(v.cell);
-          vec3 f2 = o + (m_int + len * EMBER_GAUSS_HALF) * d - vec3(v.cell);
-          vec3 fm = o + mid * d - vec3(v.cell);
-          vec3 k1 = vec3(0.0), k2 = vec3(0.0);
-          sigma_t_mid = 0.0;
-          for (uint k = 0u; k < 8u; ++k) {
-            k1 += trilinear_weight(f1, k) * corner[k].yzw;
-            k2 += trilinear_weight(f2, k) * corner[k].yzw;
-            sigma_t_mid += trilinear_weight(fm, k) * corner[k].x;
-          }
-          k_e_integral = 0.5 * len * (k1 + k2);
-        }
+        CellValues c = cell_fetch(v.cell);
+        vec3 k_e_integral = cell_integral(c, o, d, v.t, min(piece_end, s_end)).yzw;
         float u = 0.0;
         if (weighted) {
           float depth_to_exit = max(majorant_depth_total - depth_before - h.sigma_t_majorant * (mid - b.t), 0.0);
+          float sigma_t_mid = SPEC_COMBINED_WEIGHT == EMBER_WEIGHT_LOCAL ? cell_eval(c, o + mid * d).x : 0.0;
           u = combined_weight(depth_to_exit, sigma_t_mid, voxel_length);
         }
         sum += (1.0 - u) * k_e_integral;
@@ -81,6 +110,53 @@ vec3 line_integral(vec3 o, vec3 d, float s_end, float d_exit, float majorant_dep
   return sum;
 }
 
+// L~ at distance `dist` before a brick's exit, given L~ at the exit, from the
+// brick's mean sigma_t and k_e (emission-only radiance of a homogeneous brick).
+vec3 coarse_radiance(BrickHeader h, float dist, vec3 beyond) {
+  float st = h.sigma_t_mean;
+  if (st * dist < 1e-6) return h.k_e_mean * dist + beyond * (1.0 - st * dist);
+  float T = exp(-st * dist);
+  return h.k_e_mean / st * (1.0 - T) + T * beyond;
+}
+
+// Residual (control-variate) combined estimator:
+//   E = g(t) [t < d] + int_0^{min(t,d)} (k_e - sigma_t g) ds,  g = L~ per piece.
+// L~ needs the rest of the ray, so the ray is walked backwards from d: L~ is
+// accumulated exactly by the recurrence over bricks, and the integral terms of
+// pieces before min(t, d) are summed on the way.
+vec3 residual_estimate(vec3 o, vec3 d, float t, bool collided, float d_exit, inout uint steps) {
+  float s_end = collided ? t : d_exit;
+  vec3 o_r = o + d_exit * d;  // reverse ray: r = d_exit - s
+  vec3 d_r = -d;
+  vec3 beyond = vec3(0.0);    // L~ at the current brick's exit (forward direction)
+  vec3 sum = vec3(0.0), g_end = vec3(0.0);
+  float r_start = d_exit - s_end;  // pieces at r < r_start lie beyond the sampled t
+  Dda b = brick_dda_begin(o_r, d_r, 0.0);
+  while (brick_inside(b.cell) && b.t < d_exit) {
+    float r_a = b.t, r_b = min(dda_piece_end(b), d_exit);
+    BrickHeader h = brick_headers[brick_index(b.cell)];
+    if (r_b > r_start && (h.emission_bound > 0.0 || h.sigma_t_majorant > 0.0)) {
+      float r0 = max(r_a, r_start);
+      Dda v = cell_dda_begin(o_r, d_r, b.cell, r0);
+      while (v.t < r_b) {
+        float piece_lo = max(r_a, min(dda_cell_entry(v), v.t));  // the full piece, in r
+        float piece_hi = min(dda_piece_end(v), r_b);
+        float mid_r = 0.5 * (piece_lo + piece_hi);
+        vec3 g = coarse_radiance(h, mid_r - r_a, beyond);
+        ++steps;
+        CellValues c = cell_fetch(v.cell);
+        vec4 I = cell_integral(c, o_r, d_r, v.t, piece_hi);  // over the part before s_end
+        sum += I.yzw - g * I.x;
+        if (v.t <= r_start) g_end = g;  // this piece holds s_end
+        dda_advance(v);
+      }
+    }
+    beyond = coarse_radiance(h, r_b - r_a, beyond);
+    dda_advance(b);
+  }
+  return sum + (collided ? g_end : vec3(0.0));
+}
+
 // Emission estimate for the segment [0, t] of a ray that leaves the grid at d_exit;
 // `collided` says t is a real collision (t < d_exit).
 vec3 segment_emission(vec3 o, vec3 d, float t, bool collided, float d_exit, inout uint steps) {
@@ -89,6 +165,8 @@ vec3 segment_emission(vec3 o, vec3 d, float t, bool collided, float d_exit, inou
     vec4 value = grid_all(o + t * d);
     return value.yzw / value.x;  // sigma_t > 0 at an accepted collision
   }
+  if (SPEC_ESTIMATOR == EMBER_ESTIMATOR_COMBINED && SPEC_COMBINED_WEIGHT == EMBER_WEIGHT_RESIDUAL)
+    return residual_estimate(o, d, t, collided, d_exit, steps);
   float depth_total = 0.0;
   if (SPEC_ESTIMATOR == EMBER_ESTIMATOR_COMBINED && SPEC_COMBINED_WEIGHT == EMBER_WEIGHT_MAJORANT)
     depth_total = majorant_optical_depth(o, d, d_exit);

@@ -34,6 +34,7 @@
 // Weight u(s) of the combined estimator (estimators.md, "combined").
 #define EMBER_WEIGHT_MAJORANT 0 // u = 1 - exp(-int_s^d sigma_bar)
 #define EMBER_WEIGHT_LOCAL 1    // u = 1 - exp(-sigma_t(s) h)
+#define EMBER_WEIGHT_RESIDUAL 2 // residual form, g = L~ (coarse emission-only radiance beyond s)
 
 #define EMBER_PROJECTION_PERSPECTIVE 0
 #define EMBER_PROJECTION_ORTHOGRAPHIC 1

@@ -36,22 +36,34 @@ ImageMetrics compareImages(const Image& a, const Image& b) {
 
 namespace ember {
 
-double zTestFailFraction(const Image& a, const Image& b, double z) {
+double zTestFailFraction(const Image& a, const Image& b, double z, uint32_t block) {
   if (a.width != b.width || a.height != b.height)
     throw InputError(fmt::format("image sizes differ: {}x{} vs {}x{}", a.width, a.height, b.width, b.height));
   if (a.stdError.size() != a.rgb.size() || b.stdError.size() != b.rgb.size())
     throw InputError("the z-test needs both images to carry stderr channels (render with --error-channels)");
-  size_t fails = 0;
-  for (size_t i = 0; i < a.rgb.size(); ++i) {
-    bool fail = false;
-    for (int c = 0; c < 3; ++c) {
-      double d = std::fabs(double(a.rgb[i][c]) - double(b.rgb[i][c]));
-      double s = std::hypot(double(a.stdError[i][c]), double(b.stdError[i][c]));
-      fail = fail || (s > 0 ? d > z * s : d > 0);
+  block = std::max(block, 1u);
+  size_t fails = 0, tiles = 0;
+  for (uint32_t ty = 0; ty < a.height; ty += block)
+    for (uint32_t tx = 0; tx < a.width; tx += block) {
+      glm::dvec3 diff(0.0), var(0.0);
+      double n = 0;
+      for (uint32_t y = ty; y < std::min(ty + block, a.height); ++y)
+        for (uint32_t x = tx; x < std::min(tx + block, a.width); ++x) {
+          size_t i = size_t(y) * a.width + x;
+          diff += glm::dvec3(a.rgb[i]) - glm::dvec3(b.rgb[i]);
+          glm::dvec3 sa(a.stdError[i]), sb(b.stdError[i]);
+          var += sa * sa + sb * sb;
+          n += 1;
+        }
+      bool fail = false;
+      for (int c = 0; c < 3; ++c) {
+        double d = std::fabs(diff[c]) / n, s = std::sqrt(var[c]) / n;
+        fail = fail || (s > 0 ? d > z * s : d > 0);
+      }
+      fails += fail;
+      ++tiles;
     }
-    fails += fail;
-  }
-  return a.rgb.empty() ? 0.0 : double(fails) / double(a.rgb.size());
+  return tiles ? double(fails) / double(tiles) : 0.0;
 }
 
 }  // namespace ember

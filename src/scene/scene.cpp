@@ -119,13 +119,16 @@ uint32_t parseEstimator(const std::string& where, const std::string& v) {
 uint32_t parseCombinedWeight(const std::string& where, const std::string& v) {
   if (v == "majorant") return EMBER_WEIGHT_MAJORANT;
   if (v == "local") return EMBER_WEIGHT_LOCAL;
-  throw InputError(fmt::format("{} = \"{}\", must be one of majorant, local", where, v));
+  if (v == "residual") return EMBER_WEIGHT_RESIDUAL;
+  throw InputError(fmt::format("{} = \"{}\", must be one of majorant, local, residual", where, v));
 }
 
 const char* estimatorName(uint32_t e) {
   return e == EMBER_ESTIMATOR_POINT ? "point" : e == EMBER_ESTIMATOR_LINE ? "line" : "combined";
 }
-const char* combinedWeightName(uint32_t w) { return w == EMBER_WEIGHT_MAJORANT ? "majorant" : "local"; }
+const char* combinedWeightName(uint32_t w) {
+  return w == EMBER_WEIGHT_MAJORANT ? "majorant" : w == EMBER_WEIGHT_LOCAL ? "local" : "residual";
+}
 const char* filterName(uint32_t f) { return f == EMBER_FILTER_NEAREST ? "nearest" : "trilinear"; }
 const char* storageName(uint32_t s) {
   return s == EMBER_STORAGE_FLOAT ? "float" : s == EMBER_STORAGE_U16 ? "u16" : "u8";
@@ -153,7 +156,8 @@ const char* storageName(uint32_t s) {
 // volume.transform object    {"scale" number|[3] > 0, "rotate_deg" [3] (x, then y, then z), "translate" [3]},
 //                            applied after the VDB's own index-to-world transform
 // integrator.estimator string "point" | "line" (default) | "combined"
-// integrator.combined_weight string "majorant" (default) | "local": u(s) of the combined estimator
+// integrator.combined_weight string "majorant" (default) | "local" | "residual": u(s) of the combined
+//                            estimator, or its residual (control-variate) form with g = L~ (estimators.md)
 // integrator.technique string "pt" (the only one until scattering lands)
 // integrator.max_depth integer [1, 1024], default 16
 // integrator.spp  integer [1, 2^31], default 64

@@ -77,7 +77,8 @@ BrickGrid buildBrickGrid(const VolumeField& field, uint32_t storage, float major
                     glm::length(glm::vec3(field.worldFromIndex[2])));
   g.info.voxel_world_length = std::min(axisLen.x, std::min(axisLen.y, axisLen.z));
 
-  g.headers.assign(count, gpu::BrickHeader{EMBER_BRICK_NO_VOXELS, 0.0f, 0.0f, 0.0f, glm::vec4(0.0f), glm::vec4(0.0f)});
+  g.headers.assign(count, gpu::BrickHeader{EMBER_BRICK_NO_VOXELS, 0.0f, 0.0f, 0.0f, glm::vec4(0.0f), glm::vec4(0.0f),
+                                           glm::vec3(0.0f), 0.0f});
   auto idx = [&](glm::ivec3 t) { return size_t(t.x) + size_t(dims.x) * (size_t(t.y) + size_t(dims.y) * size_t(t.z)); };
   std::vector<float> ownMaxSigma(count, 0.0f), ownMaxEmission(count, 0.0f);
 
@@ -90,6 +91,7 @@ BrickGrid buildBrickGrid(const VolumeField& field, uint32_t storage, float major
       h.value_min = v;
       h.value_step = glm::vec4(0.0f);
       h.sigma_t_mean = v.x;
+      h.k_e_mean = glm::vec3(v.y, v.z, v.w);
       ownMaxSigma[idx(t)] = v.x;
       ownMaxEmission[idx(t)] = gpu::max_component(glm::vec3(v.y, v.z, v.w));
       for (int c = 0; c < 4; ++c) s.maxValue[c] = std::max(s.maxValue[c], v[c]);
@@ -103,6 +105,7 @@ BrickGrid buildBrickGrid(const VolumeField& field, uint32_t storage, float major
       hi = glm::max(hi, v);
     }
     double sigmaSum = 0.0;
+    glm::dvec3 emissionSum(0.0);
     float maxSigma = 0.0f, maxEmission = 0.0f;
     for (uint32_t c = 0; c < 4; ++c) {
       uint32_t* block = g.voxels.data() + h.voxel_offset + c * wpc;
@@ -134,10 +137,12 @@ BrickGrid buildBrickGrid(const VolumeField& field, uint32_t storage, float major
           maxSigma = std::max(maxSigma, decoded);
         } else {
           maxEmission = std::max(maxEmission, decoded);
+          emissionSum[int(c) - 1] += decoded;
         }
       }
     }
     h.sigma_t_mean = float(sigmaSum / 512.0);
+    h.k_e_mean = glm::vec3(emissionSum / 512.0);
     ownMaxSigma[idx(t)] = maxSigma;
     ownMaxEmission[idx(t)] = maxEmission;
   }

@@ -2,6 +2,7 @@
 // reference, output metadata, preview, stats, and `compare` / `info`.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
@@ -28,10 +29,12 @@ fs::path workDir(const char* name) {
 }  // namespace
 
 // Regenerate the reference with scripts/make-test-reference.sh (a deliberate
-// commit that says why). Per-pixel z-test with the standard errors of both images: at
-// |z| > 4.5 per channel a correct render fails about 3e-5 of its pixels (t
-// distribution with 255 degrees of freedom); the test passes when at least
-// 99.75% of the pixels pass (Mitsuba's criterion).
+// commit that says why). Per-pixel z-test: the low-spp render's standard error
+// is predicted from the reference's per-sample spread (16384 samples per pixel
+// see the rare bright samples that 256 miss: blackbody emission at the cold
+// silhouette is heavy-tailed over the pixel footprint), combined with the
+// reference's own. At |z| > 4.5 per channel a correct render fails about 2e-5
+// of its pixels; the test passes when at least 99.75% pass (Mitsuba's criterion).
 TEST(DefaultScene, MatchesStoredReference) {
   fs::path dir = workDir("reference");
   CliResult r = runEmber("render '" + (kScenes / "explosion.json").string() +
@@ -41,7 +44,10 @@ TEST(DefaultScene, MatchesStoredReference) {
   ASSERT_EQ(r.exitCode, 0) << r.err;
   std::map<std::string, std::string> attr;
   Image low = readExr(dir / "low.exr", &attr);
-  Image ref = readExr(kData / "explosion_64.exr");
+  std::map<std::string, std::string> refAttr;
+  Image ref = readExr(kData / "explosion_64.exr", &refAttr);
+  double spread = std::sqrt(std::stod(refAttr["ember:spp"]) / std::stod(attr["ember:spp"]));
+  for (size_t i = 0; i < low.stdError.size(); ++i) low.stdError[i] = ref.stdError[i] * float(spread);
   double fail = zTestFailFraction(low, ref, 4.5);
   ImageMetrics m = compareImages(low, ref);
   EXPECT_LE(fail, 0.0025) << "relMSE " << m.relMse << ", means " << m.meanA << " vs " << m.meanB;

@@ -123,7 +123,8 @@ struct Config {
 const Config kConfigs[] = {{EMBER_ESTIMATOR_POINT, 0, "point"},
                            {EMBER_ESTIMATOR_LINE, 0, "line"},
                            {EMBER_ESTIMATOR_COMBINED, EMBER_WEIGHT_MAJORANT, "combined/majorant"},
-                           {EMBER_ESTIMATOR_COMBINED, EMBER_WEIGHT_LOCAL, "combined/local"}};
+                           {EMBER_ESTIMATOR_COMBINED, EMBER_WEIGHT_LOCAL, "combined/local"},
+                           {EMBER_ESTIMATOR_COMBINED, EMBER_WEIGHT_RESIDUAL, "combined/residual"}};
 
 void expectUnbiased(const Profile& p, uint32_t filter, double exact) {
   for (uint32_t storage : {uint32_t(EMBER_STORAGE_FLOAT)}) {

@@ -58,10 +58,12 @@ TEST_P(BrickGridStorage, DecodeEqualsSourceWithinQuantisationBound) {
       for (int x = -2; x < 44; ++x) {
         glm::ivec3 v(x, y, z);
         glm::vec4 src = sourceVoxel(f, v), dec = g.voxel(v - g.originVoxel);
-        glm::ivec3 b(x >> 3, y >> 3, z >> 3);
-        const gpu::BrickHeader& h = g.headers[size_t(b.x - g.originVoxel.x / 8) +
-                                              g.info.brick_dims.x * (size_t(b.y - g.originVoxel.y / 8) +
-                                                                     g.info.brick_dims.y * size_t(b.z - g.originVoxel.z / 8))];
+        glm::ivec3 t = glm::ivec3(x >> 3, y >> 3, z >> 3) - g.originVoxel / 8;  // brick table coordinate
+        bool inTable = glm::all(glm::greaterThanEqual(t, glm::ivec3(0))) &&
+                       glm::all(glm::lessThan(t, glm::ivec3(g.info.brick_dims)));
+        gpu::BrickHeader h{};
+        h.voxel_offset = EMBER_BRICK_NO_VOXELS;
+        if (inTable) h = g.headers[size_t(t.x) + g.info.brick_dims.x * (size_t(t.y) + g.info.brick_dims.y * size_t(t.z))];
         for (int c = 0; c < 4; ++c) {
           // Bound: half a quantisation step (plus float rounding of min + q*step).
           double bound = GetParam() == EMBER_STORAGE_FLOAT || h.voxel_offset == EMBER_BRICK_NO_VOXELS
