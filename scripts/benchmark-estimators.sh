@@ -9,7 +9,7 @@ cd "$(dirname "$0")/.."
 size=${1:-48}; spp=${2:-256}; ref_spp=${3:-8192}
 out=out/bench; mkdir -p "$out"
 bash scripts/make-scenes.sh
-printf '%-18s %-20s %8s %10s %8s %10s %10s %10s\n' scene estimator seconds Msamples/s steps/s RMSE relMSE efficiency
+printf '%-18s %-20s %8s %10s %8s %10s %10s %10s\n' scene estimator seconds Msamples/s steps/sample RMSE relMSE efficiency
 for scene in explosion-thin explosion explosion-dense; do
   ref=$out/$scene-ref.exr
   if [ ! -f "$ref" ]; then

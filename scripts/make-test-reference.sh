@@ -9,4 +9,4 @@ mkdir -p build/test-scenes
 build/ember mkvol explosion build/test-scenes/explosion.vdb >/dev/null
 cp scenes/explosion.json build/test-scenes/
 build/ember render build/test-scenes/explosion.json -o tests/data/explosion_64.exr \
-  --width 64 --height 64 --spp 16384 --seed 12345 --error-channels --no-preview --quiet
+  --width 64 --height 64 --spp 16384 --seed 12345 --estimator line --error-channels --no-preview --quiet

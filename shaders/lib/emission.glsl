@@ -110,13 +110,13 @@ vec3 line_integral(vec3 o, vec3 d, float s_end, float d_exit, float majorant_dep
   return sum;
 }
 
-// L~ at distance `dist` before a brick's exit, given L~ at the exit, from the
-// brick's mean sigma_t and k_e (emission-only radiance of a homogeneous brick).
-vec3 coarse_radiance(BrickHeader h, float dist, vec3 beyond) {
-  float st = h.sigma_t_mean;
-  if (st * dist < 1e-6) return h.k_e_mean * dist + beyond * (1.0 - st * dist);
+// L~ at distance `dist` before the exit of a homogeneous span (sigma_t, k_e),
+// given L~ at the exit: the emission-only radiance of that span plus what lies beyond.
+vec3 coarse_radiance(vec4 value, float dist, vec3 beyond) {
+  float st = value.x;
+  if (st * dist < 1e-6) return value.yzw * dist + beyond * (1.0 - st * dist);
   float T = exp(-st * dist);
-  return h.k_e_mean / st * (1.0 - T) + T * beyond;
+  return value.yzw / st * (1.0 - T) + T * beyond;
 }
 
 // Residual (control-variate) combined estimator:
@@ -135,6 +135,8 @@ vec3 residual_estimate(vec3 o, vec3 d, float t, bool collided, float d_exit, ino
   while (brick_inside(b.cell) && b.t < d_exit) {
     float r_a = b.t, r_b = min(dda_piece_end(b), d_exit);
     BrickHeader h = brick_headers[brick_index(b.cell)];
+    // Coarse model of this brick: the filtered field at the middle of the ray's span in it.
+    vec4 coarse = (h.emission_bound > 0.0 || h.sigma_t_majorant > 0.0) ? grid_all(o_r + 0.5 * (r_a + r_b) * d_r) : vec4(0.0);
     if (r_b > r_start && (h.emission_bound > 0.0 || h.sigma_t_majorant > 0.0)) {
       float r0 = max(r_a, r_start);
       Dda v = cell_dda_begin(o_r, d_r, b.cell, r0);
@@ -142,7 +144,7 @@ vec3 residual_estimate(vec3 o, vec3 d, float t, bool collided, float d_exit, ino
         float piece_lo = max(r_a, min(dda_cell_entry(v), v.t));  // the full piece, in r
         float piece_hi = min(dda_piece_end(v), r_b);
         float mid_r = 0.5 * (piece_lo + piece_hi);
-        vec3 g = coarse_radiance(h, mid_r - r_a, beyond);
+        vec3 g = coarse_radiance(coarse, mid_r - r_a, beyond);
         ++steps;
         CellValues c = cell_fetch(v.cell);
         vec4 I = cell_integral(c, o_r, d_r, v.t, piece_hi);  // over the part before s_end
@@ -151,7 +153,7 @@ vec3 residual_estimate(vec3 o, vec3 d, float t, bool collided, float d_exit, ino
         dda_advance(v);
       }
     }
-    beyond = coarse_radiance(h, r_b - r_a, beyond);
+    beyond = coarse_radiance(coarse, r_b - r_a, beyond);
     dda_advance(b);
   }
   return sum + (collided ? g_end : vec3(0.0));

@@ -41,11 +41,9 @@ struct BrickHeader {
   uint voxel_offset;        // word offset of the first channel block, or EMBER_BRICK_NO_VOXELS
   float sigma_t_majorant;   // bounds sigma_t over every filtered value in the brick's region, 1/world unit
   float emission_bound;     // bounds every channel of k_e there; 0 lets the line integral skip the brick
-  float sigma_t_mean;       // mean sigma_t over the brick's voxels: the coarse model behind L~
+  float reserved;           // keeps the struct a multiple of 16 bytes
   vec4 value_min;           // per channel (sigma_t, k_e.rgb)
   vec4 value_step;
-  vec3 k_e_mean;            // mean k_e over the brick's voxels: the coarse model behind L~
-  float reserved;           // keeps the struct a multiple of 16 bytes
 };
 
 // One path (camera sample) in flight.

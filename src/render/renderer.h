@@ -15,8 +15,8 @@ namespace ember {
 struct RenderSettings {
   uint32_t width = 256, height = 256;
   CameraSpec camera;
-  uint32_t estimator = EMBER_ESTIMATOR_LINE;
-  uint32_t combinedWeight = EMBER_WEIGHT_MAJORANT;
+  uint32_t estimator = EMBER_ESTIMATOR_COMBINED;
+  uint32_t combinedWeight = EMBER_WEIGHT_RESIDUAL;
   uint32_t filter = EMBER_FILTER_TRILINEAR;
   uint32_t seed = 1;
 };

@@ -155,8 +155,8 @@ const char* storageName(uint32_t s) {
 // volume.storage  string     "float" (default) | "u16" | "u8": per-brick quantisation of voxel values
 // volume.transform object    {"scale" number|[3] > 0, "rotate_deg" [3] (x, then y, then z), "translate" [3]},
 //                            applied after the VDB's own index-to-world transform
-// integrator.estimator string "point" | "line" (default) | "combined"
-// integrator.combined_weight string "majorant" (default) | "local" | "residual": u(s) of the combined
+// integrator.estimator string "point" | "line" | "combined" (default)
+// integrator.combined_weight string "majorant" | "local" | "residual" (default): u(s) of the combined
 //                            estimator, or its residual (control-variate) form with g = L~ (estimators.md)
 // integrator.technique string "pt" (the only one until scattering lands)
 // integrator.max_depth integer [1, 1024], default 16

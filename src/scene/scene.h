@@ -51,8 +51,9 @@ struct VolumeSpec {
 };
 
 struct IntegratorSpec {
-  uint32_t estimator = EMBER_ESTIMATOR_LINE;  // measured best on the explosion scenes (docs/performance.md)
-  uint32_t combinedWeight = EMBER_WEIGHT_MAJORANT;
+  // Defaults measured best on the explosion scenes (docs/performance.md).
+  uint32_t estimator = EMBER_ESTIMATOR_COMBINED;
+  uint32_t combinedWeight = EMBER_WEIGHT_RESIDUAL;
   std::string technique = "pt";
   uint32_t maxDepth = 16;
   uint32_t spp = 64;

@@ -77,8 +77,7 @@ BrickGrid buildBrickGrid(const VolumeField& field, uint32_t storage, float major
                     glm::length(glm::vec3(field.worldFromIndex[2])));
   g.info.voxel_world_length = std::min(axisLen.x, std::min(axisLen.y, axisLen.z));
 
-  g.headers.assign(count, gpu::BrickHeader{EMBER_BRICK_NO_VOXELS, 0.0f, 0.0f, 0.0f, glm::vec4(0.0f), glm::vec4(0.0f),
-                                           glm::vec3(0.0f), 0.0f});
+  g.headers.assign(count, gpu::BrickHeader{EMBER_BRICK_NO_VOXELS, 0.0f, 0.0f, 0.0f, glm::vec4(0.0f), glm::vec4(0.0f)});
   auto idx = [&](glm::ivec3 t) { return size_t(t.x) + size_t(dims.x) * (size_t(t.y) + size_t(dims.y) * size_t(t.z)); };
   std::vector<float> ownMaxSigma(count, 0.0f), ownMaxEmission(count, 0.0f);
 
@@ -90,8 +89,6 @@ BrickGrid buildBrickGrid(const VolumeField& field, uint32_t storage, float major
       glm::vec4 v = src.constant ? src.value : src.voxels[0];
       h.value_min = v;
       h.value_step = glm::vec4(0.0f);
-      h.sigma_t_mean = v.x;
-      h.k_e_mean = glm::vec3(v.y, v.z, v.w);
       ownMaxSigma[idx(t)] = v.x;
       ownMaxEmission[idx(t)] = gpu::max_component(glm::vec3(v.y, v.z, v.w));
       for (int c = 0; c < 4; ++c) s.maxValue[c] = std::max(s.maxValue[c], v[c]);
@@ -104,8 +101,6 @@ BrickGrid buildBrickGrid(const VolumeField& field, uint32_t storage, float major
       lo = glm::min(lo, v);
       hi = glm::max(hi, v);
     }
-    double sigmaSum = 0.0;
-    glm::dvec3 emissionSum(0.0);
     float maxSigma = 0.0f, maxEmission = 0.0f;
     for (uint32_t c = 0; c < 4; ++c) {
       uint32_t* block = g.voxels.data() + h.voxel_offset + c * wpc;
@@ -132,17 +127,10 @@ BrickGrid buildBrickGrid(const VolumeField& field, uint32_t storage, float major
         }
         s.maxQuantisationError[c] = std::max(s.maxQuantisationError[c], std::fabs(decoded - v));
         s.maxValue[c] = std::max(s.maxValue[c], decoded);
-        if (c == 0) {
-          sigmaSum += decoded;
-          maxSigma = std::max(maxSigma, decoded);
-        } else {
-          maxEmission = std::max(maxEmission, decoded);
-          emissionSum[int(c) - 1] += decoded;
-        }
+        if (c == 0) maxSigma = std::max(maxSigma, decoded);
+        else maxEmission = std::max(maxEmission, decoded);
       }
     }
-    h.sigma_t_mean = float(sigmaSum / 512.0);
-    h.k_e_mean = glm::vec3(emissionSum / 512.0);
     ownMaxSigma[idx(t)] = maxSigma;
     ownMaxEmission[idx(t)] = maxEmission;
   }

@@ -38,7 +38,7 @@ fs::path workDir(const char* name) {
 TEST(DefaultScene, MatchesStoredReference) {
   fs::path dir = workDir("reference");
   CliResult r = runEmber("render '" + (kScenes / "explosion.json").string() +
-                             "' -o low.exr --width 64 --height 64 --spp 256 --seed 77 --error-channels --quiet "
+                             "' -o low.exr --width 64 --height 64 --spp 256 --seed 77 --error-channels --quiet --estimator line "
                              "--stats-json stats.json",
                          dir);
   ASSERT_EQ(r.exitCode, 0) << r.err;
@@ -54,7 +54,7 @@ TEST(DefaultScene, MatchesStoredReference) {
   EXPECT_GT(m.meanB, 0.0);
 
   EXPECT_EQ(attr["ember:spp"], "256");
-  EXPECT_EQ(attr["ember:estimator"], "line");
+  EXPECT_EQ(attr["ember:estimator"], "line");  // the reference's estimator: its spread predicts ours
   EXPECT_EQ(attr["ember:technique"], "pt");
   EXPECT_EQ(attr["ember:seed"], "77");
   EXPECT_NE(attr["ember:scene"].find("explosion.json"), std::string::npos);
@@ -66,22 +66,24 @@ TEST(DefaultScene, MatchesStoredReference) {
   EXPECT_FALSE(stats["device"].get<std::string>().empty());
 }
 
-TEST(DefaultScene, EstimatorsAgreeWithEachOther) {
+// The default estimator (combined, residual form) against the line-estimator
+// reference: different estimators, one expectation, each with its own standard
+// errors. At the cold silhouette the samples are heavy-tailed (a rare ray
+// through a warmer voxel), so standard errors estimated from few samples
+// undershoot: measured fail fractions 0.61% at 256 spp, 0.10% at 1024, 0.02%
+// at 4096 (falling with spp: tails, not bias). The GPU tests check every
+// estimator against exact values.
+TEST(DefaultScene, DefaultEstimatorAgreesWithLineReference) {
   fs::path dir = workDir("agree");
-  // Independent seeds. The local weight bounds the point term by h k_e; the
-  // plain point estimator's k_e / sigma_t is heavy-tailed where emission sits in
-  // thin medium, so its standard errors at 256 spp are not trustworthy there
-  // (the GPU tests check it against exact values instead).
-  const char* runs[][2] = {{"line", "--estimator line --seed 1"},
-                           {"combined", "--estimator combined --combined-weight local --seed 2"}};
-  for (auto& run : runs) {
-    CliResult r = runEmber("render '" + (kScenes / "explosion.json").string() + "' -o " + run[0] +
-                               ".exr --width 48 --height 48 --spp 256 --error-channels --quiet --no-preview " + run[1],
-                           dir);
-    ASSERT_EQ(r.exitCode, 0) << r.err;
-  }
-  Image line = readExr(dir / "line.exr"), combined = readExr(dir / "combined.exr");
-  EXPECT_LE(zTestFailFraction(line, combined, 4.5), 0.0025);
+  CliResult r = runEmber("render '" + (kScenes / "explosion.json").string() +
+                             "' -o combined.exr --width 64 --height 64 --spp 1024 --seed 5 --error-channels --quiet --no-preview",
+                         dir);
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  std::map<std::string, std::string> attr;
+  Image combined = readExr(dir / "combined.exr", &attr);
+  EXPECT_EQ(attr["ember:estimator"], "combined");
+  EXPECT_EQ(attr["ember:combined_weight"], "residual");
+  EXPECT_LE(zTestFailFraction(combined, readExr(kData / "explosion_64.exr"), 4.5), 0.0025);
 }
 
 TEST(Compare, ReportsMetricsAndGatesOnRelMse) {

@@ -126,13 +126,23 @@ const Config kConfigs[] = {{EMBER_ESTIMATOR_POINT, 0, "point"},
                            {EMBER_ESTIMATOR_COMBINED, EMBER_WEIGHT_LOCAL, "combined/local"},
                            {EMBER_ESTIMATOR_COMBINED, EMBER_WEIGHT_RESIDUAL, "combined/residual"}};
 
-void expectUnbiased(const Profile& p, uint32_t filter, double exact) {
-  for (uint32_t storage : {uint32_t(EMBER_STORAGE_FLOAT)}) {
+// The profile as the GPU reads it after quantisation: decoded voxels on the
+// ray axis (the field is constant across x and y).
+Profile decodedProfile(const BrickGrid& g, const Profile& p) {
+  auto at = [&g](int k) { return glm::dvec4(g.voxel(glm::ivec3(kN / 2, kN / 2, k) - g.originVoxel)); };
+  (void)p;
+  return Profile{[at](int k) { return at(k).x; }, [at](int k) { return at(k).y; }};
+}
+
+void expectUnbiased(const Profile& p, uint32_t filter, const std::function<double(const Profile&)>& exactOf,
+                    const std::vector<uint32_t>& storages = {EMBER_STORAGE_FLOAT}) {
+  for (uint32_t storage : storages) {
     BrickGrid grid = buildBrickGrid(profileField(p), storage);
+    double exact = exactOf(decodedProfile(grid, p));
     for (const Config& c : kConfigs) {
       RunStats s = runMany(grid, c.estimator, filter, c.weight);
       double tol = 4.0 * s.standardError + floatTolerance(exact);
-      EXPECT_NEAR(s.mean, exact, tol) << c.name << ": standard error " << s.standardError;
+      EXPECT_NEAR(s.mean, exact, tol) << c.name << ", storage " << storage << ": standard error " << s.standardError;
     }
   }
 }
@@ -148,19 +158,23 @@ TEST_F(GpuTest, HomogeneousBoxMatchesClosedForm) {
   // L = (k_e / sigma_t)(1 - exp(-sigma_t d)) with d = 1.
   double exact = 1.0 / 2.0 * -std::expm1(-2.0);
   EXPECT_NEAR(exactNearest(kHomogeneous), exact, 1e-12);
-  expectUnbiased(kHomogeneous, EMBER_FILTER_NEAREST, exact);
+  expectUnbiased(kHomogeneous, EMBER_FILTER_NEAREST, [exact](const Profile&) { return exact; });
 }
 
 TEST_F(GpuTest, DenseHomogeneousBoxMatchesClosedForm) {
-  expectUnbiased(kDenseHomogeneous, EMBER_FILTER_NEAREST, 3.0 / 40.0 * -std::expm1(-40.0));
+  double exact = 3.0 / 40.0 * -std::expm1(-40.0);
+  expectUnbiased(kDenseHomogeneous, EMBER_FILTER_NEAREST, [exact](const Profile&) { return exact; });
 }
 
+// Quantised storages: the exact value of the decoded voxels, so the GPU's
+// decode is checked against the host's.
 TEST_F(GpuTest, OneAxisVolumeNearestMatchesPerVoxelSum) {
-  expectUnbiased(kOneAxis, EMBER_FILTER_NEAREST, exactNearest(kOneAxis));
+  expectUnbiased(kOneAxis, EMBER_FILTER_NEAREST, exactNearest,
+                 {EMBER_STORAGE_FLOAT, EMBER_STORAGE_U16, EMBER_STORAGE_U8});
 }
 
 TEST_F(GpuTest, OneAxisVolumeTrilinearMatchesQuadrature) {
-  expectUnbiased(kOneAxis, EMBER_FILTER_TRILINEAR, exactTrilinear(kOneAxis));
+  expectUnbiased(kOneAxis, EMBER_FILTER_TRILINEAR, exactTrilinear, {EMBER_STORAGE_FLOAT, EMBER_STORAGE_U8});
 }
 
 // Negative control: a majorant below sigma_t biases delta tracking, and the

@@ -19,8 +19,7 @@ TEST(GpuTypes, LayoutsMatchScalarBlockLayout) {
   EXPECT_EQ(offsetof(FrameConstants, grid), 64u);
   EXPECT_EQ(offsetof(FrameConstants, film_size), 176u);
   EXPECT_EQ(offsetof(FrameConstants, max_steps), 188u);
-  EXPECT_EQ(sizeof(BrickHeader), 64u);
-  EXPECT_EQ(offsetof(BrickHeader, k_e_mean), 48u);
+  EXPECT_EQ(sizeof(BrickHeader), 48u);
   EXPECT_EQ(offsetof(BrickHeader, value_min), 16u);
   EXPECT_EQ(sizeof(PathState), 64u);
   EXPECT_EQ(offsetof(PathState, steps), 60u);
