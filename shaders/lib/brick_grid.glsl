@@ -16,16 +16,11 @@ bool brick_inside(ivec3 b) {
   return all(greaterThanEqual(b, ivec3(0))) && all(lessThan(b, ivec3(frame.grid.brick_dims)));
 }
 
-uint brick_raw(uint base, uint channel, uint v) {
-  uint w = base + channel * frame.grid.words_per_channel;
-  if (SPEC_STORAGE == EMBER_STORAGE_FLOAT) return brick_voxels[w + v];
-  if (SPEC_STORAGE == EMBER_STORAGE_U16) return (brick_voxels[w + (v >> 1u)] >> ((v & 1u) * 16u)) & 0xFFFFu;
-  return (brick_voxels[w + (v >> 2u)] >> ((v & 3u) * 8u)) & 0xFFu;
-}
-
+// Channel c of voxel v of a brick with voxels, decoded.
 float brick_decode(BrickHeader h, uint channel, uint v) {
-  uint q = brick_raw(h.voxel_offset, channel, v);
-  if (SPEC_STORAGE == EMBER_STORAGE_FLOAT) return uintBitsToFloat(q);
+  uint word = brick_voxels[h.voxel_offset + brick_voxel_word(SPEC_STORAGE, v, channel)];
+  if (SPEC_STORAGE == EMBER_STORAGE_FLOAT) return uintBitsToFloat(word);
+  uint q = (word >> brick_voxel_shift(SPEC_STORAGE, channel)) & brick_quant_mask(SPEC_STORAGE);
   return quant_decode(h.value_min[channel], h.value_step[channel], q);
 }
 
@@ -43,7 +38,16 @@ float voxel_sigma_t(ivec3 v) {
 vec4 brick_voxel_all(BrickHeader h, ivec3 l) {
   if (h.voxel_offset == EMBER_BRICK_NO_VOXELS) return h.value_min;
   uint i = uint(l.x + 8 * (l.y + 8 * l.z));
-  return vec4(brick_decode(h, 0u, i), brick_decode(h, 1u, i), brick_decode(h, 2u, i), brick_decode(h, 3u, i));
+  if (SPEC_STORAGE == EMBER_STORAGE_FLOAT) return uintBitsToFloat(brick_voxels4[(h.voxel_offset >> 2u) + i]);
+  uvec4 q;
+  if (SPEC_STORAGE == EMBER_STORAGE_U16) {
+    uvec2 w = brick_voxels2[(h.voxel_offset >> 1u) + i];
+    q = uvec4(w.x & 0xFFFFu, w.x >> 16u, w.y & 0xFFFFu, w.y >> 16u);
+  } else {
+    uint w = brick_voxels[h.voxel_offset + i];
+    q = uvec4(w & 0xFFu, (w >> 8u) & 0xFFu, (w >> 16u) & 0xFFu, w >> 24u);
+  }
+  return h.value_min + vec4(q) * h.value_step;
 }
 
 // All channels of one voxel: (sigma_t, k_e.rgb).

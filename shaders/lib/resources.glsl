@@ -10,6 +10,7 @@
 #include "shared/gpu_types.h"
 #include "shared/sampling.h"
 #include "shared/rng.h"
+#include "shared/brick_layout.h"
 
 layout(constant_id = EMBER_SPEC_FILTER) const uint SPEC_FILTER = EMBER_FILTER_TRILINEAR;
 layout(constant_id = EMBER_SPEC_STORAGE) const uint SPEC_STORAGE = EMBER_STORAGE_FLOAT;
@@ -19,6 +20,9 @@ layout(constant_id = EMBER_SPEC_COMBINED_WEIGHT) const uint SPEC_COMBINED_WEIGHT
 layout(set = 0, binding = EMBER_BINDING_FRAME, scalar) readonly buffer FrameBuffer { FrameConstants frame; };
 layout(set = 0, binding = EMBER_BINDING_BRICK_HEADERS, scalar) readonly buffer BrickHeaders { BrickHeader brick_headers[]; };
 layout(set = 0, binding = EMBER_BINDING_BRICK_VOXELS, scalar) readonly buffer BrickVoxels { uint brick_voxels[]; };
+// The same pool seen as whole voxels (all channels in one load): float and u16 storage.
+layout(set = 0, binding = EMBER_BINDING_BRICK_VOXELS, scalar) readonly buffer BrickVoxels4 { uvec4 brick_voxels4[]; };
+layout(set = 0, binding = EMBER_BINDING_BRICK_VOXELS, scalar) readonly buffer BrickVoxels2 { uvec2 brick_voxels2[]; };
 layout(set = 0, binding = EMBER_BINDING_RAYS, scalar) buffer Paths { PathState paths[]; };
 layout(set = 0, binding = EMBER_BINDING_FILM, scalar) buffer Film { FilmPixel film[]; };
 layout(set = 0, binding = EMBER_BINDING_COUNTERS, scalar) buffer Counters { uint counters[]; };

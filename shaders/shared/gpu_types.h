@@ -22,7 +22,7 @@ struct BrickGridInfo {
   uvec3 brick_dims;         // brick table size, with one empty brick of margin on every side
   uint brick_count;
   vec3 bounds_min;          // local index space box covered by the brick table
-  uint words_per_channel;   // voxel words per channel block of one brick
+  uint words_per_voxel;     // voxel pool words per voxel (all channels): float 4, u16 2, u8 1
   vec3 bounds_max;
   float voxel_world_length; // world length of one index unit along the shortest axis
 };

@@ -6,14 +6,11 @@
 #include <stdexcept>
 
 #include "shared/bindings.h"
+#include "shared/brick_layout.h"
 #include "shared/sampling.h"
 
 namespace ember {
 namespace {
-
-uint32_t wordsPerChannel(uint32_t storage) {
-  return storage == EMBER_STORAGE_FLOAT ? 512u : storage == EMBER_STORAGE_U16 ? 256u : 128u;
-}
 
 uint32_t quantLevels(uint32_t storage) { return storage == EMBER_STORAGE_U16 ? 65535u : 255u; }
 
@@ -33,12 +30,11 @@ glm::vec4 BrickGrid::voxel(glm::ivec3 v) const {
   uint32_t i = uint32_t((v.x & 7) + 8 * ((v.y & 7) + 8 * (v.z & 7)));
   glm::vec4 out;
   for (uint32_t c = 0; c < 4; ++c) {
-    uint32_t w = h.voxel_offset + c * info.words_per_channel;
+    uint32_t word = voxels[h.voxel_offset + gpu::brick_voxel_word(storage, i, c)];
     if (storage == EMBER_STORAGE_FLOAT) {
-      std::memcpy(&out[int(c)], &voxels[w + i], 4);
+      std::memcpy(&out[int(c)], &word, 4);
     } else {
-      uint32_t q = storage == EMBER_STORAGE_U16 ? (voxels[w + (i >> 1)] >> ((i & 1) * 16)) & 0xFFFFu
-                                                : (voxels[w + (i >> 2)] >> ((i & 3) * 8)) & 0xFFu;
+      uint32_t q = (word >> gpu::brick_voxel_shift(storage, c)) & gpu::brick_quant_mask(storage);
       out[int(c)] = gpu::quant_decode(h.value_min[int(c)], h.value_step[int(c)], q);
     }
   }
@@ -48,8 +44,8 @@ glm::vec4 BrickGrid::voxel(glm::ivec3 v) const {
 BrickGrid buildBrickGrid(const VolumeField& field, uint32_t storage, float majorantScale) {
   BrickGrid g;
   g.storage = storage;
-  const uint32_t wpc = wordsPerChannel(storage);
-  g.info.words_per_channel = wpc;
+  const uint32_t wordsPerBrick = 512u * gpu::brick_words_per_voxel(storage);
+  g.info.words_per_voxel = gpu::brick_words_per_voxel(storage);
 
   glm::ivec3 bmin(0), bmax(-1);
   if (!field.bricks.empty()) {
@@ -95,7 +91,8 @@ BrickGrid buildBrickGrid(const VolumeField& field, uint32_t storage, float major
       continue;
     }
     h.voxel_offset = uint32_t(g.voxels.size());
-    g.voxels.resize(g.voxels.size() + 4 * size_t(wpc), 0u);
+    g.voxels.resize(g.voxels.size() + wordsPerBrick, 0u);
+    uint32_t* block = g.voxels.data() + h.voxel_offset;
     glm::vec4 lo(std::numeric_limits<float>::max()), hi(std::numeric_limits<float>::lowest());
     for (auto& v : src.voxels) {
       lo = glm::min(lo, v);
@@ -103,7 +100,6 @@ BrickGrid buildBrickGrid(const VolumeField& field, uint32_t storage, float major
     }
     float maxSigma = 0.0f, maxEmission = 0.0f;
     for (uint32_t c = 0; c < 4; ++c) {
-      uint32_t* block = g.voxels.data() + h.voxel_offset + c * wpc;
       float step = 0.0f;
       if (storage == EMBER_STORAGE_FLOAT) {
         h.value_min[int(c)] = 0.0f;
@@ -116,14 +112,14 @@ BrickGrid buildBrickGrid(const VolumeField& field, uint32_t storage, float major
       for (uint32_t i = 0; i < 512; ++i) {
         float v = src.voxels[i][int(c)];
         float decoded = v;
+        uint32_t& word = block[gpu::brick_voxel_word(storage, i, c)];
         if (storage == EMBER_STORAGE_FLOAT) {
-          std::memcpy(&block[i], &v, 4);
+          std::memcpy(&word, &v, 4);
         } else {
           uint32_t q = step > 0.0f ? uint32_t(std::lround((v - lo[int(c)]) / step)) : 0u;
           q = std::min(q, quantLevels(storage));
           decoded = gpu::quant_decode(lo[int(c)], step, q);
-          if (storage == EMBER_STORAGE_U16) block[i >> 1] |= q << ((i & 1) * 16);
-          else block[i >> 2] |= q << ((i & 3) * 8);
+          word |= q << gpu::brick_voxel_shift(storage, c);
         }
         s.maxQuantisationError[c] = std::max(s.maxQuantisationError[c], std::fabs(decoded - v));
         s.maxValue[c] = std::max(s.maxValue[c], decoded);

@@ -13,6 +13,7 @@ TEST(GpuTypes, LayoutsMatchScalarBlockLayout) {
   EXPECT_EQ(offsetof(CameraParams, up), 48u);
   EXPECT_EQ(offsetof(CameraParams, projection), 60u);
   EXPECT_EQ(sizeof(BrickGridInfo), 112u);
+  EXPECT_EQ(offsetof(BrickGridInfo, words_per_voxel), 92u);
   EXPECT_EQ(offsetof(BrickGridInfo, brick_dims), 64u);
   EXPECT_EQ(offsetof(BrickGridInfo, voxel_world_length), 108u);
   EXPECT_EQ(sizeof(FrameConstants), 192u);
