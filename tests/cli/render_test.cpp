@@ -121,3 +121,36 @@ TEST(Render, KeepsThePreviousImageWhenItCannotStart) {
   EXPECT_NE(bad.exitCode, 0);
   EXPECT_EQ(fs::file_size(dir / "img.exr"), before);
 }
+
+TEST(Render, TimeLimitStopsEarlyWithTrueSppInMetadata) {
+  fs::path dir = workDir("time");
+  CliResult r = runEmber("render '" + (kScenes / "explosion.json").string() +
+                             "' -o t.exr --width 32 --height 32 --spp 1000000 --time 1.5 --quiet --no-preview --stats-json s.json",
+                         dir);
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  std::map<std::string, std::string> attr;
+  readExr(dir / "t.exr", &attr);
+  int spp = std::stoi(attr["ember:spp"]);
+  EXPECT_GT(spp, 0);
+  EXPECT_LT(spp, 1000000);
+  auto stats = nlohmann::json::parse(slurp(dir / "s.json"));
+  EXPECT_EQ(stats["spp"].get<int>(), spp);
+  EXPECT_LT(stats["seconds"].get<double>(), 10.0);
+}
+
+TEST(Render, InterruptWritesTheAccumulatedImage) {
+  fs::path dir = workDir("interrupt");
+  // Start a long render, interrupt it after 2 s, and collect its exit code.
+  std::string cmd = "cd '" + dir.string() + "' && ( '" + EMBER_BINARY + "' render '" +
+                    (kScenes / "explosion.json").string() +
+                    "' -o i.exr --width 32 --height 32 --spp 10000000 --quiet --no-preview 2>err.txt & pid=$!; sleep 2; "
+                    "kill -INT $pid; wait $pid; echo $? > code.txt )";
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  EXPECT_EQ(std::stoi(slurp(dir / "code.txt")), 130) << slurp(dir / "err.txt");
+  std::map<std::string, std::string> attr;
+  Image img = readExr(dir / "i.exr", &attr);
+  int spp = std::stoi(attr["ember:spp"]);
+  EXPECT_GT(spp, 0);
+  EXPECT_LT(spp, 10000000);
+  EXPECT_NE(slurp(dir / "err.txt").find("interrupted"), std::string::npos);
+}
