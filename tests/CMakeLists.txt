@@ -5,7 +5,8 @@ add_executable(ember_unit_tests
   unit/gpu_types_test.cpp
   unit/brick_grid_test.cpp
   unit/scene_test.cpp
-  unit/rng_test.cpp)
+  unit/rng_test.cpp
+  unit/phase_test.cpp)
 target_link_libraries(ember_unit_tests PRIVATE ember_core GTest::gtest_main)
 gtest_discover_tests(ember_unit_tests DISCOVERY_MODE PRE_TEST PROPERTIES LABELS unit TIMEOUT 120)
 
@@ -16,6 +17,7 @@ add_executable(ember_gpu_tests
   gpu/canary_test.cpp
   gpu/estimator_test.cpp
   gpu/determinism_test.cpp
+  gpu/equilibrium_test.cpp
   support/gpu_fixture.cpp)
 target_include_directories(ember_gpu_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(ember_gpu_tests PRIVATE ember_core GTest::gtest_main)

@@ -2,7 +2,7 @@
 #extension GL_GOOGLE_include_directive : require
 // generate_camera_rays: one primary ray per pixel for the wave's sample index.
 // Reads: frame.camera. Writes: paths[pixel] (origin, direction, rng dimension,
-// radiance 0, throughput 1). One invocation per pixel. Dimensions 0 and 1 of the
+// radiance 0, throughput 1, depth 0, alive). One invocation per pixel. Dimensions 0 and 1 of the
 // sample's random sequence are the pixel jitter (box filter).
 #include "lib/resources.glsl"
 
@@ -32,5 +32,8 @@ void main() {
   p.rng_dimension = rng.key.w;
   p.throughput = vec3(1.0);
   p.steps = 0u;
+  p.depth = 0u;
+  p.alive = 1u;
+  p.reserved = uvec2(0u);
   paths[pixel] = p;
 }

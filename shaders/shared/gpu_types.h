@@ -33,6 +33,11 @@ struct FrameConstants {
   uvec2 film_size;
   uint seed;
   uint max_steps;           // bound on tracking steps per segment (a safety net, never reached in valid scenes)
+  vec3 albedo;              // sigma_s / sigma_t per channel
+  float phase_g;            // Henyey-Greenstein asymmetry, (-1, 1)
+  uint max_depth;           // scattering events per path
+  uint rr_depth;            // Russian roulette from this depth on
+  uvec2 reserved;
 };
 
 // Per brick-table cell. Voxel value = value_min + q * value_step (float storage:
@@ -56,6 +61,9 @@ struct PathState {
   uint rng_dimension;
   vec3 throughput;
   uint steps;               // voxel + tracking steps taken (benchmark counter)
+  uint depth;               // scattering events so far
+  uint alive;               // 1 while the path goes on; 0 once it left the volume or was terminated
+  uvec2 reserved;
 };
 
 // Running sums per pixel, in double so 1e6+ samples accumulate without drift.

@@ -22,6 +22,35 @@ EMBER_INLINE float trilinear_weight(vec3 f, uint c) {
   return wx * wy * wz;
 }
 
+const float EMBER_PI = 3.14159265358979323846f;
+
+// Henyey-Greenstein phase function of the cosine between the direction of
+// travel before and after scattering; normalised over the sphere (1/sr).
+EMBER_INLINE float hg_eval(float cos_theta, float g) {
+  float d = 1.0f + g * g - 2.0f * g * cos_theta;
+  return (1.0f - g * g) / (4.0f * EMBER_PI * d * sqrt(d));
+}
+
+// Cosine sampled from hg_eval (inversion), u in [0,1).
+EMBER_INLINE float hg_sample_cos(float g, float u) {
+  if (abs(g) < 1e-3f) return 1.0f - 2.0f * u;
+  float s = (1.0f - g * g) / (1.0f - g + 2.0f * g * u);
+  return clamp((1.0f + g * g - s * s) / (2.0f * g), -1.0f, 1.0f);
+}
+
+// A unit direction at cosine `cos_theta` from unit `w` and azimuth 2 pi u
+// (orthonormal basis of Duff et al. 2017).
+EMBER_INLINE vec3 direction_around(vec3 w, float cos_theta, float u) {
+  float sign = w.z >= 0.0f ? 1.0f : -1.0f;
+  float a = -1.0f / (sign + w.z);
+  float b = w.x * w.y * a;
+  vec3 t = vec3(1.0f + sign * w.x * w.x * a, sign * b, -sign * w.x);
+  vec3 bt = vec3(b, sign + w.y * w.y * a, -w.y);
+  float sin_theta = sqrt(max(0.0f, 1.0f - cos_theta * cos_theta));
+  float phi = 2.0f * EMBER_PI * u;
+  return normalize(sin_theta * (cos(phi) * t + sin(phi) * bt) + cos_theta * w);
+}
+
 // Per-channel maximum of an RGB value.
 EMBER_INLINE float max_component(vec3 v) { return max(v.x, max(v.y, v.z)); }
 

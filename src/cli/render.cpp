@@ -91,6 +91,9 @@ void run(const RenderArgs& a) {
   rs.combinedWeight = scene.integrator.combinedWeight;
   rs.filter = scene.volume.filter;
   rs.seed = scene.integrator.seed;
+  rs.albedo = scene.volume.albedo;
+  rs.phaseG = scene.volume.phaseG;
+  rs.maxDepth = scene.integrator.maxDepth;
   Renderer renderer(ctx, grid, rs);
 
   ProgressiveOptions po;

@@ -19,6 +19,10 @@ Renderer::Renderer(const vkx::Context& ctx, const BrickGrid& grid, const RenderS
   fc.film_size = glm::uvec2(settings.width, settings.height);
   fc.seed = settings.seed;
   fc.max_steps = 1u << 26;
+  fc.albedo = settings.albedo;
+  fc.phase_g = settings.phaseG;
+  fc.max_depth = settings.maxDepth;
+  fc.rr_depth = settings.rrDepth;
 
   frame_ = ctx.createStorageBuffer(sizeof(fc), "frameConstants");
   std::memcpy(frame_.mapped, &fc, sizeof(fc));
@@ -50,17 +54,27 @@ void Renderer::trackSegments(vk::CommandBuffer cb, uint32_t sampleIndex) {
   vkx::ComputePasses::shaderBarrier(cb);
 }
 
+void Renderer::scatter(vk::CommandBuffer cb, uint32_t sampleIndex) {
+  passes_->dispatch(cb, "scatter", spec_, {sampleIndex, pixelCount_}, pixelCount_);
+  vkx::ComputePasses::shaderBarrier(cb);
+}
+
 void Renderer::accumulateFilm(vk::CommandBuffer cb, uint32_t sampleIndex) {
   passes_->dispatch(cb, "accumulate_film", spec_, {sampleIndex, pixelCount_}, pixelCount_);
   vkx::ComputePasses::shaderBarrier(cb);
 }
 
-// The pass order of one wave; a reader finds the algorithm here.
+// The pass order of one wave; a reader finds the algorithm here. A scene
+// without scattering runs one segment per path and no scatter pass.
 void Renderer::renderSamples(uint32_t firstSample, uint32_t count) {
+  const uint32_t bounces = settings_.scatters() ? settings_.maxDepth : 0;
   ctx_.submitAndWait([&](vk::CommandBuffer cb) {
     for (uint32_t s = firstSample; s < firstSample + count; ++s) {
       generateCameraRays(cb, s);
-      trackSegments(cb, s);
+      for (uint32_t depth = 0; depth <= bounces; ++depth) {
+        trackSegments(cb, s);
+        if (depth < bounces) scatter(cb, s);
+      }
       accumulateFilm(cb, s);
     }
     vkx::ComputePasses::hostBarrier(cb);

@@ -19,6 +19,11 @@ struct RenderSettings {
   uint32_t combinedWeight = EMBER_WEIGHT_RESIDUAL;
   uint32_t filter = EMBER_FILTER_TRILINEAR;
   uint32_t seed = 1;
+  glm::vec3 albedo{0.0f};        // > 0 in any channel: paths scatter
+  float phaseG = 0.0f;
+  uint32_t maxDepth = 16;        // scattering events per path
+  uint32_t rrDepth = 3;          // Russian roulette from this depth on
+  bool scatters() const { return albedo.x > 0.0f || albedo.y > 0.0f || albedo.z > 0.0f; }
 };
 
 struct FilmTotals {
@@ -46,6 +51,7 @@ class Renderer {
  private:
   void generateCameraRays(vk::CommandBuffer cb, uint32_t sampleIndex);
   void trackSegments(vk::CommandBuffer cb, uint32_t sampleIndex);
+  void scatter(vk::CommandBuffer cb, uint32_t sampleIndex);
   void accumulateFilm(vk::CommandBuffer cb, uint32_t sampleIndex);
 
   const vkx::Context& ctx_;

@@ -18,8 +18,10 @@ std::vector<Effect> sceneEffects(const Scene& scene, const BrickGridStats& stats
   float maxAlbedo = std::max(v.albedo.x, std::max(v.albedo.y, v.albedo.z));
   if (maxAlbedo <= 0.0f) e.push_back({"scattering", false, "albedo is 0"});
   else
-    e.push_back({"scattering", false,
-                 fmt::format("albedo {:.3g} requested, not simulated yet: paths end at their first collision", maxAlbedo)});
+    e.push_back({"scattering", true,
+                 fmt::format("albedo up to {:.3g}, Henyey-Greenstein g = {:.3g}, max depth {} (phase sampling only; next-event "
+                             "techniques are not implemented yet)",
+                             maxAlbedo, v.phaseG, scene.integrator.maxDepth)});
   e.push_back({"environment", false, "the scene has no environment light"});
   e.push_back({"motion", false, "the scene has no motion"});
   e.push_back({"filter", v.filter == EMBER_FILTER_TRILINEAR, filterName(v.filter)});

@@ -146,7 +146,8 @@ const char* storageName(uint32_t s) {
 // volume.file     string     required; VDB path relative to the scene file
 // volume.density_grid string float grid name, default "density"
 // volume.sigma_t_scale number sigma_t = density * this, 1/world unit, [0, 1e12], default 1
-// volume.albedo   [3]|number in [0,1] per channel, default 0 (scattering lands with the FNEE issue)
+// volume.albedo   [3]|number in [0,1] per channel, default 0: sigma_s = albedo * sigma_t; > 0 turns scattering on
+// volume.phase_g  number     Henyey-Greenstein asymmetry in [-0.99, 0.99], default 0 (isotropic)
 // volume.emission object     {"grid", "scale" >= 0 (default 1), "color" [3] >= 0 (default 1)}: k_e = grid*scale*color;
 //                            or {"temperature_grid", "temperature_scale" (1), "temperature_offset" (0),
 //                            "reference_kelvin" (1500), "scale" (1)}: blackbody, k_e = scale * B_rgb(T) / Y(B(reference_kelvin)),
@@ -159,7 +160,7 @@ const char* storageName(uint32_t s) {
 // integrator.combined_weight string "majorant" | "local" | "residual" (default): u(s) of the combined
 //                            estimator, or its residual (control-variate) form with g = L~ (estimators.md)
 // integrator.technique string "pt" (the only one until scattering lands)
-// integrator.max_depth integer [1, 1024], default 16
+// integrator.max_depth integer [1, 1024], default 16: scattering events per path
 // integrator.spp  integer [1, 2^31], default 64
 // integrator.seed integer [0, 2^32), default 1
 Scene loadScene(const std::filesystem::path& path) {
@@ -221,6 +222,7 @@ Scene loadScene(const std::filesystem::path& path) {
     vol.densityGrid = v.string("density_grid", vol.densityGrid);
     vol.sigmaTScale = float(v.number("sigma_t_scale", vol.sigmaTScale, 0.0, 1e12));
     vol.albedo = v.vec3("albedo", vol.albedo, 0.0, 1.0);
+    vol.phaseG = float(v.number("phase_g", vol.phaseG, -0.99, 0.99));
     if (v.has("emission")) {
       Reader e = v.object("emission");
       EmissionSpec& em = vol.emission;

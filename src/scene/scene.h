@@ -44,6 +44,7 @@ struct VolumeSpec {
   std::string densityGrid = "density";
   float sigmaTScale = 1.0f;         // sigma_t = density * sigmaTScale, 1/world unit
   glm::vec3 albedo{0, 0, 0};
+  float phaseG = 0.0f;              // Henyey-Greenstein asymmetry
   EmissionSpec emission;
   uint32_t filter = EMBER_FILTER_TRILINEAR;
   uint32_t storage = EMBER_STORAGE_FLOAT;

@@ -16,13 +16,16 @@ TEST(GpuTypes, LayoutsMatchScalarBlockLayout) {
   EXPECT_EQ(offsetof(BrickGridInfo, words_per_voxel), 92u);
   EXPECT_EQ(offsetof(BrickGridInfo, brick_dims), 64u);
   EXPECT_EQ(offsetof(BrickGridInfo, voxel_world_length), 108u);
-  EXPECT_EQ(sizeof(FrameConstants), 192u);
+  EXPECT_EQ(sizeof(FrameConstants), 224u);
+  EXPECT_EQ(offsetof(FrameConstants, albedo), 192u);
+  EXPECT_EQ(offsetof(FrameConstants, max_depth), 208u);
   EXPECT_EQ(offsetof(FrameConstants, grid), 64u);
   EXPECT_EQ(offsetof(FrameConstants, film_size), 176u);
   EXPECT_EQ(offsetof(FrameConstants, max_steps), 188u);
   EXPECT_EQ(sizeof(BrickHeader), 48u);
   EXPECT_EQ(offsetof(BrickHeader, value_min), 16u);
-  EXPECT_EQ(sizeof(PathState), 64u);
+  EXPECT_EQ(sizeof(PathState), 80u);
+  EXPECT_EQ(offsetof(PathState, depth), 64u);
   EXPECT_EQ(offsetof(PathState, steps), 60u);
   EXPECT_EQ(sizeof(FilmPixel), 64u);
 }

@@ -1,0 +1,67 @@
+// Equilibrium (estimators.md, "What tests can check"): inside a very large
+// homogeneous medium with k_e = sigma_a * Le, radiance is Le at any albedo.
+// With at most D scattering events per path the exact value is
+// Le (1 - albedo^(D+1)) (emission of D+1 segments, each weighted by albedo^k).
+#include <cmath>
+#include <numeric>
+#include <vector>
+
+#include <glm/gtc/matrix_transform.hpp>
+
+#include "support/gpu_fixture.h"
+#include "volume/brick_grid.h"
+
+using namespace ember;
+using ember::test::GpuTest;
+
+namespace {
+
+constexpr int kRuns = 16;
+constexpr uint32_t kDepth = 32;
+
+double runMean(const BrickGrid& grid, RenderSettings s) {
+  Renderer r(test::gpuContext(), grid, s);
+  r.renderSamples(0, 8);
+  EXPECT_EQ(r.totals().nonFinite, 0u);
+  return test::filmMean(r);
+}
+
+}  // namespace
+
+TEST_F(GpuTest, EquilibriumRadianceAtEveryAlbedo) {
+  const double sigmaT = 1.0, Le = 1.0, size = 1000.0;  // world units; 500 optical depths to the walls
+  for (double albedo : {0.0, 0.5, 0.95}) {
+    float ke = float(sigmaT * (1.0 - albedo) * Le);
+    BrickGrid grid = buildBrickGrid(
+        makeVolumeField(glm::ivec3(64), [&](glm::ivec3) { return glm::vec4(float(sigmaT), ke, ke, ke); },
+                        glm::scale(glm::mat4(1.0f), glm::vec3(float(size / 64)))),
+        EMBER_STORAGE_FLOAT);
+    double exact = Le * (1.0 - std::pow(albedo, double(kDepth + 1)));
+    struct Config { uint32_t estimator, weight; const char* name; };
+    for (Config c : {Config{EMBER_ESTIMATOR_POINT, 0, "point"}, Config{EMBER_ESTIMATOR_LINE, 0, "line"},
+                     Config{EMBER_ESTIMATOR_COMBINED, EMBER_WEIGHT_RESIDUAL, "combined/residual"}}) {
+      std::vector<double> means;
+      for (int run = 0; run < kRuns; ++run) {
+        RenderSettings s;
+        s.width = s.height = 16;
+        s.camera.position = glm::vec3(float(size / 2));
+        s.camera.lookAt = s.camera.position + glm::vec3(1, 0.3f, 0.2f);
+        s.camera.fovDeg = 60;
+        s.estimator = c.estimator;
+        s.combinedWeight = c.weight;
+        s.filter = EMBER_FILTER_NEAREST;
+        s.albedo = glm::vec3(float(albedo));
+        s.phaseG = 0.3f;
+        s.maxDepth = kDepth;
+        s.seed = 500u + uint32_t(run);
+        means.push_back(runMean(grid, s));
+      }
+      double mean = std::accumulate(means.begin(), means.end(), 0.0) / kRuns, var = 0;
+      for (double m : means) var += (m - mean) * (m - mean);
+      double se = std::sqrt(var / (kRuns - 1) / kRuns);
+      // float32: a path sums at most ~D+1 segment terms of relative rounding 2^-24 each, times a few.
+      double floatTol = 16.0 * (kDepth + 1) * std::ldexp(1.0, -24) * exact;
+      EXPECT_NEAR(mean, exact, 4.0 * se + floatTol) << c.name << ", albedo " << albedo << ", standard error " << se;
+    }
+  }
+}
