@@ -16,6 +16,7 @@ layout(constant_id = EMBER_SPEC_FILTER) const uint SPEC_FILTER = EMBER_FILTER_TR
 layout(constant_id = EMBER_SPEC_STORAGE) const uint SPEC_STORAGE = EMBER_STORAGE_FLOAT;
 layout(constant_id = EMBER_SPEC_ESTIMATOR) const uint SPEC_ESTIMATOR = EMBER_ESTIMATOR_LINE;
 layout(constant_id = EMBER_SPEC_COMBINED_WEIGHT) const uint SPEC_COMBINED_WEIGHT = EMBER_WEIGHT_MAJORANT;
+layout(constant_id = EMBER_SPEC_TECHNIQUE) const uint SPEC_TECHNIQUE = EMBER_TECHNIQUE_PT;
 
 layout(set = 0, binding = EMBER_BINDING_FRAME, scalar) readonly buffer FrameBuffer { FrameConstants frame; };
 layout(set = 0, binding = EMBER_BINDING_BRICK_HEADERS, scalar) readonly buffer BrickHeaders { BrickHeader brick_headers[]; };
@@ -26,6 +27,7 @@ layout(set = 0, binding = EMBER_BINDING_BRICK_VOXELS, scalar) readonly buffer Br
 layout(set = 0, binding = EMBER_BINDING_RAYS, scalar) buffer Paths { PathState paths[]; };
 layout(set = 0, binding = EMBER_BINDING_FILM, scalar) buffer Film { FilmPixel film[]; };
 layout(set = 0, binding = EMBER_BINDING_COUNTERS, scalar) buffer Counters { uint counters[]; };
+layout(set = 0, binding = EMBER_BINDING_EMISSION, scalar) readonly buffer EmissionCdf { EmissionBrick emission_bricks[]; };
 
 layout(push_constant, scalar) uniform PushConstants {
   uint sample_index;       // sample index of this wave (one sample per pixel)

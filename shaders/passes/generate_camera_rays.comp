@@ -34,6 +34,7 @@ void main() {
   p.steps = 0u;
   p.depth = 0u;
   p.alive = 1u;
-  p.reserved = uvec2(0u);
+  p.emission_weight = 1.0;
+  p.reserved = 0u;
   paths[pixel] = p;
 }

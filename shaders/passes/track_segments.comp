@@ -28,7 +28,7 @@ void main() {
     bool collided;
     uint steps = 0u;
     float t = track_delta(o, d, d_exit, rng, steps, collided);
-    p.radiance += p.throughput * segment_emission(o, d, t, collided, d_exit, steps);
+    p.radiance += (p.throughput * p.emission_weight) * segment_emission(o, d, t, collided, d_exit, steps);
     p.steps += steps;
     scatters = collided && max_component(frame.albedo) > 0.0 && p.depth < frame.max_depth;
     if (scatters) p.origin += (span.x + t) * p.direction;  // world space: t and span are world distances

@@ -12,13 +12,20 @@
 #define EMBER_BINDING_RAYS 3          // PathState[ray_count]
 #define EMBER_BINDING_FILM 4          // FilmPixel[width*height]
 #define EMBER_BINDING_COUNTERS 5      // uint[] debug/test counters
-#define EMBER_BINDING_COUNT 6
+#define EMBER_BINDING_EMISSION 6      // EmissionBrick[emission_brick_count]: the brick power CDF
+#define EMBER_BINDING_COUNT 7
 
 // Specialisation constant ids.
 #define EMBER_SPEC_FILTER 0
 #define EMBER_SPEC_STORAGE 1
 #define EMBER_SPEC_ESTIMATOR 2
 #define EMBER_SPEC_COMBINED_WEIGHT 3
+#define EMBER_SPEC_TECHNIQUE 4
+
+// Techniques at scattering vertices (estimators.md, "Next-event techniques").
+#define EMBER_TECHNIQUE_PT 0       // phase sampling only
+#define EMBER_TECHNIQUE_NEE 1      // + emission sampling, ratio-tracked transmittance, MIS
+#define EMBER_TECHNIQUE_NEE_RR 2   // + emission sampling, delta-tracked (0/1) transmittance, MIS
 
 #define EMBER_FILTER_NEAREST 0
 #define EMBER_FILTER_TRILINEAR 1

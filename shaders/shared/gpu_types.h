@@ -19,6 +19,7 @@ struct CameraParams {
 
 struct BrickGridInfo {
   mat4 index_from_world;    // world -> local index space (voxel centres at integers, brick (0,0,0) at 0)
+  mat4 world_from_index;    // its inverse
   uvec3 brick_dims;         // brick table size, with one empty brick of margin on every side
   uint brick_count;
   vec3 bounds_min;          // local index space box covered by the brick table
@@ -37,7 +38,15 @@ struct FrameConstants {
   float phase_g;            // Henyey-Greenstein asymmetry, (-1, 1)
   uint max_depth;           // scattering events per path
   uint rr_depth;            // Russian roulette from this depth on
-  uvec2 reserved;
+  uint emission_brick_count; // entries of the emission CDF (0: the scene emits nothing)
+  float brick_world_volume; // world volume of one brick's region (8^3 index units)
+};
+
+// One entry of the emission sampling distribution p_V: bricks in table order,
+// cdf inclusive (the last is 1). p_V is uniform inside a brick's region.
+struct EmissionBrick {
+  uint brick;               // brick table index
+  float cdf;
 };
 
 // Per brick-table cell. Voxel value = value_min + q * value_step (float storage:
@@ -46,7 +55,7 @@ struct BrickHeader {
   uint voxel_offset;        // word offset of the first channel block, or EMBER_BRICK_NO_VOXELS
   float sigma_t_majorant;   // bounds sigma_t over every filtered value in the brick's region, 1/world unit
   float emission_bound;     // bounds every channel of k_e there; 0 lets the line integral skip the brick
-  float reserved;           // keeps the struct a multiple of 16 bytes
+  float emission_pdf;       // p_V in this brick's region, per world volume (0: never sampled)
   vec4 value_min;           // per channel (sigma_t, k_e.rgb)
   vec4 value_step;
 };
@@ -63,7 +72,8 @@ struct PathState {
   uint steps;               // voxel + tracking steps taken (benchmark counter)
   uint depth;               // scattering events so far
   uint alive;               // 1 while the path goes on; 0 once it left the volume or was terminated
-  uvec2 reserved;
+  float emission_weight;    // MIS weight of the emission collected on the next segment (1 for camera rays)
+  uint reserved;
 };
 
 // Running sums per pixel, in double so 1e6+ samples accumulate without drift.

@@ -25,7 +25,7 @@ std::atomic<bool> gStop{false};
 extern "C" void onSignal(int) { gStop.store(true); }
 
 struct RenderArgs {
-  std::string scene, out, estimator, combinedWeight, device, statsJson;
+  std::string scene, out, estimator, combinedWeight, technique, device, statsJson;
   int64_t spp = -1, width = -1, height = -1, seed = -1;  // -1: not given
   double time = 0.0, writeEvery = 10.0, exposure = 0.0;
   bool quiet = false, noPreview = false, withError = false, allowOldDriver = false;
@@ -58,6 +58,7 @@ void run(const RenderArgs& a) {
     scene.height = uint32_t(h);
   }
   if (!a.estimator.empty()) scene.integrator.estimator = parseEstimator("--estimator", a.estimator);
+  if (!a.technique.empty()) scene.integrator.technique = parseTechnique("--technique", a.technique);
   if (!a.combinedWeight.empty()) scene.integrator.combinedWeight = parseCombinedWeight("--combined-weight", a.combinedWeight);
   if (a.seed >= 0) {
     if (a.seed > int64_t(0xFFFFFFFF)) throw InputError(fmt::format("--seed {}: must lie in [0, 2^32)", a.seed));
@@ -94,6 +95,7 @@ void run(const RenderArgs& a) {
   rs.albedo = scene.volume.albedo;
   rs.phaseG = scene.volume.phaseG;
   rs.maxDepth = scene.integrator.maxDepth;
+  rs.technique = scene.integrator.technique;
   Renderer renderer(ctx, grid, rs);
 
   ProgressiveOptions po;
@@ -111,7 +113,7 @@ void run(const RenderArgs& a) {
     attr["ember:seconds"] = float(p.seconds);
     attr["ember:estimator"] = std::string(estimatorName(rs.estimator));
     if (rs.estimator == EMBER_ESTIMATOR_COMBINED) attr["ember:combined_weight"] = std::string(combinedWeightName(rs.combinedWeight));
-    attr["ember:technique"] = scene.integrator.technique;
+    attr["ember:technique"] = std::string(techniqueName(rs.technique));
     attr["ember:seed"] = int(rs.seed);
     attr["ember:scene"] = std::filesystem::absolute(scene.path).string();
     attr["ember:device"] = ctx.deviceName();
@@ -149,6 +151,7 @@ void run(const RenderArgs& a) {
                         {"width", rs.width},
                         {"height", rs.height},
                         {"estimator", estimatorName(rs.estimator)},
+                        {"technique", techniqueName(rs.technique)},
                         {"device", ctx.deviceName()},
                         {"driver", ctx.driverInfo()},
                         {"interrupted", r.stopped}};
@@ -174,6 +177,7 @@ void addRenderCommand(CLI::App& app) {
   c->add_option("--time", a->time, "Stop after this many seconds of rendering");
   c->add_option("--estimator", a->estimator, "point | line | combined");
   c->add_option("--combined-weight", a->combinedWeight, "majorant | local | residual");
+  c->add_option("--technique", a->technique, "pt | nee | nee-rr (at scattering vertices)");
   c->add_option("--seed", a->seed, "Random seed");
   c->add_option("--width", a->width, "Film width");
   c->add_option("--height", a->height, "Film height");

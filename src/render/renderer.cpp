@@ -12,6 +12,7 @@ Renderer::Renderer(const vkx::Context& ctx, const BrickGrid& grid, const RenderS
   spec_.storage = grid.storage;
   spec_.estimator = settings.estimator;
   spec_.combinedWeight = settings.combinedWeight;
+  spec_.technique = settings.technique;
 
   gpu::FrameConstants fc{};
   fc.camera = makeCameraParams(settings.camera, settings.width, settings.height);
@@ -23,6 +24,8 @@ Renderer::Renderer(const vkx::Context& ctx, const BrickGrid& grid, const RenderS
   fc.phase_g = settings.phaseG;
   fc.max_depth = settings.maxDepth;
   fc.rr_depth = settings.rrDepth;
+  fc.emission_brick_count = uint32_t(grid.emission.size());
+  fc.brick_world_volume = grid.brickWorldVolume;
 
   frame_ = ctx.createStorageBuffer(sizeof(fc), "frameConstants");
   std::memcpy(frame_.mapped, &fc, sizeof(fc));
@@ -33,6 +36,8 @@ Renderer::Renderer(const vkx::Context& ctx, const BrickGrid& grid, const RenderS
   paths_ = ctx.createStorageBuffer(size_t(pixelCount_) * sizeof(gpu::PathState), "paths");
   film_ = ctx.createStorageBuffer(size_t(pixelCount_) * sizeof(gpu::FilmPixel), "film");
   counters_ = ctx.createStorageBuffer(64, "counters");
+  emission_ = ctx.createStorageBuffer(grid.emission.size() * sizeof(gpu::EmissionBrick), "emissionCdf");
+  if (!grid.emission.empty()) std::memcpy(emission_.mapped, grid.emission.data(), grid.emission.size() * sizeof(gpu::EmissionBrick));
 
   std::array<const vkx::Buffer*, EMBER_BINDING_COUNT> b{};
   b[EMBER_BINDING_FRAME] = &frame_;
@@ -41,6 +46,7 @@ Renderer::Renderer(const vkx::Context& ctx, const BrickGrid& grid, const RenderS
   b[EMBER_BINDING_RAYS] = &paths_;
   b[EMBER_BINDING_FILM] = &film_;
   b[EMBER_BINDING_COUNTERS] = &counters_;
+  b[EMBER_BINDING_EMISSION] = &emission_;
   passes_ = std::make_unique<vkx::ComputePasses>(ctx, b);
 }
 
@@ -51,6 +57,11 @@ void Renderer::generateCameraRays(vk::CommandBuffer cb, uint32_t sampleIndex) {
 
 void Renderer::trackSegments(vk::CommandBuffer cb, uint32_t sampleIndex) {
   passes_->dispatch(cb, "track_segments", spec_, {sampleIndex, pixelCount_}, pixelCount_);
+  vkx::ComputePasses::shaderBarrier(cb);
+}
+
+void Renderer::integrateNextEvents(vk::CommandBuffer cb, uint32_t sampleIndex) {
+  passes_->dispatch(cb, "integrate_next_events", spec_, {sampleIndex, pixelCount_}, pixelCount_);
   vkx::ComputePasses::shaderBarrier(cb);
 }
 
@@ -73,7 +84,9 @@ void Renderer::renderSamples(uint32_t firstSample, uint32_t count) {
       generateCameraRays(cb, s);
       for (uint32_t depth = 0; depth <= bounces; ++depth) {
         trackSegments(cb, s);
-        if (depth < bounces) scatter(cb, s);
+        if (depth == bounces) break;
+        if (settings_.technique != EMBER_TECHNIQUE_PT) integrateNextEvents(cb, s);
+        scatter(cb, s);
       }
       accumulateFilm(cb, s);
     }

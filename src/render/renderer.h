@@ -23,6 +23,7 @@ struct RenderSettings {
   float phaseG = 0.0f;
   uint32_t maxDepth = 16;        // scattering events per path
   uint32_t rrDepth = 3;          // Russian roulette from this depth on
+  uint32_t technique = EMBER_TECHNIQUE_PT;
   bool scatters() const { return albedo.x > 0.0f || albedo.y > 0.0f || albedo.z > 0.0f; }
 };
 
@@ -51,6 +52,7 @@ class Renderer {
  private:
   void generateCameraRays(vk::CommandBuffer cb, uint32_t sampleIndex);
   void trackSegments(vk::CommandBuffer cb, uint32_t sampleIndex);
+  void integrateNextEvents(vk::CommandBuffer cb, uint32_t sampleIndex);
   void scatter(vk::CommandBuffer cb, uint32_t sampleIndex);
   void accumulateFilm(vk::CommandBuffer cb, uint32_t sampleIndex);
 
@@ -58,7 +60,7 @@ class Renderer {
   RenderSettings settings_;
   vkx::SpecConstants spec_;
   uint32_t pixelCount_;
-  vkx::Buffer frame_, headers_, voxels_, paths_, film_, counters_;
+  vkx::Buffer frame_, headers_, voxels_, paths_, film_, counters_, emission_;
   std::unique_ptr<vkx::ComputePasses> passes_;
 };
 

@@ -19,9 +19,8 @@ std::vector<Effect> sceneEffects(const Scene& scene, const BrickGridStats& stats
   if (maxAlbedo <= 0.0f) e.push_back({"scattering", false, "albedo is 0"});
   else
     e.push_back({"scattering", true,
-                 fmt::format("albedo up to {:.3g}, Henyey-Greenstein g = {:.3g}, max depth {} (phase sampling only; next-event "
-                             "techniques are not implemented yet)",
-                             maxAlbedo, v.phaseG, scene.integrator.maxDepth)});
+                 fmt::format("albedo up to {:.3g}, Henyey-Greenstein g = {:.3g}, max depth {} technique {}",
+                             maxAlbedo, v.phaseG, scene.integrator.maxDepth, techniqueName(scene.integrator.technique))});
   e.push_back({"environment", false, "the scene has no environment light"});
   e.push_back({"motion", false, "the scene has no motion"});
   e.push_back({"filter", v.filter == EMBER_FILTER_TRILINEAR, filterName(v.filter)});

@@ -123,6 +123,19 @@ uint32_t parseCombinedWeight(const std::string& where, const std::string& v) {
   throw InputError(fmt::format("{} = \"{}\", must be one of majorant, local, residual", where, v));
 }
 
+uint32_t parseTechnique(const std::string& where, const std::string& v) {
+  if (v == "pt") return EMBER_TECHNIQUE_PT;
+  if (v == "nee") return EMBER_TECHNIQUE_NEE;
+  if (v == "nee-rr") return EMBER_TECHNIQUE_NEE_RR;
+  if (v == "fnee" || v == "fnee-connected")
+    throw InputError(fmt::format("{} = \"{}\" is not implemented yet (pt, nee, nee-rr are)", where, v));
+  throw InputError(fmt::format("{} = \"{}\", must be one of pt, nee, nee-rr", where, v));
+}
+
+const char* techniqueName(uint32_t t) {
+  return t == EMBER_TECHNIQUE_PT ? "pt" : t == EMBER_TECHNIQUE_NEE ? "nee" : "nee-rr";
+}
+
 const char* estimatorName(uint32_t e) {
   return e == EMBER_ESTIMATOR_POINT ? "point" : e == EMBER_ESTIMATOR_LINE ? "line" : "combined";
 }
@@ -159,7 +172,9 @@ const char* storageName(uint32_t s) {
 // integrator.estimator string "point" | "line" | "combined" (default)
 // integrator.combined_weight string "majorant" | "local" | "residual" (default): u(s) of the combined
 //                            estimator, or its residual (control-variate) form with g = L~ (estimators.md)
-// integrator.technique string "pt" (the only one until scattering lands)
+// integrator.technique string "pt" (default: phase sampling only) | "nee" (+ emission sampling, ratio-tracked
+//                            transmittance, MIS) | "nee-rr" (same, delta-tracked 0/1 transmittance); matters only
+//                            when the volume scatters
 // integrator.max_depth integer [1, 1024], default 16: scattering events per path
 // integrator.spp  integer [1, 2^31], default 64
 // integrator.seed integer [0, 2^32), default 1
@@ -269,9 +284,7 @@ Scene loadScene(const std::filesystem::path& path) {
     IntegratorSpec& in = scene.integrator;
     in.estimator = g.enumeration("estimator", in.estimator, parseEstimator);
     in.combinedWeight = g.enumeration("combined_weight", in.combinedWeight, parseCombinedWeight);
-    in.technique = g.string("technique", in.technique);
-    if (in.technique != "pt")
-      g.fail(fmt::format("integrator.technique = \"{}\", must be pt (nee, nee-rr, fnee arrive with scattering)", in.technique));
+    in.technique = g.enumeration("technique", in.technique, parseTechnique);
     int64_t depth = g.integer("max_depth", in.maxDepth);
     if (depth < 1 || depth > 1024) g.fail(fmt::format("integrator.max_depth = {}, must lie in [1, 1024]", depth));
     in.maxDepth = uint32_t(depth);

@@ -55,7 +55,7 @@ struct IntegratorSpec {
   // Defaults measured best on the explosion scenes (docs/performance.md).
   uint32_t estimator = EMBER_ESTIMATOR_COMBINED;
   uint32_t combinedWeight = EMBER_WEIGHT_RESIDUAL;
-  std::string technique = "pt";
+  uint32_t technique = EMBER_TECHNIQUE_PT;
   uint32_t maxDepth = 16;
   uint32_t spp = 64;
   uint32_t seed = 1;
@@ -76,6 +76,8 @@ void checkFilmSize(const std::string& where, int64_t width, int64_t height);
 void checkSpp(const std::string& where, int64_t spp);
 uint32_t parseEstimator(const std::string& where, const std::string& value);
 uint32_t parseCombinedWeight(const std::string& where, const std::string& value);
+uint32_t parseTechnique(const std::string& where, const std::string& value);
+const char* techniqueName(uint32_t technique);
 const char* estimatorName(uint32_t estimator);
 const char* combinedWeightName(uint32_t weight);
 const char* filterName(uint32_t filter);

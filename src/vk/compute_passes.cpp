@@ -45,10 +45,13 @@ vk::Pipeline ComputePasses::pipeline(const std::string& pass, const SpecConstant
     if (words.empty()) throw std::logic_error("no embedded shader named " + pass);
     mit = modules_.emplace(pass, vk::raii::ShaderModule(ctx_.device(), vk::ShaderModuleCreateInfo({}, words.size_bytes(), words.data()))).first;
   }
-  const uint32_t values[] = {spec.filter, spec.storage, spec.estimator, spec.combinedWeight};
-  const vk::SpecializationMapEntry entries[] = {
-      {EMBER_SPEC_FILTER, 0, 4}, {EMBER_SPEC_STORAGE, 4, 4}, {EMBER_SPEC_ESTIMATOR, 8, 4}, {EMBER_SPEC_COMBINED_WEIGHT, 12, 4}};
-  vk::SpecializationInfo si(4, entries, sizeof(values), values);
+  const uint32_t values[] = {spec.filter, spec.storage, spec.estimator, spec.combinedWeight, spec.technique};
+  const vk::SpecializationMapEntry entries[] = {{EMBER_SPEC_FILTER, 0, 4},
+                                                {EMBER_SPEC_STORAGE, 4, 4},
+                                                {EMBER_SPEC_ESTIMATOR, 8, 4},
+                                                {EMBER_SPEC_COMBINED_WEIGHT, 12, 4},
+                                                {EMBER_SPEC_TECHNIQUE, 16, 4}};
+  vk::SpecializationInfo si(5, entries, sizeof(values), values);
   vk::PipelineShaderStageCreateInfo stage({}, vk::ShaderStageFlagBits::eCompute, *mit->second, "main", &si);
   vk::ComputePipelineCreateInfo ci({}, stage, *pipelineLayout_);
   vk::raii::Pipeline p(ctx_.device(), nullptr, ci);

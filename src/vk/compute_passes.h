@@ -24,7 +24,8 @@ struct SpecConstants {
   uint32_t storage = EMBER_STORAGE_FLOAT;
   uint32_t estimator = EMBER_ESTIMATOR_LINE;
   uint32_t combinedWeight = EMBER_WEIGHT_MAJORANT;
-  auto key() const { return std::tuple(filter, storage, estimator, combinedWeight); }
+  uint32_t technique = EMBER_TECHNIQUE_PT;
+  auto key() const { return std::tuple(filter, storage, estimator, combinedWeight, technique); }
 };
 
 class ComputePasses {
@@ -49,7 +50,7 @@ class ComputePasses {
   vk::raii::DescriptorPool pool_ = nullptr;
   vk::raii::DescriptorSet set_ = nullptr;
   std::map<std::string, vk::raii::ShaderModule> modules_;
-  std::map<std::tuple<std::string, uint32_t, uint32_t, uint32_t, uint32_t>, vk::raii::Pipeline> pipelines_;
+  std::map<std::tuple<std::string, uint32_t, uint32_t, uint32_t, uint32_t, uint32_t>, vk::raii::Pipeline> pipelines_;
 };
 
 }  // namespace ember::vkx

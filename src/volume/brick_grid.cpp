@@ -75,7 +75,8 @@ BrickGrid buildBrickGrid(const VolumeField& field, uint32_t storage, float major
 
   g.headers.assign(count, gpu::BrickHeader{EMBER_BRICK_NO_VOXELS, 0.0f, 0.0f, 0.0f, glm::vec4(0.0f), glm::vec4(0.0f)});
   auto idx = [&](glm::ivec3 t) { return size_t(t.x) + size_t(dims.x) * (size_t(t.y) + size_t(dims.y) * size_t(t.z)); };
-  std::vector<float> ownMaxSigma(count, 0.0f), ownMaxEmission(count, 0.0f);
+  std::vector<float> ownMaxSigma(count, 0.0f), ownMaxEmission(count, 0.0f), ownMeanLuminance(count, 0.0f);
+  auto luminance = [](float r, float gr, float b) { return 0.2126f * r + 0.7152f * gr + 0.0722f * b; };
 
   BrickGridStats& s = g.stats;
   for (auto& [coord, src] : field.bricks) {
@@ -87,6 +88,7 @@ BrickGrid buildBrickGrid(const VolumeField& field, uint32_t storage, float major
       h.value_step = glm::vec4(0.0f);
       ownMaxSigma[idx(t)] = v.x;
       ownMaxEmission[idx(t)] = gpu::max_component(glm::vec3(v.y, v.z, v.w));
+      ownMeanLuminance[idx(t)] = luminance(v.y, v.z, v.w);
       for (int c = 0; c < 4; ++c) s.maxValue[c] = std::max(s.maxValue[c], v[c]);
       continue;
     }
@@ -129,6 +131,9 @@ BrickGrid buildBrickGrid(const VolumeField& field, uint32_t storage, float major
     }
     ownMaxSigma[idx(t)] = maxSigma;
     ownMaxEmission[idx(t)] = maxEmission;
+    double lum = 0.0;
+    for (auto& v : src.voxels) lum += luminance(v.y, v.z, v.w);  // source values: a sampling weight, any positive value is unbiased
+    ownMeanLuminance[idx(t)] = float(lum / 512.0);
   }
 
   // A brick's region is [8b-0.5, 8b+7.5]; filtered values there use voxels
@@ -153,6 +158,26 @@ BrickGrid buildBrickGrid(const VolumeField& field, uint32_t storage, float major
         else if (empty) ++s.bricksEmpty;
         else ++s.bricksConstant;
       }
+  // Emission distribution over the brick table (table order).
+  g.info.world_from_index = glm::inverse(g.info.index_from_world);
+  g.brickWorldVolume = 512.0f * std::fabs(glm::determinant(glm::mat3(g.info.world_from_index)));
+  double total = 0.0;
+  std::vector<double> weight(count, 0.0);
+  for (size_t i = 0; i < count; ++i)
+    if (g.headers[i].emission_bound > 0.0f) {
+      weight[i] = double(ownMeanLuminance[i]) + 0.05 * double(g.headers[i].emission_bound);
+      total += weight[i];
+    }
+  if (total > 0.0) {
+    double cdf = 0.0;
+    for (size_t i = 0; i < count; ++i) {
+      if (weight[i] <= 0.0) continue;
+      cdf += weight[i] / total;
+      g.emission.push_back({uint32_t(i), float(cdf)});
+      g.headers[i].emission_pdf = float(weight[i] / total / double(g.brickWorldVolume));
+    }
+    g.emission.back().cdf = 1.0f;
+  }
   s.bricksTotal = count;
   s.headerBytes = count * sizeof(gpu::BrickHeader);
   s.voxelBytes = g.voxels.size() * 4;

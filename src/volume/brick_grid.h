@@ -27,6 +27,11 @@ struct BrickGrid {
   glm::ivec3 originVoxel{0};                // VDB index of local index (0,0,0)
   uint32_t storage = 0;
   BrickGridStats stats;
+  // Emission sampling p_V: CDF over bricks whose filtered k_e can be non-zero,
+  // each weighted by the mean luminance of its voxels plus 5% of its bound (so
+  // every brick that can emit has p_V > 0, which unbiased MIS needs).
+  std::vector<gpu::EmissionBrick> emission;
+  float brickWorldVolume = 0.0f;
 
   // Decoded value of one voxel (local index), as the shader reads it; 0 outside.
   glm::vec4 voxel(glm::ivec3 local) const;

@@ -14,7 +14,7 @@ TEST_F(GpuTest, LongShaderLoopCountsExactly) {
   std::array<vkx::Buffer, EMBER_BINDING_COUNT> buffers;
   std::array<const vkx::Buffer*, EMBER_BINDING_COUNT> bound{};
   for (uint32_t b = 0; b < EMBER_BINDING_COUNT; ++b) {
-    buffers[b] = ctx.createStorageBuffer(b == EMBER_BINDING_COUNTERS ? 4 * (invocations + 1) : 256, "canary");
+    buffers[b] = ctx.createStorageBuffer(b == EMBER_BINDING_COUNTERS ? 4 * (invocations + 1) : 512, "canary");
     bound[b] = &buffers[b];
   }
   vkx::ComputePasses passes(ctx, bound);

@@ -2,6 +2,10 @@
 // homogeneous medium with k_e = sigma_a * Le, radiance is Le at any albedo.
 // With at most D scattering events per path the exact value is
 // Le (1 - albedo^(D+1)) (emission of D+1 segments, each weighted by albedo^k).
+// Phase sampling only: point-sampled NEE inside emitting, scattering medium has
+// infinite variance (its 1/r^2 near the vertex), and in a medium this large its
+// samples almost never land near the vertex, so a 4-sigma test of it here
+// cannot be trusted; NEE is checked in technique_agreement_test.cpp.
 #include <cmath>
 #include <numeric>
 #include <vector>
@@ -37,9 +41,10 @@ TEST_F(GpuTest, EquilibriumRadianceAtEveryAlbedo) {
                         glm::scale(glm::mat4(1.0f), glm::vec3(float(size / 64)))),
         EMBER_STORAGE_FLOAT);
     double exact = Le * (1.0 - std::pow(albedo, double(kDepth + 1)));
-    struct Config { uint32_t estimator, weight; const char* name; };
-    for (Config c : {Config{EMBER_ESTIMATOR_POINT, 0, "point"}, Config{EMBER_ESTIMATOR_LINE, 0, "line"},
-                     Config{EMBER_ESTIMATOR_COMBINED, EMBER_WEIGHT_RESIDUAL, "combined/residual"}}) {
+    struct Config { uint32_t technique, estimator, weight; const char* name; };
+    for (Config c : {Config{EMBER_TECHNIQUE_PT, EMBER_ESTIMATOR_POINT, 0, "pt/point"},
+                     Config{EMBER_TECHNIQUE_PT, EMBER_ESTIMATOR_LINE, 0, "pt/line"},
+                     Config{EMBER_TECHNIQUE_PT, EMBER_ESTIMATOR_COMBINED, EMBER_WEIGHT_RESIDUAL, "pt/combined"}}) {
       std::vector<double> means;
       for (int run = 0; run < kRuns; ++run) {
         RenderSettings s;
@@ -48,6 +53,7 @@ TEST_F(GpuTest, EquilibriumRadianceAtEveryAlbedo) {
         s.camera.lookAt = s.camera.position + glm::vec3(1, 0.3f, 0.2f);
         s.camera.fovDeg = 60;
         s.estimator = c.estimator;
+        s.technique = c.technique;
         s.combinedWeight = c.weight;
         s.filter = EMBER_FILTER_NEAREST;
         s.albedo = glm::vec3(float(albedo));

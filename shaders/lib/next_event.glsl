@@ -1,0 +1,79 @@
+// Next-event estimation toward volume emission (estimators.md, "Next-event
+// techniques as solid-angle techniques"): the emission distribution p_V
+// (brick power CDF, uniform inside a brick's region), its solid-angle
+// marginal p_e(w) by an exact DDA over the bricks, and shadow transmittance by
+// ratio tracking (nee) or delta tracking (nee-rr).
+#ifndef EMBER_NEXT_EVENT_GLSL
+#define EMBER_NEXT_EVENT_GLSL
+#include "lib/tracking.glsl"
+
+// Brick table index drawn from the CDF (binary search), u in [0,1).
+uint emission_sample_brick(float u) {
+  uint lo = 0u, hi = frame.emission_brick_count - 1u;
+  while (lo < hi) {
+    uint mid = (lo + hi) >> 1u;
+    if (emission_bricks[mid].cdf <= u) lo = mid + 1u; else hi = mid;
+  }
+  return emission_bricks[lo].brick;
+}
+
+ivec3 brick_coord(uint index) {
+  uvec3 d = frame.grid.brick_dims;
+  return ivec3(index % d.x, (index / d.x) % d.y, index / (d.x * d.y));
+}
+
+// p_e(w): solid-angle density of emission sampling from local index point o
+// along local direction d (world distances), sum over the bricks crossed of
+// p_b (r_out^3 - r_in^3) / 3 (1/sr).
+float emission_pdf_solid_angle(vec3 o, vec3 d) {
+  vec2 span = grid_clip(o, d);
+  if (!(span.x < span.y)) return 0.0;
+  vec3 entry = o + span.x * d;
+  Dda b = brick_dda_begin(entry, d, 0.0);
+  float pdf = 0.0;
+  float t_end = span.y - span.x;
+  while (brick_inside(b.cell) && b.t < t_end) {
+    float tb = min(dda_piece_end(b), t_end);
+    float p_b = brick_headers[brick_index(b.cell)].emission_pdf;
+    if (p_b > 0.0) {
+      float r0 = span.x + b.t, r1 = span.x + tb;
+      pdf += p_b * (r1 * r1 * r1 - r0 * r0 * r0) * (1.0 / 3.0);
+    }
+    dda_advance(b);
+  }
+  return pdf;
+}
+
+// Transmittance from local o along local d over world distance [0, r].
+float shadow_transmittance(vec3 o, vec3 d, float r, inout Rng rng, inout uint steps) {
+  vec2 span = grid_clip(o, d);
+  float t1 = min(span.y, r);
+  if (!(span.x < t1)) return 1.0;
+  vec3 entry = o + span.x * d;
+  float t_end = t1 - span.x;
+  if (SPEC_TECHNIQUE == EMBER_TECHNIQUE_NEE_RR) {
+    bool collided;
+    track_delta(entry, d, t_end, rng, steps, collided);
+    return collided ? 0.0 : 1.0;
+  }
+  // Ratio tracking: product of the null-collision probabilities at tentative collisions.
+  float T = 1.0;
+  Dda s = brick_dda_begin(entry, d, 0.0);
+  uint budget = frame.max_steps;
+  while (brick_inside(s.cell) && s.t < t_end && budget > 0u && T > 0.0) {
+    float tb = min(dda_piece_end(s), t_end);
+    float m = brick_headers[brick_index(s.cell)].sigma_t_majorant;
+    float ta = s.t;
+    while (m > 0.0 && budget > 0u) {
+      --budget;
+      ta += sample_exponential(rng_next(rng)) / m;
+      if (ta >= tb) break;
+      ++steps;
+      T *= max(0.0, 1.0 - grid_sigma_t(entry + ta * d) / m);
+    }
+    dda_advance(s);
+  }
+  return T;
+}
+
+#endif

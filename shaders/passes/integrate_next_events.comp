@@ -1,0 +1,46 @@
+#version 460
+#extension GL_GOOGLE_include_directive : require
+// integrate_next_events: at each scattering vertex (an alive path after
+// track_segments), samples a point y ~ p_V of the emission distribution and adds
+//   beta rho(w_in, w) T(x, y) k_e(y) / (p_V(y) r^2) * p_e(w) / (p_e(w) + rho)
+// with beta = throughput * albedo (estimators.md, nee and nee-rr; the MIS
+// weight is on the direction alone, its complement goes to the phase-sampled
+// segment, see scatter). Reads: paths, brick grid, emission CDF. Writes: paths
+// (radiance, rng dimension, steps). One invocation per path. Runs only for the
+// nee / nee-rr techniques. Invariant: p_V > 0 wherever k_e can be > 0.
+#include "lib/next_event.glsl"
+
+layout(local_size_x = EMBER_WORKGROUP_SIZE) in;
+
+void main() {
+  uint i = gl_GlobalInvocationID.x;
+  if (i >= pc.pixel_count) return;
+  PathState p = paths[i];
+  if (p.alive == 0u || frame.emission_brick_count == 0u) return;
+  Rng rng = rng_make(p.pixel, p.sample_index, frame.seed, p.rng_dimension);
+  uint brick = emission_sample_brick(rng_next(rng));
+  vec3 y_local = vec3(brick_coord(brick) * EMBER_BRICK_SIZE) - 0.5 +
+                 float(EMBER_BRICK_SIZE) * vec3(rng_next(rng), rng_next(rng), rng_next(rng));
+  vec3 y = (frame.grid.world_from_index * vec4(y_local, 1.0)).xyz;
+  vec3 to_y = y - p.origin;
+  float r = length(to_y);
+  vec4 value = grid_all(y_local);
+  uint steps = 0u;
+  if (r > 0.0 && max_component(value.yzw) > 0.0) {
+    vec3 w = to_y / r;
+    float rho = hg_eval(dot(p.direction, w), frame.phase_g);
+    vec3 o = (frame.grid.index_from_world * vec4(p.origin, 1.0)).xyz;
+    vec3 d = (frame.grid.index_from_world * vec4(w, 0.0)).xyz;
+    float T = shadow_transmittance(o, d, r, rng, steps);
+    if (T > 0.0) {
+      float p_v = brick_headers[brick].emission_pdf;
+      float p_e = emission_pdf_solid_angle(o, d);
+      float mis = p_e / (p_e + rho);
+      vec3 beta = p.throughput * frame.albedo;
+      p.radiance += beta * (rho * T * mis / (p_v * r * r)) * value.yzw;
+    }
+  }
+  p.steps += steps;
+  p.rng_dimension = rng.key.w;
+  paths[i] = p;
+}
