@@ -3,11 +3,14 @@
 // integrate_next_events: at each scattering vertex (an alive path after
 // track_segments), samples a point y ~ p_V of the emission distribution and adds
 //   beta rho(w_in, w) T(x, y) k_e(y) / (p_V(y) r^2) * p_e(w) / (p_e(w) + rho)
-// with beta = throughput * albedo (estimators.md, nee and nee-rr; the MIS
-// weight is on the direction alone, its complement goes to the phase-sampled
-// segment, see scatter). Reads: paths, brick grid, emission CDF. Writes: paths
-// (radiance, rng dimension, steps). One invocation per path. Runs only for the
-// nee / nee-rr techniques. Invariant: p_V > 0 wherever k_e can be > 0.
+// with beta = throughput * albedo (estimators.md, nee and nee-rr), or for fnee
+//   beta rho(w_in, w) E(w) / (p_e(w) + rho)
+// with E the segment estimate of F(w) on a delta-tracked segment along w. The
+// MIS weight is on the direction alone; its complement goes to the
+// phase-sampled segment (see scatter). Reads: paths, brick grid, emission CDF.
+// Writes: paths (radiance, rng dimension, steps). One invocation per path.
+// Runs only for nee / nee-rr / fnee. Invariant: p_V > 0 wherever k_e can be > 0.
+#include "lib/emission.glsl"
 #include "lib/next_event.glsl"
 
 layout(local_size_x = EMBER_WORKGROUP_SIZE) in;
@@ -26,7 +29,28 @@ void main() {
   float r = length(to_y);
   vec4 value = grid_all(y_local);
   uint steps = 0u;
-  if (r > 0.0 && max_component(value.yzw) > 0.0) {
+  vec3 beta = p.throughput * frame.albedo;
+  if (SPEC_TECHNIQUE == EMBER_TECHNIQUE_FNEE) {
+    // Forward NEE: only the direction of y is kept; F(w) is estimated by the
+    // segment estimator on a delta-tracked segment along w (it stops at the
+    // first real collision instead of marching to y).
+    if (r > 0.0) {
+      vec3 w = to_y / r;
+      float rho = hg_eval(dot(p.direction, w), frame.phase_g);
+      vec3 o = (frame.grid.index_from_world * vec4(p.origin, 1.0)).xyz;
+      vec3 d = (frame.grid.index_from_world * vec4(w, 0.0)).xyz;
+      float p_e = emission_pdf_solid_angle(o, d);
+      vec2 span = grid_clip(o, d);
+      if (p_e > 0.0 && span.x < span.y) {
+        vec3 entry = o + span.x * d;
+        float d_exit = span.y - span.x;
+        bool collided;
+        float t = track_delta(entry, d, d_exit, rng, steps, collided);
+        vec3 E = segment_emission(entry, d, t, collided, d_exit, steps);
+        p.radiance += beta * (rho / (p_e + rho)) * E;  // rho E / p_e times the MIS weight p_e / (p_e + rho)
+      }
+    }
+  } else if (r > 0.0 && max_component(value.yzw) > 0.0) {
     vec3 w = to_y / r;
     float rho = hg_eval(dot(p.direction, w), frame.phase_g);
     vec3 o = (frame.grid.index_from_world * vec4(p.origin, 1.0)).xyz;
@@ -36,7 +60,6 @@ void main() {
       float p_v = brick_headers[brick].emission_pdf;
       float p_e = emission_pdf_solid_angle(o, d);
       float mis = p_e / (p_e + rho);
-      vec3 beta = p.throughput * frame.albedo;
       p.radiance += beta * (rho * T * mis / (p_v * r * r)) * value.yzw;
     }
   }

@@ -26,6 +26,7 @@
 #define EMBER_TECHNIQUE_PT 0       // phase sampling only
 #define EMBER_TECHNIQUE_NEE 1      // + emission sampling, ratio-tracked transmittance, MIS
 #define EMBER_TECHNIQUE_NEE_RR 2   // + emission sampling, delta-tracked (0/1) transmittance, MIS
+#define EMBER_TECHNIQUE_FNEE 3     // + forward NEE: direction ~ p_e, emission integrated along a delta-tracked segment, MIS
 
 #define EMBER_FILTER_NEAREST 0
 #define EMBER_FILTER_TRILINEAR 1

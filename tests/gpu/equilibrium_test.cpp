@@ -2,10 +2,11 @@
 // homogeneous medium with k_e = sigma_a * Le, radiance is Le at any albedo.
 // With at most D scattering events per path the exact value is
 // Le (1 - albedo^(D+1)) (emission of D+1 segments, each weighted by albedo^k).
-// Phase sampling only: point-sampled NEE inside emitting, scattering medium has
+// pt and fnee: point-sampled NEE inside emitting, scattering medium has
 // infinite variance (its 1/r^2 near the vertex), and in a medium this large its
 // samples almost never land near the vertex, so a 4-sigma test of it here
-// cannot be trusted; NEE is checked in technique_agreement_test.cpp.
+// cannot be trusted; NEE is checked in technique_agreement_test.cpp. FNEE has
+// no 1/r^2: it divides by p_e(w), which is bounded below inside the emission.
 #include <cmath>
 #include <numeric>
 #include <vector>
@@ -44,7 +45,9 @@ TEST_F(GpuTest, EquilibriumRadianceAtEveryAlbedo) {
     struct Config { uint32_t technique, estimator, weight; const char* name; };
     for (Config c : {Config{EMBER_TECHNIQUE_PT, EMBER_ESTIMATOR_POINT, 0, "pt/point"},
                      Config{EMBER_TECHNIQUE_PT, EMBER_ESTIMATOR_LINE, 0, "pt/line"},
-                     Config{EMBER_TECHNIQUE_PT, EMBER_ESTIMATOR_COMBINED, EMBER_WEIGHT_RESIDUAL, "pt/combined"}}) {
+                     Config{EMBER_TECHNIQUE_PT, EMBER_ESTIMATOR_COMBINED, EMBER_WEIGHT_RESIDUAL, "pt/combined"},
+                     Config{EMBER_TECHNIQUE_FNEE, EMBER_ESTIMATOR_LINE, 0, "fnee/line"},
+                     Config{EMBER_TECHNIQUE_FNEE, EMBER_ESTIMATOR_COMBINED, EMBER_WEIGHT_RESIDUAL, "fnee/combined"}}) {
       std::vector<double> means;
       for (int run = 0; run < kRuns; ++run) {
         RenderSettings s;

@@ -1,5 +1,5 @@
 // Agreement (estimators.md): on a small heterogeneous emissive volume that
-// scatters, pt, nee and nee-rr converge to the same image. Compared per 4x4
+// scatters, pt, nee, nee-rr and fnee converge to the same image. Compared per 4x4
 // pixel region: the difference of region means from independent runs must lie
 // within 4 combined standard errors (from the runs' own spread) in every region.
 #include <cmath>
@@ -79,7 +79,9 @@ TEST_F(GpuTest, TechniquesAgreeOnScatteringVolume) {
   struct Config { uint32_t technique, estimator; const char* name; };
   for (Config c : {Config{EMBER_TECHNIQUE_NEE, EMBER_ESTIMATOR_LINE, "nee/line"},
                    Config{EMBER_TECHNIQUE_NEE_RR, EMBER_ESTIMATOR_COMBINED, "nee-rr/combined"},
-                   Config{EMBER_TECHNIQUE_NEE, EMBER_ESTIMATOR_COMBINED, "nee/combined"}}) {
+                   Config{EMBER_TECHNIQUE_NEE, EMBER_ESTIMATOR_COMBINED, "nee/combined"},
+                   Config{EMBER_TECHNIQUE_FNEE, EMBER_ESTIMATOR_LINE, "fnee/line"},
+                   Config{EMBER_TECHNIQUE_FNEE, EMBER_ESTIMATOR_COMBINED, "fnee/combined"}}) {
     auto other = regionMeans(grid, c.technique, c.estimator);
     // Sidak: 16 regions per comparison at 4 sigma each.
     for (int region = 0; region < kRegions; ++region) {
