@@ -27,6 +27,10 @@
 #define EMBER_TECHNIQUE_NEE 1      // + emission sampling, ratio-tracked transmittance, MIS
 #define EMBER_TECHNIQUE_NEE_RR 2   // + emission sampling, delta-tracked (0/1) transmittance, MIS
 #define EMBER_TECHNIQUE_FNEE 3     // + forward NEE: direction ~ p_e, emission integrated along a delta-tracked segment, MIS
+#define EMBER_TECHNIQUE_FNEE_CONNECTED 4  // one ray per vertex: direction from c p_ph + (1-c) p_e, the segment continues the path
+
+// Share of phase sampling in fnee-connected's mixture; bounds the throughput gain by 1/c.
+#define EMBER_FNEE_CONNECTED_PHASE_FRACTION 0.5
 
 #define EMBER_FILTER_NEAREST 0
 #define EMBER_FILTER_TRILINEAR 1

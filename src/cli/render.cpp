@@ -177,7 +177,7 @@ void addRenderCommand(CLI::App& app) {
   c->add_option("--time", a->time, "Stop after this many seconds of rendering");
   c->add_option("--estimator", a->estimator, "point | line | combined");
   c->add_option("--combined-weight", a->combinedWeight, "majorant | local | residual");
-  c->add_option("--technique", a->technique, "pt | nee | nee-rr | fnee (at scattering vertices)");
+  c->add_option("--technique", a->technique, "pt | nee | nee-rr | fnee | fnee-connected (at scattering vertices)");
   c->add_option("--seed", a->seed, "Random seed");
   c->add_option("--width", a->width, "Film width");
   c->add_option("--height", a->height, "Film height");

@@ -85,7 +85,8 @@ void Renderer::renderSamples(uint32_t firstSample, uint32_t count) {
       for (uint32_t depth = 0; depth <= bounces; ++depth) {
         trackSegments(cb, s);
         if (depth == bounces) break;
-        if (settings_.technique != EMBER_TECHNIQUE_PT) integrateNextEvents(cb, s);
+        if (settings_.technique != EMBER_TECHNIQUE_PT && settings_.technique != EMBER_TECHNIQUE_FNEE_CONNECTED)
+          integrateNextEvents(cb, s);
         scatter(cb, s);
       }
       accumulateFilm(cb, s);

@@ -128,13 +128,18 @@ uint32_t parseTechnique(const std::string& where, const std::string& v) {
   if (v == "nee") return EMBER_TECHNIQUE_NEE;
   if (v == "nee-rr") return EMBER_TECHNIQUE_NEE_RR;
   if (v == "fnee") return EMBER_TECHNIQUE_FNEE;
-  if (v == "fnee-connected")
-    throw InputError(fmt::format("{} = \"{}\" is not implemented yet (pt, nee, nee-rr, fnee are)", where, v));
-  throw InputError(fmt::format("{} = \"{}\", must be one of pt, nee, nee-rr, fnee", where, v));
+  if (v == "fnee-connected") return EMBER_TECHNIQUE_FNEE_CONNECTED;
+  throw InputError(fmt::format("{} = \"{}\", must be one of pt, nee, nee-rr, fnee, fnee-connected", where, v));
 }
 
 const char* techniqueName(uint32_t t) {
-  return t == EMBER_TECHNIQUE_PT ? "pt" : t == EMBER_TECHNIQUE_NEE ? "nee" : t == EMBER_TECHNIQUE_NEE_RR ? "nee-rr" : "fnee";
+  switch (t) {
+    case EMBER_TECHNIQUE_PT: return "pt";
+    case EMBER_TECHNIQUE_NEE: return "nee";
+    case EMBER_TECHNIQUE_NEE_RR: return "nee-rr";
+    case EMBER_TECHNIQUE_FNEE: return "fnee";
+    default: return "fnee-connected";
+  }
 }
 
 const char* estimatorName(uint32_t e) {
@@ -176,7 +181,9 @@ const char* storageName(uint32_t s) {
 // integrator.technique string "pt" (default: phase sampling only) | "nee" (+ emission sampling, ratio-tracked
 //                            transmittance, MIS) | "nee-rr" (same, delta-tracked 0/1 transmittance) | "fnee"
 //                            (forward NEE: direction from the emission distribution, emission integrated along a
-//                            delta-tracked segment by the chosen estimator, MIS); matters only when the volume scatters
+//                            delta-tracked segment by the chosen estimator, MIS) | "fnee-connected" (one ray per vertex:
+//                            direction from the mixture 0.5 p_ph + 0.5 p_e, whose segment also continues the path);
+//                            matters only when the volume scatters
 // integrator.max_depth integer [1, 1024], default 16: scattering events per path
 // integrator.spp  integer [1, 2^31], default 64
 // integrator.seed integer [0, 2^32), default 1

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 #include <openvdb/openvdb.h>
+#include <openvdb/tools/Count.h>
 
 #include <cmath>
 #include <limits>
@@ -147,8 +148,8 @@ VolumeField loadVolumeField(const VolumeSpec& spec, const std::function<void(con
   std::vector<glm::vec3> bbTable;
   float kelvinMax = 0.0f;
   if (em.mode == EmissionMode::Blackbody) {
-    float lo, hi;
-    emission.grid->evalMinMax(lo, hi);
+    auto range = openvdb::tools::minMax(emission.grid->tree());
+    float lo = range.min(), hi = range.max();
     if (!std::isfinite(hi) || !std::isfinite(lo))
       throw InputError(fmt::format("{}: grid \"{}\" holds NaN or infinite values", file.string(), emission.name));
     kelvinMax = std::max(0.0f, hi * em.temperatureScale + em.temperatureOffset);

@@ -47,7 +47,8 @@ TEST_F(GpuTest, EquilibriumRadianceAtEveryAlbedo) {
                      Config{EMBER_TECHNIQUE_PT, EMBER_ESTIMATOR_LINE, 0, "pt/line"},
                      Config{EMBER_TECHNIQUE_PT, EMBER_ESTIMATOR_COMBINED, EMBER_WEIGHT_RESIDUAL, "pt/combined"},
                      Config{EMBER_TECHNIQUE_FNEE, EMBER_ESTIMATOR_LINE, 0, "fnee/line"},
-                     Config{EMBER_TECHNIQUE_FNEE, EMBER_ESTIMATOR_COMBINED, EMBER_WEIGHT_RESIDUAL, "fnee/combined"}}) {
+                     Config{EMBER_TECHNIQUE_FNEE, EMBER_ESTIMATOR_COMBINED, EMBER_WEIGHT_RESIDUAL, "fnee/combined"},
+                     Config{EMBER_TECHNIQUE_FNEE_CONNECTED, EMBER_ESTIMATOR_LINE, 0, "fnee-connected/line"}}) {
       std::vector<double> means;
       for (int run = 0; run < kRuns; ++run) {
         RenderSettings s;

@@ -81,7 +81,8 @@ TEST_F(GpuTest, TechniquesAgreeOnScatteringVolume) {
                    Config{EMBER_TECHNIQUE_NEE_RR, EMBER_ESTIMATOR_COMBINED, "nee-rr/combined"},
                    Config{EMBER_TECHNIQUE_NEE, EMBER_ESTIMATOR_COMBINED, "nee/combined"},
                    Config{EMBER_TECHNIQUE_FNEE, EMBER_ESTIMATOR_LINE, "fnee/line"},
-                   Config{EMBER_TECHNIQUE_FNEE, EMBER_ESTIMATOR_COMBINED, "fnee/combined"}}) {
+                   Config{EMBER_TECHNIQUE_FNEE, EMBER_ESTIMATOR_COMBINED, "fnee/combined"},
+                   Config{EMBER_TECHNIQUE_FNEE_CONNECTED, EMBER_ESTIMATOR_COMBINED, "fnee-connected/combined"}}) {
     auto other = regionMeans(grid, c.technique, c.estimator);
     // Sidak: 16 regions per comparison at 4 sigma each.
     for (int region = 0; region < kRegions; ++region) {

@@ -65,7 +65,6 @@ TEST(Scene, ErrorsNameTheFileAndTheField) {
       {R"({"volume": {"file": "v.vdb"}, "cmaera": {}})", "cmaera"},
       {R"({"film": {}})", "volume"},
       {R"({"volume": {"file": "v.vdb"}, "integrator": {"technique": "bdpt"}})", "integrator.technique"},
-      {R"({"volume": {"file": "v.vdb"}, "integrator": {"technique": "fnee-connected"}})", "integrator.technique"},
   };
   for (const Case& c : cases) {
     std::string m = errorOf(c.json);
