@@ -22,6 +22,13 @@ ivec3 brick_coord(uint index) {
   return ivec3(index % d.x, (index / d.x) % d.y, index / (d.x * d.y));
 }
 
+// A point y ~ p_V in local index space; `brick` receives its brick table index.
+vec3 emission_sample_point(inout Rng rng, out uint brick) {
+  brick = emission_sample_brick(rng_next(rng));
+  return vec3(brick_coord(brick) * EMBER_BRICK_SIZE) - 0.5 +
+         float(EMBER_BRICK_SIZE) * vec3(rng_next(rng), rng_next(rng), rng_next(rng));
+}
+
 // p_e(w): solid-angle density of emission sampling from local index point o
 // along local direction d (world distances), sum over the bricks crossed of
 // p_b (r_out^3 - r_in^3) / 3 (1/sr).

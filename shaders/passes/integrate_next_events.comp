@@ -21,9 +21,8 @@ void main() {
   PathState p = paths[i];
   if (p.alive == 0u || frame.emission_brick_count == 0u) return;
   Rng rng = rng_make(p.pixel, p.sample_index, frame.seed, p.rng_dimension);
-  uint brick = emission_sample_brick(rng_next(rng));
-  vec3 y_local = vec3(brick_coord(brick) * EMBER_BRICK_SIZE) - 0.5 +
-                 float(EMBER_BRICK_SIZE) * vec3(rng_next(rng), rng_next(rng), rng_next(rng));
+  uint brick;
+  vec3 y_local = emission_sample_point(rng, brick);
   vec3 y = (frame.grid.world_from_index * vec4(y_local, 1.0)).xyz;
   vec3 to_y = y - p.origin;
   float r = length(to_y);

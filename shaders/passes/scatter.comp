@@ -36,9 +36,8 @@ void main() {
     if (frame.emission_brick_count == 0u || rng_next(rng) < c) {
       w = direction_around(w_in, hg_sample_cos(frame.phase_g, rng_next(rng)), rng_next(rng));
     } else {
-      uint brick = emission_sample_brick(rng_next(rng));
-      vec3 y_local = vec3(brick_coord(brick) * EMBER_BRICK_SIZE) - 0.5 +
-                     float(EMBER_BRICK_SIZE) * vec3(rng_next(rng), rng_next(rng), rng_next(rng));
+      uint brick;
+      vec3 y_local = emission_sample_point(rng, brick);
       vec3 to_y = (frame.grid.world_from_index * vec4(y_local, 1.0)).xyz - p.origin;
       w = length(to_y) > 0.0 ? normalize(to_y) : w_in;
     }

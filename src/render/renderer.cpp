@@ -50,30 +50,17 @@ Renderer::Renderer(const vkx::Context& ctx, const BrickGrid& grid, const RenderS
   passes_ = std::make_unique<vkx::ComputePasses>(ctx, b);
 }
 
-void Renderer::generateCameraRays(vk::CommandBuffer cb, uint32_t sampleIndex) {
-  passes_->dispatch(cb, "generate_camera_rays", spec_, {sampleIndex, pixelCount_}, pixelCount_);
+// One pass over every path of the wave, then a barrier before the next.
+void Renderer::runPass(vk::CommandBuffer cb, const char* pass, uint32_t sampleIndex) {
+  passes_->dispatch(cb, pass, spec_, {sampleIndex, pixelCount_}, pixelCount_);
   vkx::ComputePasses::shaderBarrier(cb);
 }
 
-void Renderer::trackSegments(vk::CommandBuffer cb, uint32_t sampleIndex) {
-  passes_->dispatch(cb, "track_segments", spec_, {sampleIndex, pixelCount_}, pixelCount_);
-  vkx::ComputePasses::shaderBarrier(cb);
-}
-
-void Renderer::integrateNextEvents(vk::CommandBuffer cb, uint32_t sampleIndex) {
-  passes_->dispatch(cb, "integrate_next_events", spec_, {sampleIndex, pixelCount_}, pixelCount_);
-  vkx::ComputePasses::shaderBarrier(cb);
-}
-
-void Renderer::scatter(vk::CommandBuffer cb, uint32_t sampleIndex) {
-  passes_->dispatch(cb, "scatter", spec_, {sampleIndex, pixelCount_}, pixelCount_);
-  vkx::ComputePasses::shaderBarrier(cb);
-}
-
-void Renderer::accumulateFilm(vk::CommandBuffer cb, uint32_t sampleIndex) {
-  passes_->dispatch(cb, "accumulate_film", spec_, {sampleIndex, pixelCount_}, pixelCount_);
-  vkx::ComputePasses::shaderBarrier(cb);
-}
+void Renderer::generateCameraRays(vk::CommandBuffer cb, uint32_t s) { runPass(cb, "generate_camera_rays", s); }
+void Renderer::trackSegments(vk::CommandBuffer cb, uint32_t s) { runPass(cb, "track_segments", s); }
+void Renderer::integrateNextEvents(vk::CommandBuffer cb, uint32_t s) { runPass(cb, "integrate_next_events", s); }
+void Renderer::scatter(vk::CommandBuffer cb, uint32_t s) { runPass(cb, "scatter", s); }
+void Renderer::accumulateFilm(vk::CommandBuffer cb, uint32_t s) { runPass(cb, "accumulate_film", s); }
 
 // The pass order of one wave; a reader finds the algorithm here. A scene
 // without scattering runs one segment per path and no scatter pass.

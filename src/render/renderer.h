@@ -50,6 +50,7 @@ class Renderer {
   const RenderSettings& settings() const { return settings_; }
 
  private:
+  void runPass(vk::CommandBuffer cb, const char* pass, uint32_t sampleIndex);
   void generateCameraRays(vk::CommandBuffer cb, uint32_t sampleIndex);
   void trackSegments(vk::CommandBuffer cb, uint32_t sampleIndex);
   void integrateNextEvents(vk::CommandBuffer cb, uint32_t sampleIndex);
