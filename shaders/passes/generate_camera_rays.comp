@@ -35,6 +35,6 @@ void main() {
   p.depth = 0u;
   p.alive = 1u;
   p.emission_weight = 1.0;
-  p.reserved = 0u;
+  p.environment_weight = 1.0;
   paths[pixel] = p;
 }

@@ -52,12 +52,16 @@ void main() {
     p.throughput *= rho / q;
     p.direction = w;
     p.emission_weight = 1.0;
+    p.environment_weight = 1.0;
   } else if (p.alive != 0u) {
     float cos_theta = hg_sample_cos(frame.phase_g, rng_next(rng));
     p.direction = direction_around(p.direction, cos_theta, rng_next(rng));
     p.emission_weight = 1.0;
+    p.environment_weight = 1.0;
+    float rho = hg_eval(cos_theta, frame.phase_g);
+    if (SPEC_TECHNIQUE != EMBER_TECHNIQUE_PT && frame.has_environment != 0u)
+      p.environment_weight = rho / (rho + 1.0 / (4.0 * EMBER_PI));
     if (SPEC_TECHNIQUE != EMBER_TECHNIQUE_PT && frame.emission_brick_count > 0u) {
-      float rho = hg_eval(cos_theta, frame.phase_g);
       vec3 o = (frame.grid.index_from_world * vec4(p.origin, 1.0)).xyz;
       vec3 d = (frame.grid.index_from_world * vec4(p.direction, 0.0)).xyz;
       p.emission_weight = rho / (rho + emission_pdf_solid_angle(o, d));

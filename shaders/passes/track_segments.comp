@@ -6,7 +6,9 @@
 // (radiance, rng dimension, steps; at a collision that will scatter, origin =
 // the collision point; otherwise alive = 0). One invocation per path.
 // The emission term never ends a path: it goes on if the scene scatters
-// (albedo > 0) and its depth is below max_depth.
+// (albedo > 0) and its depth is below max_depth. A segment that leaves the
+// volume without a real collision sees the environment (transmittance 1 then:
+// delta tracking already decided that it escaped).
 #include "lib/emission.glsl"
 
 layout(local_size_x = EMBER_WORKGROUP_SIZE) in;
@@ -32,6 +34,9 @@ void main() {
     p.steps += steps;
     scatters = collided && max_component(frame.albedo) > 0.0 && p.depth < frame.max_depth;
     if (scatters) p.origin += (span.x + t) * p.direction;  // world space: t and span are world distances
+    if (!collided && frame.has_environment != 0u) p.radiance += (p.throughput * p.environment_weight) * frame.environment;
+  } else if (frame.has_environment != 0u) {
+    p.radiance += (p.throughput * p.environment_weight) * frame.environment;  // misses the volume
   }
   p.alive = scatters ? 1u : 0u;
   p.rng_dimension = rng.key.w;

@@ -40,6 +40,8 @@ struct FrameConstants {
   uint rr_depth;            // Russian roulette from this depth on
   uint emission_brick_count; // entries of the emission CDF (0: the scene emits nothing)
   float brick_world_volume; // world volume of one brick's region (8^3 index units)
+  vec3 environment;         // constant environment radiance (0: none)
+  uint has_environment;
 };
 
 // One entry of the emission sampling distribution p_V: bricks in table order,
@@ -73,7 +75,7 @@ struct PathState {
   uint depth;               // scattering events so far
   uint alive;               // 1 while the path goes on; 0 once it left the volume or was terminated
   float emission_weight;    // MIS weight of the emission collected on the next segment (1 for camera rays)
-  uint reserved;
+  float environment_weight; // MIS weight of the environment seen if the next segment escapes
 };
 
 // Running sums per pixel, in double so 1e6+ samples accumulate without drift.

@@ -96,6 +96,8 @@ void run(const RenderArgs& a) {
   rs.phaseG = scene.volume.phaseG;
   rs.maxDepth = scene.integrator.maxDepth;
   rs.technique = scene.integrator.technique;
+  rs.hasEnvironment = scene.environment.present;
+  rs.environment = scene.environment.radiance;
   Renderer renderer(ctx, grid, rs);
 
   ProgressiveOptions po;

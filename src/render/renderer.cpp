@@ -26,6 +26,8 @@ Renderer::Renderer(const vkx::Context& ctx, const BrickGrid& grid, const RenderS
   fc.rr_depth = settings.rrDepth;
   fc.emission_brick_count = uint32_t(grid.emission.size());
   fc.brick_world_volume = grid.brickWorldVolume;
+  fc.environment = settings.environment;
+  fc.has_environment = settings.hasEnvironment ? 1u : 0u;
 
   frame_ = ctx.createStorageBuffer(sizeof(fc), "frameConstants");
   std::memcpy(frame_.mapped, &fc, sizeof(fc));

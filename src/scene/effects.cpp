@@ -21,7 +21,12 @@ std::vector<Effect> sceneEffects(const Scene& scene, const BrickGridStats& stats
     e.push_back({"scattering", true,
                  fmt::format("albedo up to {:.3g}, Henyey-Greenstein g = {:.3g}, max depth {} technique {}",
                              maxAlbedo, v.phaseG, scene.integrator.maxDepth, techniqueName(scene.integrator.technique))});
-  e.push_back({"environment", false, "the scene has no environment light"});
+  if (scene.environment.present)
+    e.push_back({"environment", true,
+                 fmt::format("constant radiance ({:.3g}, {:.3g}, {:.3g})", scene.environment.radiance.x,
+                             scene.environment.radiance.y, scene.environment.radiance.z)});
+  else
+    e.push_back({"environment", false, "the scene has no environment light"});
   e.push_back({"motion", false, "the scene has no motion"});
   e.push_back({"filter", v.filter == EMBER_FILTER_TRILINEAR, filterName(v.filter)});
   e.push_back({"quantised storage", v.storage != EMBER_STORAGE_FLOAT, storageName(v.storage)});

@@ -175,6 +175,8 @@ const char* storageName(uint32_t s) {
 // volume.storage  string     "float" (default) | "u16" | "u8": per-brick quantisation of voxel values
 // volume.transform object    {"scale" number|[3] > 0, "rotate_deg" [3] (x, then y, then z), "translate" [3]},
 //                            applied after the VDB's own index-to-world transform
+// environment.radiance [3]|number >= 0: constant environment light seen by rays that leave the volume
+//                            (environment maps, "file", are not implemented yet)
 // integrator.estimator string "point" | "line" | "combined" (default)
 // integrator.combined_weight string "majorant" | "local" | "residual" (default): u(s) of the combined
 //                            estimator, or its residual (control-variate) form with g = L~ (estimators.md)
@@ -286,6 +288,14 @@ Scene loadScene(const std::filesystem::path& path) {
       m = glm::rotate(m, glm::radians(r.x), glm::vec3(1, 0, 0));
       vol.worldFromVdbWorld = glm::scale(m, s);
     }
+  }
+
+  if (root.has("environment")) {
+    Reader e = root.object("environment");
+    if (e.has("file")) e.fail("environment.file: environment maps are not implemented yet (use environment.radiance)");
+    if (!e.has("radiance")) e.fail("environment.radiance is required");
+    scene.environment.present = true;
+    scene.environment.radiance = e.vec3("radiance", glm::vec3(0.0f), 0.0, 1e30);
   }
 
   if (root.has("integrator")) {

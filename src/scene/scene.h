@@ -61,9 +61,15 @@ struct IntegratorSpec {
   uint32_t seed = 1;
 };
 
+struct EnvironmentSpec {
+  bool present = false;
+  glm::vec3 radiance{0.0f};         // constant radiance from every direction
+};
+
 struct Scene {
   std::filesystem::path path;       // the scene file
   CameraSpec camera;
+  EnvironmentSpec environment;
   uint32_t width = 256, height = 256;
   VolumeSpec volume;
   IntegratorSpec integrator;

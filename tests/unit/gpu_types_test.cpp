@@ -16,7 +16,8 @@ TEST(GpuTypes, LayoutsMatchScalarBlockLayout) {
   EXPECT_EQ(offsetof(BrickGridInfo, words_per_voxel), 156u);
   EXPECT_EQ(offsetof(BrickGridInfo, brick_dims), 128u);
   EXPECT_EQ(offsetof(BrickGridInfo, voxel_world_length), 172u);
-  EXPECT_EQ(sizeof(FrameConstants), 288u);
+  EXPECT_EQ(sizeof(FrameConstants), 304u);
+  EXPECT_EQ(offsetof(FrameConstants, environment), 288u);
   EXPECT_EQ(offsetof(FrameConstants, grid), 64u);
   EXPECT_EQ(offsetof(FrameConstants, film_size), 240u);
   EXPECT_EQ(offsetof(FrameConstants, max_steps), 252u);
