@@ -73,6 +73,10 @@ void run(const RenderArgs& a) {
   auto warn = [](const std::string& m) { std::cerr << "ember: warning: " << m << "\n"; };
   VolumeField field = loadVolumeField(scene.volume, warn);
   BrickGrid grid = buildBrickGrid(field, scene.volume.storage);
+  const BrickGridStats& st = grid.stats;
+  if (std::max(st.maxValue[1], std::max(st.maxValue[2], st.maxValue[3])) <= 0.0f && !scene.environment.present)
+    throw InputError(scene.path.string() +
+                     ": the scene has no emission (volume.emission absent or zero) and no environment: it renders black");
 
   vkx::ContextOptions co;
   co.device = a.device;

@@ -74,7 +74,12 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"zero_film_flag", scene(kBox), "--width 0", {"film.width"}},
         BadCase{"spp_zero", scene(kBox, R"(, "integrator": {"spp": 0})"), "", {"scene.json", "integrator.spp"}},
         BadCase{"spp_zero_flag", scene(kBox), "--spp 0", {"--spp", "integrator.spp"}},
-        BadCase{"output_folder_missing", scene(kBox), "-o nowhere/out.exr", {"nowhere/out.exr", "folder"}}),
+        BadCase{"output_folder_missing", scene(kBox), "-o nowhere/out.exr", {"nowhere/out.exr", "folder"}},
+        BadCase{"renders_black", scene(R"({"file": ")" + (kScenes / "box.vdb").string() + R"("})"), "",
+                {"scene.json", "no emission", "no environment"}},
+        BadCase{"environment_map", scene(kBox, R"(, "environment": {"file": "sky.exr"})"), "", {"scene.json", "environment.file"}},
+        BadCase{"unknown_technique", scene(kBox, R"(, "integrator": {"technique": "bdpt"})"), "",
+                {"scene.json", "integrator.technique", "bdpt"}}),
     [](const auto& info) { return std::string(info.param.name); });
 
 TEST(NegativeDensities, ClampedWithOneWarning) {
