@@ -20,6 +20,7 @@ add_executable(ember_gpu_tests
   gpu/equilibrium_test.cpp
   gpu/technique_agreement_test.cpp
   gpu/environment_test.cpp
+  gpu/emission_sampling_test.cpp
   support/gpu_fixture.cpp)
 target_include_directories(ember_gpu_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(ember_gpu_tests PRIVATE ember_core GTest::gtest_main)

@@ -1,0 +1,146 @@
+// The emission distribution on the GPU: p_e(w) integrates to 1 over the sphere
+// (from a point inside and one outside the volume), and bricks drawn from the
+// CDF follow their weights (chi-square).
+#include <array>
+#include <cmath>
+#include <cstring>
+#include <map>
+#include <random>
+#include <vector>
+
+#include <glm/gtc/matrix_transform.hpp>
+
+#include "support/gpu_fixture.h"
+#include "vk/compute_passes.h"
+#include "volume/brick_grid.h"
+
+using namespace ember;
+using ember::test::GpuTest;
+
+namespace {
+
+BrickGrid emitter() {
+  // Uneven emission over a 40^3 volume, non-uniform scale (world != index).
+  return buildBrickGrid(makeVolumeField(glm::ivec3(40), [](glm::ivec3 v) {
+    glm::vec3 p = glm::vec3(v) - 19.5f;
+    float r = glm::length(p);
+    float e = r < 18 ? (v.x > 25 ? 50.0f : 1.0f + 0.1f * float(v.y)) : 0.0f;
+    return glm::vec4(1.0f, e, 0.5f * e, 0.2f * e);
+  }, glm::scale(glm::mat4(1.0f), glm::vec3(0.05f, 0.04f, 0.06f))), EMBER_STORAGE_FLOAT);
+}
+
+struct Probe {
+  std::vector<float> pdf;
+  std::vector<uint32_t> bricks;
+};
+
+// Runs emission_probe over (origin, direction, u) triples.
+Probe runProbe(const BrickGrid& grid, const std::vector<glm::vec3>& origins, const std::vector<glm::vec3>& dirs,
+               const std::vector<float>& us) {
+  const auto& ctx = test::gpuContext();
+  uint32_t n = uint32_t(dirs.size());
+  gpu::FrameConstants fc{};
+  fc.grid = grid.info;
+  fc.emission_brick_count = uint32_t(grid.emission.size());
+  fc.brick_world_volume = grid.brickWorldVolume;
+  fc.max_steps = 1u << 20;
+  std::array<vkx::Buffer, EMBER_BINDING_COUNT> b;
+  b[EMBER_BINDING_FRAME] = ctx.createStorageBuffer(sizeof(fc), "frame");
+  std::memcpy(b[EMBER_BINDING_FRAME].mapped, &fc, sizeof(fc));
+  b[EMBER_BINDING_BRICK_HEADERS] = ctx.createStorageBuffer(grid.headers.size() * sizeof(gpu::BrickHeader), "headers");
+  std::memcpy(b[EMBER_BINDING_BRICK_HEADERS].mapped, grid.headers.data(), grid.headers.size() * sizeof(gpu::BrickHeader));
+  b[EMBER_BINDING_BRICK_VOXELS] = ctx.createStorageBuffer(grid.voxels.size() * 4, "voxels");
+  if (!grid.voxels.empty()) std::memcpy(b[EMBER_BINDING_BRICK_VOXELS].mapped, grid.voxels.data(), grid.voxels.size() * 4);
+  b[EMBER_BINDING_RAYS] = ctx.createStorageBuffer(n * sizeof(gpu::PathState), "paths");
+  auto* paths = b[EMBER_BINDING_RAYS].as<gpu::PathState>();
+  for (uint32_t i = 0; i < n; ++i) {
+    paths[i].origin = origins[i % origins.size()];
+    paths[i].direction = dirs[i];
+    paths[i].radiance = glm::vec3(0.0f, us[i], 0.0f);
+  }
+  b[EMBER_BINDING_FILM] = ctx.createStorageBuffer(64, "film");
+  b[EMBER_BINDING_COUNTERS] = ctx.createStorageBuffer(64, "counters");
+  b[EMBER_BINDING_EMISSION] = ctx.createStorageBuffer(grid.emission.size() * sizeof(gpu::EmissionBrick), "emission");
+  std::memcpy(b[EMBER_BINDING_EMISSION].mapped, grid.emission.data(), grid.emission.size() * sizeof(gpu::EmissionBrick));
+  std::array<const vkx::Buffer*, EMBER_BINDING_COUNT> bound{};
+  for (uint32_t k = 0; k < EMBER_BINDING_COUNT; ++k) bound[k] = &b[k];
+  vkx::ComputePasses passes(ctx, bound);
+  ctx.submitAndWait([&](vk::CommandBuffer cb) {
+    passes.dispatch(cb, "emission_probe", {}, {0, n}, n);
+    vkx::ComputePasses::hostBarrier(cb);
+  });
+  Probe p;
+  for (uint32_t i = 0; i < n; ++i) {
+    p.pdf.push_back(paths[i].radiance.x);
+    p.bricks.push_back(paths[i].steps);
+  }
+  return p;
+}
+
+}  // namespace
+
+// Monte Carlo over uniform directions: mean of 4 pi p_e(w) estimates the
+// integral; it must lie within 4 standard errors of 1.
+TEST_F(GpuTest, EmissionPdfIntegratesToOneOverTheSphere) {
+  BrickGrid grid = emitter();
+  const uint32_t n = 1 << 18;
+  for (glm::vec3 x : {glm::vec3(0.9f, 0.8f, 1.1f), glm::vec3(-2.0f, 0.5f, 4.0f)}) {  // inside, outside
+    std::mt19937 rng(3);
+    std::uniform_real_distribution<float> u(0.0f, 1.0f);
+    std::vector<glm::vec3> dirs(n);
+    std::vector<float> us(n, 0.5f);
+    for (auto& d : dirs) {
+      float z = 1.0f - 2.0f * u(rng), phi = 2.0f * float(M_PI) * u(rng), s = std::sqrt(std::max(0.0f, 1.0f - z * z));
+      d = {s * std::cos(phi), s * std::sin(phi), z};
+    }
+    Probe p = runProbe(grid, {x}, dirs, us);
+    double sum = 0, sq = 0;
+    for (float v : p.pdf) {
+      double f = 4.0 * M_PI * v;
+      sum += f;
+      sq += f * f;
+    }
+    double mean = sum / n, se = std::sqrt((sq / n - mean * mean) / (n - 1));
+    EXPECT_NEAR(mean, 1.0, 4.0 * se) << "from (" << x.x << ", " << x.y << ", " << x.z << "), standard error " << se;
+  }
+}
+
+// Chi-square of bricks drawn by the GPU's CDF search against the host's weights.
+TEST_F(GpuTest, EmissionBricksFollowTheirWeights) {
+  BrickGrid grid = emitter();
+  const uint32_t n = 1 << 18;
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<float> u(0.0f, 1.0f);
+  std::vector<glm::vec3> dirs(n, glm::vec3(0, 0, 1));
+  std::vector<float> us(n);
+  for (auto& v : us) v = u(rng);
+  Probe p = runProbe(grid, {glm::vec3(0.0f)}, dirs, us);
+  std::map<uint32_t, double> expected, observed;
+  float prev = 0.0f;
+  for (auto& e : grid.emission) {
+    expected[e.brick] = double(e.cdf - prev) * n;
+    prev = e.cdf;
+  }
+  for (uint32_t b : p.bricks) {
+    ASSERT_TRUE(expected.count(b)) << "drew brick " << b << " outside the distribution";
+    observed[b] += 1;
+  }
+  double chi2 = 0, pooledE = 0, pooledO = 0;
+  int dof = -1;
+  for (auto& [b, e] : expected) {
+    if (e < 5) {
+      pooledE += e;
+      pooledO += observed[b];
+      continue;
+    }
+    chi2 += (observed[b] - e) * (observed[b] - e) / e;
+    ++dof;
+  }
+  if (pooledE > 0) {
+    chi2 += (pooledO - pooledE) * (pooledO - pooledE) / pooledE;
+    ++dof;
+  }
+  // Wilson-Hilferty upper quantile at alpha = 1e-4 (z = 3.719).
+  double k = dof, limit = k * std::pow(1.0 - 2.0 / (9.0 * k) + 3.719 * std::sqrt(2.0 / (9.0 * k)), 3.0);
+  EXPECT_LT(chi2, limit) << dof << " degrees of freedom";
+}
