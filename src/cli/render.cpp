@@ -48,6 +48,9 @@ void checkOutputPath(const std::filesystem::path& out) {
 }
 
 void run(const RenderArgs& a) {
+  // From here on Ctrl-C / SIGTERM ask the render to stop and write what it has.
+  std::signal(SIGINT, onSignal);
+  std::signal(SIGTERM, onSignal);
   Scene scene = loadScene(a.scene);
   const std::string where = "command line";
   if (a.spp >= 0) checkSpp(where + " --spp", a.spp), scene.integrator.spp = uint32_t(a.spp);
@@ -109,10 +112,9 @@ void run(const RenderArgs& a) {
   po.timeLimit = a.time;
   po.writeEvery = a.writeEvery;
   po.stop = &gStop;
-  std::signal(SIGINT, onSignal);
-  std::signal(SIGTERM, onSignal);
 
   auto write = [&](const Progress& p) {
+    if (p.samplesDone == 0) return;  // stopped before any sample: keep whatever OUT holds
     Image img = renderer.readImage();
     Attributes attr;
     attr["ember:spp"] = int(p.samplesDone);

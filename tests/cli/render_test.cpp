@@ -140,10 +140,10 @@ TEST(Render, TimeLimitStopsEarlyWithTrueSppInMetadata) {
 
 TEST(Render, InterruptWritesTheAccumulatedImage) {
   fs::path dir = workDir("interrupt");
-  // Start a long render, interrupt it after 2 s, and collect its exit code.
+  // Start a long render, interrupt it after 3 s, and collect its exit code.
   std::string cmd = "cd '" + dir.string() + "' && ( '" + EMBER_BINARY + "' render '" +
                     (kScenes / "explosion.json").string() +
-                    "' -o i.exr --width 32 --height 32 --spp 10000000 --quiet --no-preview 2>err.txt & pid=$!; sleep 2; "
+                    "' -o i.exr --width 32 --height 32 --spp 10000000 --quiet --no-preview 2>err.txt & pid=$!; sleep 3; "
                     "kill -INT $pid; wait $pid; echo $? > code.txt )";
   ASSERT_EQ(std::system(cmd.c_str()), 0);
   EXPECT_EQ(std::stoi(slurp(dir / "code.txt")), 130) << slurp(dir / "err.txt");
