@@ -7,7 +7,7 @@
 // segment's emission gets the MIS weight rho / (rho + p_e(w)) of the sampled
 // direction. Reads and writes: paths. One invocation per path. Runs only when
 // the scene scatters (albedo > 0).
-#include "lib/next_event.glsl"
+#include "lib/stage_scatter.glsl"
 
 layout(local_size_x = EMBER_WORKGROUP_SIZE) in;
 
@@ -16,57 +16,6 @@ void main() {
   if (i >= pc.pixel_count) return;
   PathState p = paths[i];
   if (p.alive == 0u) return;
-  Rng rng = rng_make(p.pixel, p.sample_index, frame.seed, p.rng_dimension);
-  p.throughput *= frame.albedo;  // collision estimator of in-scattering: sigma_s / sigma_t
-  p.depth += 1u;
-  if (p.depth >= frame.rr_depth) {
-    float survive = min(max_component(p.throughput), 0.95);
-    if (rng_next(rng) >= survive) {
-      p.alive = 0u;
-    } else {
-      p.throughput /= survive;
-    }
-  }
-  if (p.alive != 0u && SPEC_TECHNIQUE == EMBER_TECHNIQUE_FNEE_CONNECTED) {
-    // One ray per vertex: w from q = c p_ph + (1 - c) p_e; the segment along w
-    // collects emission and continues the path, both with weight rho / q <= 1 / c.
-    const float c = EMBER_FNEE_CONNECTED_PHASE_FRACTION;
-    vec3 w_in = p.direction;
-    vec3 w;
-    if (frame.emission_brick_count == 0u || rng_next(rng) < c) {
-      w = direction_around(w_in, hg_sample_cos(frame.phase_g, rng_next(rng)), rng_next(rng));
-    } else {
-      uint brick;
-      vec3 y_local = emission_sample_point(rng, brick);
-      vec3 to_y = (frame.grid.world_from_index * vec4(y_local, 1.0)).xyz - p.origin;
-      w = length(to_y) > 0.0 ? normalize(to_y) : w_in;
-    }
-    float rho = hg_eval(dot(w_in, w), frame.phase_g);
-    float p_e = 0.0;
-    if (frame.emission_brick_count > 0u) {
-      vec3 o = (frame.grid.index_from_world * vec4(p.origin, 1.0)).xyz;
-      vec3 d = (frame.grid.index_from_world * vec4(w, 0.0)).xyz;
-      p_e = emission_pdf_solid_angle(o, d);
-    }
-    float q = frame.emission_brick_count == 0u ? rho : c * rho + (1.0 - c) * p_e;
-    p.throughput *= rho / q;
-    p.direction = w;
-    p.emission_weight = 1.0;
-    p.environment_weight = 1.0;
-  } else if (p.alive != 0u) {
-    float cos_theta = hg_sample_cos(frame.phase_g, rng_next(rng));
-    p.direction = direction_around(p.direction, cos_theta, rng_next(rng));
-    p.emission_weight = 1.0;
-    p.environment_weight = 1.0;
-    float rho = hg_eval(cos_theta, frame.phase_g);
-    if (SPEC_TECHNIQUE != EMBER_TECHNIQUE_PT && frame.has_environment != 0u)
-      p.environment_weight = rho / (rho + 1.0 / (4.0 * EMBER_PI));
-    if (SPEC_TECHNIQUE != EMBER_TECHNIQUE_PT && frame.emission_brick_count > 0u) {
-      vec3 o = (frame.grid.index_from_world * vec4(p.origin, 1.0)).xyz;
-      vec3 d = (frame.grid.index_from_world * vec4(p.direction, 0.0)).xyz;
-      p.emission_weight = rho / (rho + emission_pdf_solid_angle(o, d));
-    }
-  }
-  p.rng_dimension = rng.key.w;
+  scatter_path(p);
   paths[i] = p;
 }

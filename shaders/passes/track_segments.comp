@@ -9,7 +9,7 @@
 // (albedo > 0) and its depth is below max_depth. A segment that leaves the
 // volume without a real collision sees the environment (transmittance 1 then:
 // delta tracking already decided that it escaped).
-#include "lib/emission.glsl"
+#include "lib/stage_track_segments.glsl"
 
 layout(local_size_x = EMBER_WORKGROUP_SIZE) in;
 
@@ -18,27 +18,6 @@ void main() {
   if (i >= pc.pixel_count) return;
   PathState p = paths[i];
   if (p.alive == 0u) return;
-  Rng rng = rng_make(p.pixel, p.sample_index, frame.seed, p.rng_dimension);
-  vec3 o = (frame.grid.index_from_world * vec4(p.origin, 1.0)).xyz;     // local index space
-  vec3 d = (frame.grid.index_from_world * vec4(p.direction, 0.0)).xyz;  // index units per world unit
-  vec2 span = grid_clip(o, d);
-  bool scatters = false;
-  if (span.x < span.y) {
-    // Measure t from the grid entry so that far cameras keep float precision.
-    o += span.x * d;
-    float d_exit = span.y - span.x;
-    bool collided;
-    uint steps = 0u;
-    float t = track_delta(o, d, d_exit, rng, steps, collided);
-    p.radiance += (p.throughput * p.emission_weight) * segment_emission(o, d, t, collided, d_exit, steps);
-    p.steps += steps;
-    scatters = collided && max_component(frame.albedo) > 0.0 && p.depth < frame.max_depth;
-    if (scatters) p.origin += (span.x + t) * p.direction;  // world space: t and span are world distances
-    if (!collided && frame.has_environment != 0u) p.radiance += (p.throughput * p.environment_weight) * frame.environment;
-  } else if (frame.has_environment != 0u) {
-    p.radiance += (p.throughput * p.environment_weight) * frame.environment;  // misses the volume
-  }
-  p.alive = scatters ? 1u : 0u;
-  p.rng_dimension = rng.key.w;
+  track_segments_path(p);
   paths[i] = p;
 }

@@ -25,7 +25,7 @@ std::atomic<bool> gStop{false};
 extern "C" void onSignal(int) { gStop.store(true); }
 
 struct RenderArgs {
-  std::string scene, out, estimator, combinedWeight, technique, device, statsJson;
+  std::string scene, out, estimator, combinedWeight, technique, device, statsJson, kernel = "wavefront";
   int64_t spp = -1, width = -1, height = -1, seed = -1;  // -1: not given
   double time = 0.0, writeEvery = 10.0, exposure = 0.0;
   bool quiet = false, noPreview = false, withError = false, allowOldDriver = false;
@@ -103,6 +103,9 @@ void run(const RenderArgs& a) {
   rs.phaseG = scene.volume.phaseG;
   rs.maxDepth = scene.integrator.maxDepth;
   rs.technique = scene.integrator.technique;
+  if (a.kernel != "wavefront" && a.kernel != "megakernel")
+    throw InputError(fmt::format("--kernel {}: must be wavefront or megakernel", a.kernel));
+  rs.megakernel = a.kernel == "megakernel";
   rs.hasEnvironment = scene.environment.present;
   rs.environment = scene.environment.radiance;
   Renderer renderer(ctx, grid, rs);
@@ -160,6 +163,7 @@ void run(const RenderArgs& a) {
                         {"height", rs.height},
                         {"estimator", estimatorName(rs.estimator)},
                         {"technique", techniqueName(rs.technique)},
+                        {"kernel", a.kernel},
                         {"device", ctx.deviceName()},
                         {"driver", ctx.driverInfo()},
                         {"interrupted", r.stopped}};
@@ -185,6 +189,7 @@ void addRenderCommand(CLI::App& app) {
   c->add_option("--time", a->time, "Stop after this many seconds of rendering");
   c->add_option("--estimator", a->estimator, "point | line | combined");
   c->add_option("--combined-weight", a->combinedWeight, "majorant | local | residual");
+  c->add_option("--kernel", a->kernel, "wavefront (default: one pass per stage) | megakernel (one fused pass)");
   c->add_option("--technique", a->technique, "pt | nee | nee-rr | fnee | fnee-connected (at scattering vertices)");
   c->add_option("--seed", a->seed, "Random seed");
   c->add_option("--width", a->width, "Film width");

@@ -70,6 +70,10 @@ void Renderer::renderSamples(uint32_t firstSample, uint32_t count) {
   const uint32_t bounces = settings_.scatters() ? settings_.maxDepth : 0;
   ctx_.submitAndWait([&](vk::CommandBuffer cb) {
     for (uint32_t s = firstSample; s < firstSample + count; ++s) {
+      if (settings_.megakernel) {
+        runPass(cb, "render_paths", s);  // the same stages fused, path state in registers
+        continue;
+      }
       generateCameraRays(cb, s);
       for (uint32_t depth = 0; depth <= bounces; ++depth) {
         trackSegments(cb, s);

@@ -24,6 +24,7 @@ struct RenderSettings {
   uint32_t maxDepth = 16;        // scattering events per path
   uint32_t rrDepth = 3;          // Russian roulette from this depth on
   uint32_t technique = EMBER_TECHNIQUE_PT;
+  bool megakernel = false;       // one fused pass per wave instead of the wavefront passes
   bool hasEnvironment = false;
   glm::vec3 environment{0.0f};   // constant radiance
   bool scatters() const { return albedo.x > 0.0f || albedo.y > 0.0f || albedo.z > 0.0f; }

@@ -57,3 +57,24 @@ TEST_F(GpuTest, TwoPassesOfEightEqualOnePassOfSixteen) {
   two.renderSamples(8, 8);
   EXPECT_TRUE(sameFilm(one, two));
 }
+
+// The fused megakernel runs the same stages with the same random numbers, so
+// it renders the same samples as the wavefront passes.
+TEST_F(GpuTest, MegakernelRendersTheSameSamplesAsTheWavefront) {
+  BrickGrid g = blob();
+  for (uint32_t technique : {uint32_t(EMBER_TECHNIQUE_NEE), uint32_t(EMBER_TECHNIQUE_FNEE_CONNECTED)}) {
+    RenderSettings s = settings(3);
+    s.albedo = glm::vec3(0.7f, 0.8f, 0.9f);
+    s.phaseG = 0.3f;
+    s.maxDepth = 6;
+    s.technique = technique;
+    s.hasEnvironment = true;
+    s.environment = glm::vec3(0.2f);
+    Renderer wave(test::gpuContext(), g, s);
+    s.megakernel = true;
+    Renderer mega(test::gpuContext(), g, s);
+    wave.renderSamples(0, 4);
+    mega.renderSamples(0, 4);
+    EXPECT_TRUE(sameFilm(wave, mega)) << "technique " << technique;
+  }
+}

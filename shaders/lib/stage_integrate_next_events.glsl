@@ -1,0 +1,74 @@
+// Body of the integrate_next_events pass for one path (shared with the megakernel).
+#ifndef EMBER_STAGE_INTEGRATE_NEXT_EVENTS_GLSL
+#define EMBER_STAGE_INTEGRATE_NEXT_EVENTS_GLSL
+#include "lib/emission.glsl"
+#include "lib/next_event.glsl"
+
+void integrate_next_events_path(inout PathState p) {
+  if (p.alive == 0u) return;
+  Rng rng = rng_make(p.pixel, p.sample_index, frame.seed, p.rng_dimension);
+  vec3 beta = p.throughput * frame.albedo;
+  uint steps = 0u;
+  if (frame.has_environment != 0u) {
+    // The constant environment as one more solid-angle technique: uniform
+    // directions (p = 1/4pi), shadow transmittance to the bounds, MIS with phase.
+    float z = 1.0 - 2.0 * rng_next(rng);
+    float phi = 2.0 * EMBER_PI * rng_next(rng);
+    float s = sqrt(max(0.0, 1.0 - z * z));
+    vec3 w = vec3(s * cos(phi), s * sin(phi), z);
+    float rho = hg_eval(dot(p.direction, w), frame.phase_g);
+    const float p_env = 1.0 / (4.0 * EMBER_PI);
+    vec3 o = (frame.grid.index_from_world * vec4(p.origin, 1.0)).xyz;
+    vec3 d = (frame.grid.index_from_world * vec4(w, 0.0)).xyz;
+    float T = shadow_transmittance(o, d, EMBER_FAR, rng, steps);
+    p.radiance += beta * (rho * T / (p_env + rho)) * frame.environment;  // rho T L / p_env times p_env / (p_env + rho)
+  }
+  if (frame.emission_brick_count == 0u) {
+    p.steps += steps;
+    p.rng_dimension = rng.key.w;
+    return;
+  }
+  uint brick;
+  vec3 y_local = emission_sample_point(rng, brick);
+  vec3 y = (frame.grid.world_from_index * vec4(y_local, 1.0)).xyz;
+  vec3 to_y = y - p.origin;
+  float r = length(to_y);
+  vec4 value = grid_all(y_local);
+  if (SPEC_TECHNIQUE == EMBER_TECHNIQUE_FNEE) {
+    // Forward NEE: only the direction of y is kept; F(w) is estimated by the
+    // segment estimator on a delta-tracked segment along w (it stops at the
+    // first real collision instead of marching to y).
+    if (r > 0.0) {
+      vec3 w = to_y / r;
+      float rho = hg_eval(dot(p.direction, w), frame.phase_g);
+      vec3 o = (frame.grid.index_from_world * vec4(p.origin, 1.0)).xyz;
+      vec3 d = (frame.grid.index_from_world * vec4(w, 0.0)).xyz;
+      float p_e = emission_pdf_solid_angle(o, d);
+      vec2 span = grid_clip(o, d);
+      if (p_e > 0.0 && span.x < span.y) {
+        vec3 entry = o + span.x * d;
+        float d_exit = span.y - span.x;
+        bool collided;
+        float t = track_delta(entry, d, d_exit, rng, steps, collided);
+        vec3 E = segment_emission(entry, d, t, collided, d_exit, steps);
+        p.radiance += beta * (rho / (p_e + rho)) * E;  // rho E / p_e times the MIS weight p_e / (p_e + rho)
+      }
+    }
+  } else if (r > 0.0 && max_component(value.yzw) > 0.0) {
+    vec3 w = to_y / r;
+    float rho = hg_eval(dot(p.direction, w), frame.phase_g);
+    vec3 o = (frame.grid.index_from_world * vec4(p.origin, 1.0)).xyz;
+    vec3 d = (frame.grid.index_from_world * vec4(w, 0.0)).xyz;
+    float T = shadow_transmittance(o, d, r, rng, steps);
+    if (T > 0.0) {
+      float p_v = brick_headers[brick].emission_pdf;
+      float p_e = emission_pdf_solid_angle(o, d);
+      float mis = p_e / (p_e + rho);
+      p.radiance += beta * (rho * T * mis / (p_v * r * r)) * value.yzw;
+    }
+  }
+  p.steps += steps;
+  p.rng_dimension = rng.key.w;
+}
+
+#endif
