@@ -33,7 +33,6 @@ void integrate_next_events_path(inout PathState p) {
   vec3 y = (frame.grid.world_from_index * vec4(y_local, 1.0)).xyz;
   vec3 to_y = y - p.origin;
   float r = length(to_y);
-  vec4 value = grid_all(y_local);
   if (SPEC_TECHNIQUE == EMBER_TECHNIQUE_FNEE) {
     // Forward NEE: only the direction of y is kept; F(w) is estimated by the
     // segment estimator on a delta-tracked segment along w (it stops at the
@@ -54,17 +53,20 @@ void integrate_next_events_path(inout PathState p) {
         p.radiance += beta * (rho / (p_e + rho)) * E;  // rho E / p_e times the MIS weight p_e / (p_e + rho)
       }
     }
-  } else if (r > 0.0 && max_component(value.yzw) > 0.0) {
-    vec3 w = to_y / r;
-    float rho = hg_eval(dot(p.direction, w), frame.phase_g);
-    vec3 o = (frame.grid.index_from_world * vec4(p.origin, 1.0)).xyz;
-    vec3 d = (frame.grid.index_from_world * vec4(w, 0.0)).xyz;
-    float T = shadow_transmittance(o, d, r, rng, steps);
-    if (T > 0.0) {
-      float p_v = brick_headers[brick].emission_pdf;
-      float p_e = emission_pdf_solid_angle(o, d);
-      float mis = p_e / (p_e + rho);
-      p.radiance += beta * (rho * T * mis / (p_v * r * r)) * value.yzw;
+  } else if (r > 0.0) {
+    vec4 value = grid_all(y_local);  // k_e(y): only nee needs it (fnee keeps just the direction)
+    if (max_component(value.yzw) > 0.0) {
+      vec3 w = to_y / r;
+      float rho = hg_eval(dot(p.direction, w), frame.phase_g);
+      vec3 o = (frame.grid.index_from_world * vec4(p.origin, 1.0)).xyz;
+      vec3 d = (frame.grid.index_from_world * vec4(w, 0.0)).xyz;
+      float T = shadow_transmittance(o, d, r, rng, steps);
+      if (T > 0.0) {
+        float p_v = brick_headers[brick].emission_pdf;
+        float p_e = emission_pdf_solid_angle(o, d);
+        float mis = p_e / (p_e + rho);
+        p.radiance += beta * (rho * T * mis / (p_v * r * r)) * value.yzw;
+      }
     }
   }
   p.steps += steps;
