@@ -11,15 +11,11 @@
 #define EMBER_BEGIN_NAMESPACE namespace ember { namespace gpu { using namespace glm; using uint = std::uint32_t;
 #define EMBER_END_NAMESPACE } }
 #define EMBER_INOUT(T) T&
-#define EMBER_OUT(T) T&
-#define EMBER_CONST constexpr
 #define EMBER_INLINE inline
 #else
 #define EMBER_BEGIN_NAMESPACE
 #define EMBER_END_NAMESPACE
 #define EMBER_INOUT(T) inout T
-#define EMBER_OUT(T) out T
-#define EMBER_CONST const
 #define EMBER_INLINE
 #endif
 

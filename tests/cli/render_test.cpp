@@ -26,6 +26,18 @@ fs::path workDir(const char* name) {
   return d;
 }
 
+// `ember render` of the default scene (test copy) with extra arguments, run in `dir`.
+CliResult renderDefaultScene(const std::string& args, const fs::path& dir) {
+  return runEmber("render '" + (kScenes / "explosion.json").string() + "' " + args, dir);
+}
+
+// The EXR's attributes (ember:spp and the rest) as strings.
+std::map<std::string, std::string> attributesOf(const fs::path& exr) {
+  std::map<std::string, std::string> attr;
+  readExr(exr, &attr);
+  return attr;
+}
+
 }  // namespace
 
 // Regenerate the reference with scripts/make-test-reference.sh (a deliberate
@@ -37,8 +49,7 @@ fs::path workDir(const char* name) {
 // of its pixels; the test passes when at least 99.75% pass (Mitsuba's criterion).
 TEST(DefaultScene, MatchesStoredReference) {
   fs::path dir = workDir("reference");
-  CliResult r = runEmber("render '" + (kScenes / "explosion.json").string() +
-                             "' -o low.exr --width 64 --height 64 --spp 256 --seed 77 --error-channels --quiet --estimator line "
+  CliResult r = renderDefaultScene("-o low.exr --width 64 --height 64 --spp 256 --seed 77 --error-channels --quiet --estimator line "
                              "--stats-json stats.json",
                          dir);
   ASSERT_EQ(r.exitCode, 0) << r.err;
@@ -75,8 +86,7 @@ TEST(DefaultScene, MatchesStoredReference) {
 // estimator against exact values.
 TEST(DefaultScene, DefaultEstimatorAgreesWithLineReference) {
   fs::path dir = workDir("agree");
-  CliResult r = runEmber("render '" + (kScenes / "explosion.json").string() +
-                             "' -o combined.exr --width 64 --height 64 --spp 1024 --seed 5 --error-channels --quiet --no-preview",
+  CliResult r = renderDefaultScene("-o combined.exr --width 64 --height 64 --spp 1024 --seed 5 --error-channels --quiet --no-preview",
                          dir);
   ASSERT_EQ(r.exitCode, 0) << r.err;
   std::map<std::string, std::string> attr;
@@ -92,8 +102,7 @@ TEST(Compare, ReportsMetricsAndGatesOnRelMse) {
   CliResult same = runEmber("compare '" + ref.string() + "' '" + ref.string() + "' --max-relmse 0", dir);
   EXPECT_EQ(same.exitCode, 0) << same.out << same.err;
   EXPECT_NE(same.out.find("RMSE 0"), std::string::npos) << same.out;
-  CliResult r = runEmber("render '" + (kScenes / "explosion.json").string() +
-                             "' -o noisy.exr --width 64 --height 64 --spp 1 --quiet --no-preview",
+  CliResult r = renderDefaultScene("-o noisy.exr --width 64 --height 64 --spp 1 --quiet --no-preview",
                          dir);
   ASSERT_EQ(r.exitCode, 0) << r.err;
   CliResult diff = runEmber("compare noisy.exr '" + ref.string() + "' --max-relmse 1e-9", dir);
@@ -114,23 +123,20 @@ TEST(Info, DescribesGridsBricksAndEffects) {
 
 TEST(Render, KeepsThePreviousImageWhenItCannotStart) {
   fs::path dir = workDir("keep");
-  CliResult ok = runEmber("render '" + (kScenes / "explosion.json").string() + "' -o img.exr --width 16 --height 16 --spp 2 --quiet", dir);
+  CliResult ok = renderDefaultScene("-o img.exr --width 16 --height 16 --spp 2 --quiet", dir);
   ASSERT_EQ(ok.exitCode, 0) << ok.err;
   auto before = fs::file_size(dir / "img.exr");
-  CliResult bad = runEmber("render '" + (kScenes / "explosion.json").string() + "' -o img.exr --spp 0 --quiet", dir);
+  CliResult bad = renderDefaultScene("-o img.exr --spp 0 --quiet", dir);
   EXPECT_NE(bad.exitCode, 0);
   EXPECT_EQ(fs::file_size(dir / "img.exr"), before);
 }
 
 TEST(Render, TimeLimitStopsEarlyWithTrueSppInMetadata) {
   fs::path dir = workDir("time");
-  CliResult r = runEmber("render '" + (kScenes / "explosion.json").string() +
-                             "' -o t.exr --width 32 --height 32 --spp 1000000 --time 1.5 --quiet --no-preview --stats-json s.json",
+  CliResult r = renderDefaultScene("-o t.exr --width 32 --height 32 --spp 1000000 --time 1.5 --quiet --no-preview --stats-json s.json",
                          dir);
   ASSERT_EQ(r.exitCode, 0) << r.err;
-  std::map<std::string, std::string> attr;
-  readExr(dir / "t.exr", &attr);
-  int spp = std::stoi(attr["ember:spp"]);
+  int spp = std::stoi(attributesOf(dir / "t.exr")["ember:spp"]);
   EXPECT_GT(spp, 0);
   EXPECT_LT(spp, 1000000);
   auto stats = nlohmann::json::parse(slurp(dir / "s.json"));
@@ -147,9 +153,7 @@ TEST(Render, InterruptWritesTheAccumulatedImage) {
                     "kill -INT $pid; wait $pid; echo $? > code.txt )";
   ASSERT_EQ(std::system(cmd.c_str()), 0);
   EXPECT_EQ(std::stoi(slurp(dir / "code.txt")), 130) << slurp(dir / "err.txt");
-  std::map<std::string, std::string> attr;
-  Image img = readExr(dir / "i.exr", &attr);
-  int spp = std::stoi(attr["ember:spp"]);
+  int spp = std::stoi(attributesOf(dir / "i.exr")["ember:spp"]);
   EXPECT_GT(spp, 0);
   EXPECT_LT(spp, 10000000);
   EXPECT_NE(slurp(dir / "err.txt").find("interrupted"), std::string::npos);

@@ -76,7 +76,9 @@ TEST_P(BrickGridStorage, DecodeEqualsSourceWithinQuantisationBound) {
       }
   EXPECT_NEAR(worst, double(*std::max_element(g.stats.maxQuantisationError.begin(), g.stats.maxQuantisationError.end())),
               1e-6);
-  if (GetParam() == EMBER_STORAGE_FLOAT) EXPECT_EQ(worst, 0.0);
+  if (GetParam() == EMBER_STORAGE_FLOAT) {
+    EXPECT_EQ(worst, 0.0);
+  }
 }
 
 TEST_P(BrickGridStorage, MajorantBoundsEveryFilteredValue) {
