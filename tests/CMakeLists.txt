@@ -6,7 +6,8 @@ add_executable(ember_unit_tests
   unit/brick_grid_test.cpp
   unit/scene_test.cpp
   unit/rng_test.cpp
-  unit/phase_test.cpp)
+  unit/phase_test.cpp
+  unit/environment_light_test.cpp)
 target_link_libraries(ember_unit_tests PRIVATE ember_core GTest::gtest_main)
 gtest_discover_tests(ember_unit_tests DISCOVERY_MODE PRE_TEST PROPERTIES LABELS unit TIMEOUT 120)
 
@@ -21,7 +22,10 @@ add_executable(ember_gpu_tests
   gpu/technique_agreement_test.cpp
   gpu/environment_test.cpp
   gpu/emission_sampling_test.cpp
-  support/gpu_fixture.cpp)
+  gpu/environment_sampling_test.cpp
+  support/gpu_fixture.cpp
+  support/probe.cpp
+  support/sky_map.cpp)
 target_include_directories(ember_gpu_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(ember_gpu_tests PRIVATE ember_core GTest::gtest_main)
 set_target_properties(ember_gpu_tests PROPERTIES

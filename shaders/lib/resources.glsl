@@ -11,6 +11,7 @@
 #include "shared/sampling.h"
 #include "shared/rng.h"
 #include "shared/brick_layout.h"
+#include "shared/environment_mapping.h"
 
 layout(constant_id = EMBER_SPEC_FILTER) const uint SPEC_FILTER = EMBER_FILTER_TRILINEAR;
 layout(constant_id = EMBER_SPEC_STORAGE) const uint SPEC_STORAGE = EMBER_STORAGE_FLOAT;
@@ -28,6 +29,8 @@ layout(set = 0, binding = EMBER_BINDING_RAYS, scalar) buffer Paths { PathState p
 layout(set = 0, binding = EMBER_BINDING_FILM, scalar) buffer Film { FilmPixel film[]; };
 layout(set = 0, binding = EMBER_BINDING_COUNTERS, scalar) buffer Counters { uint counters[]; };
 layout(set = 0, binding = EMBER_BINDING_EMISSION, scalar) readonly buffer EmissionCdf { EmissionBrick emission_bricks[]; };
+layout(set = 0, binding = EMBER_BINDING_ENVIRONMENT_TEXELS, scalar) readonly buffer EnvironmentTexels { EnvironmentTexel environment_texels[]; };
+layout(set = 0, binding = EMBER_BINDING_ENVIRONMENT_ROWS, scalar) readonly buffer EnvironmentRows { float environment_row_cdf[]; };
 
 layout(push_constant, scalar) uniform PushConstants {
   uint sample_index;       // sample index of this wave (one sample per pixel)

@@ -3,25 +3,26 @@
 #define EMBER_STAGE_INTEGRATE_NEXT_EVENTS_GLSL
 #include "lib/emission.glsl"
 #include "lib/next_event.glsl"
+#include "lib/environment.glsl"
 
 void integrate_next_events_path(inout PathState p) {
   if (p.alive == 0u) return;
   Rng rng = rng_make(p.pixel, p.sample_index, frame.seed, p.rng_dimension);
   vec3 beta = p.throughput * frame.albedo;
   uint steps = 0u;
-  if (frame.has_environment != 0u) {
-    // The constant environment as one more solid-angle technique: uniform
-    // directions (p = 1/4pi), shadow transmittance to the bounds, MIS with phase.
-    float z = 1.0 - 2.0 * rng_next(rng);
-    float phi = 2.0 * EMBER_PI * rng_next(rng);
-    float s = sqrt(max(0.0, 1.0 - z * z));
-    vec3 w = vec3(s * cos(phi), s * sin(phi), z);
-    float rho = hg_eval(dot(p.direction, w), frame.phase_g);
-    const float p_env = 1.0 / (4.0 * EMBER_PI);
-    vec3 o = (frame.grid.index_from_world * vec4(p.origin, 1.0)).xyz;
-    vec3 d = (frame.grid.index_from_world * vec4(w, 0.0)).xyz;
-    float T = shadow_transmittance(o, d, EMBER_FAR, rng, steps);
-    p.radiance += beta * (rho * T / (p_env + rho)) * frame.environment;  // rho T L / p_env times p_env / (p_env + rho)
+  if (frame.environment.present != 0u) {
+    // The environment as one more solid-angle technique: a direction from its
+    // distribution, shadow transmittance to the bounds, MIS with phase.
+    float p_env;
+    vec3 w = environment_sample(rng, p_env);
+    if (p_env > 0.0) {
+      float rho = hg_eval(dot(p.direction, w), frame.phase_g);
+      vec3 o = (frame.grid.index_from_world * vec4(p.origin, 1.0)).xyz;
+      vec3 d = (frame.grid.index_from_world * vec4(w, 0.0)).xyz;
+      float T = shadow_transmittance(o, d, EMBER_FAR, rng, steps);
+      // rho T L / p_env times the MIS weight p_env / (p_env + rho)
+      if (T > 0.0) p.radiance += beta * (rho * T / (p_env + rho)) * environment_radiance(w);
+    }
   }
   if (frame.emission_brick_count == 0u) {
     p.steps += steps;

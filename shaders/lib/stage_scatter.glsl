@@ -2,6 +2,7 @@
 #ifndef EMBER_STAGE_SCATTER_GLSL
 #define EMBER_STAGE_SCATTER_GLSL
 #include "lib/next_event.glsl"
+#include "lib/environment.glsl"
 
 void scatter_path(inout PathState p) {
   if (p.alive == 0u) return;
@@ -48,8 +49,8 @@ void scatter_path(inout PathState p) {
     p.emission_weight = 1.0;
     p.environment_weight = 1.0;
     float rho = hg_eval(cos_theta, frame.phase_g);
-    if (SPEC_TECHNIQUE != EMBER_TECHNIQUE_PT && frame.has_environment != 0u)
-      p.environment_weight = rho / (rho + 1.0 / (4.0 * EMBER_PI));
+    if (SPEC_TECHNIQUE != EMBER_TECHNIQUE_PT && frame.environment.present != 0u)
+      p.environment_weight = rho / (rho + environment_pdf(p.direction));
     if (SPEC_TECHNIQUE != EMBER_TECHNIQUE_PT && frame.emission_brick_count > 0u) {
       vec3 o = (frame.grid.index_from_world * vec4(p.origin, 1.0)).xyz;
       vec3 d = (frame.grid.index_from_world * vec4(p.direction, 0.0)).xyz;

@@ -2,6 +2,7 @@
 #ifndef EMBER_STAGE_TRACK_SEGMENTS_GLSL
 #define EMBER_STAGE_TRACK_SEGMENTS_GLSL
 #include "lib/emission.glsl"
+#include "lib/environment.glsl"
 
 void track_segments_path(inout PathState p) {
   if (p.alive == 0u) return;
@@ -21,9 +22,10 @@ void track_segments_path(inout PathState p) {
     p.steps += steps;
     scatters = collided && max_component(frame.albedo) > 0.0 && p.depth < frame.max_depth;
     if (scatters) p.origin += (span.x + t) * p.direction;  // world space: t and span are world distances
-    if (!collided && frame.has_environment != 0u) p.radiance += (p.throughput * p.environment_weight) * frame.environment;
-  } else if (frame.has_environment != 0u) {
-    p.radiance += (p.throughput * p.environment_weight) * frame.environment;  // misses the volume
+    if (!collided && frame.environment.present != 0u)
+      p.radiance += (p.throughput * p.environment_weight) * environment_radiance(p.direction);
+  } else if (frame.environment.present != 0u) {
+    p.radiance += (p.throughput * p.environment_weight) * environment_radiance(p.direction);  // misses the volume
   }
   p.alive = scatters ? 1u : 0u;
   p.rng_dimension = rng.key.w;

@@ -13,7 +13,9 @@
 #define EMBER_BINDING_FILM 4          // FilmPixel[width*height]
 #define EMBER_BINDING_COUNTERS 5      // uint[] debug/test counters
 #define EMBER_BINDING_EMISSION 6      // EmissionBrick[emission_brick_count]: the brick power CDF
-#define EMBER_BINDING_COUNT 7
+#define EMBER_BINDING_ENVIRONMENT_TEXELS 7 // EnvironmentTexel[width*height], rows top (y up) to bottom
+#define EMBER_BINDING_ENVIRONMENT_ROWS 8   // float[height]: inclusive CDF of row weights
+#define EMBER_BINDING_COUNT 9
 
 // Specialisation constant ids.
 #define EMBER_SPEC_FILTER 0

@@ -28,6 +28,24 @@ struct BrickGridInfo {
   float voxel_world_length; // world length of one index unit along the shortest axis
 };
 
+// The environment light seen by rays that leave the volume: a constant radiance
+// or a lat-long map (environment_light.h documents the mapping), importance
+// sampled by texel power.
+struct EnvironmentInfo {
+  mat4 env_from_world;      // rotation only: world direction -> map frame (y up, -z at the map's centre)
+  vec3 scale;               // constant: the radiance; map: multiplies every texel
+  uint present;             // 0: no environment light
+  uvec2 size;               // map texels (width, height); (0, 0): constant radiance
+  float inv_total_weight;   // 1 / sum over texels of mean(rgb) * solid angle: p(w) = mean(rgb of w's texel) * this
+  uint pad;
+};
+
+// One lat-long texel: radiance and the inclusive CDF of texel weights within its row.
+struct EnvironmentTexel {
+  vec3 radiance;
+  float row_cdf;
+};
+
 struct FrameConstants {
   CameraParams camera;
   BrickGridInfo grid;
@@ -40,8 +58,7 @@ struct FrameConstants {
   uint rr_depth;            // Russian roulette from this depth on
   uint emission_brick_count; // entries of the emission CDF (0: the scene emits nothing)
   float brick_world_volume; // world volume of one brick's region (8^3 index units)
-  vec3 environment;         // constant environment radiance (0: none)
-  uint has_environment;
+  EnvironmentInfo environment;
 };
 
 // One entry of the emission sampling distribution p_V: bricks in table order,

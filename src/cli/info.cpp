@@ -20,6 +20,7 @@ void run(const std::string& scenePath, const std::string& device) {
   Scene scene = loadScene(scenePath);
   auto warn = [](const std::string& m) { std::cout << "warning: " << m << "\n"; };
   VolumeField field = loadVolumeField(scene.volume, warn);
+  auto environment = loadEnvironment(scene.path, scene.environment, warn);
   BrickGrid grid = buildBrickGrid(field, scene.volume.storage);
   const BrickGridStats& s = grid.stats;
 
@@ -51,7 +52,7 @@ void run(const std::string& scenePath, const std::string& device) {
     std::cout << fmt::format("  max quantisation error {}: {:.4g} (max value {:.4g})\n", names[c], s.maxQuantisationError[c],
                              s.maxValue[c]);
   std::cout << "effects:\n";
-  for (auto& e : sceneEffects(scene, s)) std::cout << "  " << formatEffect(e) << "\n";
+  for (auto& e : sceneEffects(scene, s, environment.get())) std::cout << "  " << formatEffect(e) << "\n";
 }
 
 }  // namespace

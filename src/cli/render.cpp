@@ -77,7 +77,8 @@ void run(const RenderArgs& a) {
   VolumeField field = loadVolumeField(scene.volume, warn);
   BrickGrid grid = buildBrickGrid(field, scene.volume.storage);
   const BrickGridStats& st = grid.stats;
-  if (std::max(st.maxValue[1], std::max(st.maxValue[2], st.maxValue[3])) <= 0.0f && !scene.environment.present)
+  auto environment = loadEnvironment(scene.path, scene.environment, warn);
+  if (std::max(st.maxValue[1], std::max(st.maxValue[2], st.maxValue[3])) <= 0.0f && !environment)
     throw InputError(scene.path.string() +
                      ": the scene has no emission (volume.emission absent or zero) and no environment: it renders black");
 
@@ -88,7 +89,7 @@ void run(const RenderArgs& a) {
   if (!a.quiet) {
     std::cerr << fmt::format("ember: {} ({}), {}x{}, {} spp, estimator {}\n", ctx.deviceName(), ctx.driverInfo(),
                              scene.width, scene.height, scene.integrator.spp, estimatorName(scene.integrator.estimator));
-    for (auto& e : sceneEffects(scene, grid.stats)) std::cerr << "ember: " << formatEffect(e) << "\n";
+    for (auto& e : sceneEffects(scene, grid.stats, environment.get())) std::cerr << "ember: " << formatEffect(e) << "\n";
   }
 
   RenderSettings rs;
@@ -106,8 +107,7 @@ void run(const RenderArgs& a) {
   if (a.kernel != "wavefront" && a.kernel != "megakernel")
     throw InputError(fmt::format("--kernel {}: must be wavefront or megakernel", a.kernel));
   rs.megakernel = a.kernel == "megakernel";
-  rs.hasEnvironment = scene.environment.present;
-  rs.environment = scene.environment.radiance;
+  rs.environment = environment;
   Renderer renderer(ctx, grid, rs);
 
   ProgressiveOptions po;

@@ -26,8 +26,7 @@ Renderer::Renderer(const vkx::Context& ctx, const BrickGrid& grid, const RenderS
   fc.rr_depth = settings.rrDepth;
   fc.emission_brick_count = uint32_t(grid.emission.size());
   fc.brick_world_volume = grid.brickWorldVolume;
-  fc.environment = settings.environment;
-  fc.has_environment = settings.hasEnvironment ? 1u : 0u;
+  if (settings.environment) fc.environment = settings.environment->gpuInfo();
 
   frame_ = ctx.createStorageBuffer(sizeof(fc), "frameConstants");
   std::memcpy(frame_.mapped, &fc, sizeof(fc));
@@ -41,6 +40,16 @@ Renderer::Renderer(const vkx::Context& ctx, const BrickGrid& grid, const RenderS
   emission_ = ctx.createStorageBuffer(grid.emission.size() * sizeof(gpu::EmissionBrick), "emissionCdf");
   if (!grid.emission.empty()) std::memcpy(emission_.mapped, grid.emission.data(), grid.emission.size() * sizeof(gpu::EmissionBrick));
 
+  // A constant or absent environment binds one-entry tables (never read).
+  const EnvironmentLight* env = settings.environment && settings.environment->isMap() ? settings.environment.get() : nullptr;
+  environmentTexels_ = ctx.createStorageBuffer(env ? env->texels.size() * sizeof(gpu::EnvironmentTexel) : sizeof(gpu::EnvironmentTexel),
+                                               "environmentTexels");
+  environmentRows_ = ctx.createStorageBuffer(env ? env->rowCdf.size() * sizeof(float) : sizeof(float), "environmentRows");
+  if (env) {
+    std::memcpy(environmentTexels_.mapped, env->texels.data(), env->texels.size() * sizeof(gpu::EnvironmentTexel));
+    std::memcpy(environmentRows_.mapped, env->rowCdf.data(), env->rowCdf.size() * sizeof(float));
+  }
+
   std::array<const vkx::Buffer*, EMBER_BINDING_COUNT> b{};
   b[EMBER_BINDING_FRAME] = &frame_;
   b[EMBER_BINDING_BRICK_HEADERS] = &headers_;
@@ -49,6 +58,8 @@ Renderer::Renderer(const vkx::Context& ctx, const BrickGrid& grid, const RenderS
   b[EMBER_BINDING_FILM] = &film_;
   b[EMBER_BINDING_COUNTERS] = &counters_;
   b[EMBER_BINDING_EMISSION] = &emission_;
+  b[EMBER_BINDING_ENVIRONMENT_TEXELS] = &environmentTexels_;
+  b[EMBER_BINDING_ENVIRONMENT_ROWS] = &environmentRows_;
   passes_ = std::make_unique<vkx::ComputePasses>(ctx, b);
 }
 

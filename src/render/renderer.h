@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <memory>
 
+#include "light/environment_light.h"
 #include "render/image.h"
 #include "scene/scene.h"
 #include "volume/brick_grid.h"
@@ -25,8 +26,7 @@ struct RenderSettings {
   uint32_t rrDepth = 3;          // Russian roulette from this depth on
   uint32_t technique = EMBER_TECHNIQUE_PT;
   bool megakernel = false;       // one fused pass per wave instead of the wavefront passes
-  bool hasEnvironment = false;
-  glm::vec3 environment{0.0f};   // constant radiance
+  std::shared_ptr<const EnvironmentLight> environment;  // null: no environment light
   bool scatters() const { return albedo.x > 0.0f || albedo.y > 0.0f || albedo.z > 0.0f; }
 };
 
@@ -64,7 +64,7 @@ class Renderer {
   RenderSettings settings_;
   vkx::SpecConstants spec_;
   uint32_t pixelCount_;
-  vkx::Buffer frame_, headers_, voxels_, paths_, film_, counters_, emission_;
+  vkx::Buffer frame_, headers_, voxels_, paths_, film_, counters_, emission_, environmentTexels_, environmentRows_;
   std::unique_ptr<vkx::ComputePasses> passes_;
 };
 

@@ -4,7 +4,7 @@
 
 namespace ember {
 
-std::vector<Effect> sceneEffects(const Scene& scene, const BrickGridStats& stats) {
+std::vector<Effect> sceneEffects(const Scene& scene, const BrickGridStats& stats, const EnvironmentLight* environment) {
   const VolumeSpec& v = scene.volume;
   std::vector<Effect> e;
   float maxKe = std::max(stats.maxValue[1], std::max(stats.maxValue[2], stats.maxValue[3]));
@@ -21,10 +21,8 @@ std::vector<Effect> sceneEffects(const Scene& scene, const BrickGridStats& stats
     e.push_back({"scattering", true,
                  fmt::format("albedo up to {:.3g}, Henyey-Greenstein g = {:.3g}, max depth {} technique {}",
                              maxAlbedo, v.phaseG, scene.integrator.maxDepth, techniqueName(scene.integrator.technique))});
-  if (scene.environment.present)
-    e.push_back({"environment", true,
-                 fmt::format("constant radiance ({:.3g}, {:.3g}, {:.3g})", scene.environment.radiance.x,
-                             scene.environment.radiance.y, scene.environment.radiance.z)});
+  if (environment)
+    e.push_back({"environment", true, environment->description});
   else
     e.push_back({"environment", false, "the scene has no environment light"});
   e.push_back({"motion", false, "the scene has no motion"});

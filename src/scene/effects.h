@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "light/environment_light.h"
 #include "scene/scene.h"
 #include "volume/brick_grid.h"
 
@@ -15,7 +16,8 @@ struct Effect {
   std::string reason;
 };
 
-std::vector<Effect> sceneEffects(const Scene& scene, const BrickGridStats& stats);
+// `environment` is the scene's loaded environment light (null: none).
+std::vector<Effect> sceneEffects(const Scene& scene, const BrickGridStats& stats, const EnvironmentLight* environment);
 std::string formatEffect(const Effect& e);
 
 }  // namespace ember

@@ -175,8 +175,13 @@ const char* storageName(uint32_t s) {
 // volume.storage  string     "float" (default) | "u16" | "u8": per-brick quantisation of voxel values
 // volume.transform object    {"scale" number|[3] > 0, "rotate_deg" [3] (x, then y, then z), "translate" [3]},
 //                            applied after the VDB's own index-to-world transform
-// environment.radiance [3]|number >= 0: constant environment light seen by rays that leave the volume
-//                            (environment maps, "file", are not implemented yet)
+// environment     object     light seen by rays that leave the volume; exactly one of:
+//   .radiance     [3]|number >= 0: constant radiance from every direction
+//   .file         string     lat-long (equirectangular) RGB image, e.g. EXR or HDR, relative to the scene
+//                            file; +y up, the image centre looks along -z, row 0 straight up
+//                            (shaders/shared/environment_mapping.h); importance sampled by texel power
+//   .scale        [3]|number >= 0, default 1: multiplies the map's radiance (file only)
+//   .rotate_deg   [3]        rotation of the map into the world: x, then y, then z (file only)
 // integrator.estimator string "point" | "line" | "combined" (default)
 // integrator.combined_weight string "majorant" | "local" | "residual" (default): u(s) of the combined
 //                            estimator, or its residual (control-variate) form with g = L~ (estimators.md)
@@ -292,10 +297,20 @@ Scene loadScene(const std::filesystem::path& path) {
 
   if (root.has("environment")) {
     Reader e = root.object("environment");
-    if (e.has("file")) e.fail("environment.file: environment maps are not implemented yet (use environment.radiance)");
-    if (!e.has("radiance")) e.fail("environment.radiance is required");
-    scene.environment.present = true;
-    scene.environment.radiance = e.vec3("radiance", glm::vec3(0.0f), 0.0, 1e30);
+    EnvironmentSpec& env = scene.environment;
+    bool file = e.has("file"), constant = e.has("radiance");
+    if (file == constant) e.fail("environment needs exactly one of radiance, file");
+    env.present = true;
+    if (constant) {
+      env.radiance = e.vec3("radiance", glm::vec3(0.0f), 0.0, 1e30);
+      if (e.has("scale") || e.has("rotate_deg")) e.fail("environment.scale and rotate_deg apply to a file only");
+    } else {
+      std::string f = e.string("file", "");
+      if (f.empty()) e.fail("environment.file is empty");
+      env.file = std::filesystem::path(f).is_absolute() ? std::filesystem::path(f) : path.parent_path() / f;
+      env.scale = e.vec3("scale", env.scale, 0.0, 1e30);
+      env.rotateDeg = e.vec3("rotate_deg", env.rotateDeg, -1e4, 1e4);
+    }
   }
 
   if (root.has("integrator")) {

@@ -63,7 +63,10 @@ struct IntegratorSpec {
 
 struct EnvironmentSpec {
   bool present = false;
-  glm::vec3 radiance{0.0f};         // constant radiance from every direction
+  glm::vec3 radiance{0.0f};         // constant radiance from every direction (no file)
+  std::filesystem::path file;       // lat-long map, absolute (resolved against the scene file's folder); empty: constant
+  glm::vec3 scale{1.0f};            // multiplies the map
+  glm::vec3 rotateDeg{0.0f};        // map frame -> world: x, then y, then z
 };
 
 struct Scene {

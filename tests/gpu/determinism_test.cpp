@@ -68,8 +68,7 @@ TEST_F(GpuTest, MegakernelRendersTheSameSamplesAsTheWavefront) {
     s.phaseG = 0.3f;
     s.maxDepth = 6;
     s.technique = technique;
-    s.hasEnvironment = true;
-    s.environment = glm::vec3(0.2f);
+    s.environment = constantEnvironment(glm::vec3(0.2f));
     Renderer wave(test::gpuContext(), g, s);
     s.megakernel = true;
     Renderer mega(test::gpuContext(), g, s);

@@ -1,9 +1,7 @@
 // The emission distribution on the GPU: p_e(w) integrates to 1 over the sphere
 // (from a point inside and one outside the volume), and bricks drawn from the
 // CDF follow their weights (chi-square).
-#include <array>
 #include <cmath>
-#include <cstring>
 #include <map>
 #include <random>
 #include <vector>
@@ -11,7 +9,7 @@
 #include <glm/gtc/matrix_transform.hpp>
 
 #include "support/gpu_fixture.h"
-#include "vk/compute_passes.h"
+#include "support/probe.h"
 #include "volume/brick_grid.h"
 
 using namespace ember;
@@ -37,42 +35,17 @@ struct Probe {
 // Runs emission_probe over (origin, direction, u) triples.
 Probe runProbe(const BrickGrid& grid, const std::vector<glm::vec3>& origins, const std::vector<glm::vec3>& dirs,
                const std::vector<float>& us) {
-  const auto& ctx = test::gpuContext();
-  uint32_t n = uint32_t(dirs.size());
-  gpu::FrameConstants fc{};
-  fc.grid = grid.info;
-  fc.emission_brick_count = uint32_t(grid.emission.size());
-  fc.brick_world_volume = grid.brickWorldVolume;
-  fc.max_steps = 1u << 20;
-  std::array<vkx::Buffer, EMBER_BINDING_COUNT> b;
-  b[EMBER_BINDING_FRAME] = ctx.createStorageBuffer(sizeof(fc), "frame");
-  std::memcpy(b[EMBER_BINDING_FRAME].mapped, &fc, sizeof(fc));
-  b[EMBER_BINDING_BRICK_HEADERS] = ctx.createStorageBuffer(grid.headers.size() * sizeof(gpu::BrickHeader), "headers");
-  std::memcpy(b[EMBER_BINDING_BRICK_HEADERS].mapped, grid.headers.data(), grid.headers.size() * sizeof(gpu::BrickHeader));
-  b[EMBER_BINDING_BRICK_VOXELS] = ctx.createStorageBuffer(grid.voxels.size() * 4, "voxels");
-  if (!grid.voxels.empty()) std::memcpy(b[EMBER_BINDING_BRICK_VOXELS].mapped, grid.voxels.data(), grid.voxels.size() * 4);
-  b[EMBER_BINDING_RAYS] = ctx.createStorageBuffer(n * sizeof(gpu::PathState), "paths");
-  auto* paths = b[EMBER_BINDING_RAYS].as<gpu::PathState>();
-  for (uint32_t i = 0; i < n; ++i) {
+  std::vector<gpu::PathState> paths(dirs.size());
+  for (size_t i = 0; i < paths.size(); ++i) {
     paths[i].origin = origins[i % origins.size()];
     paths[i].direction = dirs[i];
     paths[i].radiance = glm::vec3(0.0f, us[i], 0.0f);
   }
-  b[EMBER_BINDING_FILM] = ctx.createStorageBuffer(64, "film");
-  b[EMBER_BINDING_COUNTERS] = ctx.createStorageBuffer(64, "counters");
-  b[EMBER_BINDING_EMISSION] = ctx.createStorageBuffer(grid.emission.size() * sizeof(gpu::EmissionBrick), "emission");
-  std::memcpy(b[EMBER_BINDING_EMISSION].mapped, grid.emission.data(), grid.emission.size() * sizeof(gpu::EmissionBrick));
-  std::array<const vkx::Buffer*, EMBER_BINDING_COUNT> bound{};
-  for (uint32_t k = 0; k < EMBER_BINDING_COUNT; ++k) bound[k] = &b[k];
-  vkx::ComputePasses passes(ctx, bound);
-  ctx.submitAndWait([&](vk::CommandBuffer cb) {
-    passes.dispatch(cb, "emission_probe", {}, {0, n}, n);
-    vkx::ComputePasses::hostBarrier(cb);
-  });
+  test::runProbe("emission_probe", gpu::FrameConstants{}, &grid, nullptr, paths);
   Probe p;
-  for (uint32_t i = 0; i < n; ++i) {
-    p.pdf.push_back(paths[i].radiance.x);
-    p.bricks.push_back(paths[i].steps);
+  for (auto& path : paths) {
+    p.pdf.push_back(path.radiance.x);
+    p.bricks.push_back(path.steps);
   }
   return p;
 }

@@ -1,5 +1,6 @@
 // Environment light: an absorbing-only slab in front of a constant environment
-// gives exp(-sigma_t d); a white furnace (albedo 1, no emission, constant
+// gives exp(-sigma_t d), and in front of a rotated map L(w) exp(-sigma_t d)
+// with L(w) from the host's lookup; a white furnace (albedo 1, no emission, constant
 // environment) gives exactly the environment radiance for every technique.
 // Means of independent runs within 4 standard errors (from the runs' spread).
 #include <cmath>
@@ -9,6 +10,7 @@
 #include <glm/gtc/matrix_transform.hpp>
 
 #include "support/gpu_fixture.h"
+#include "support/sky_map.h"
 #include "volume/brick_grid.h"
 
 using namespace ember;
@@ -56,10 +58,24 @@ TEST_F(GpuTest, AbsorbingSlabInFrontOfEnvironment) {
     s.filter = EMBER_FILTER_NEAREST;
     s.estimator = estimator;
     s.combinedWeight = EMBER_WEIGHT_RESIDUAL;
-    s.hasEnvironment = true;
-    s.environment = glm::vec3(1.0f);
+    s.environment = constantEnvironment(glm::vec3(1.0f));
     expectMean(grid, s, std::exp(-2.0), "slab");
   }
+}
+
+TEST_F(GpuTest, AbsorbingSlabInFrontOfEnvironmentMap) {
+  BrickGrid grid = box(2.0f);
+  RenderSettings s;
+  s.width = s.height = 16;
+  float c = 15.5f / 32;
+  s.camera.position = {c, c, 3.0f};
+  s.camera.lookAt = {c, c, 0.0f};  // every ray travels along -z
+  s.camera.projection = EMBER_PROJECTION_ORTHOGRAPHIC;
+  s.camera.orthoHeight = 0.5f;
+  s.filter = EMBER_FILTER_NEAREST;
+  s.estimator = EMBER_ESTIMATOR_LINE;
+  s.environment = test::skyMap();
+  expectMean(grid, s, s.environment->radiance(glm::vec3(0, 0, -1)).x * std::exp(-2.0), "slab before a map");
 }
 
 TEST_F(GpuTest, WhiteFurnaceGivesTheEnvironment) {
@@ -76,8 +92,7 @@ TEST_F(GpuTest, WhiteFurnaceGivesTheEnvironment) {
     s.albedo = glm::vec3(1.0f);
     s.phaseG = 0.5f;
     s.maxDepth = 64;
-    s.hasEnvironment = true;
-    s.environment = glm::vec3(1.0f);
+    s.environment = constantEnvironment(glm::vec3(1.0f));
     expectMean(grid, s, 1.0, "furnace");
   }
 }

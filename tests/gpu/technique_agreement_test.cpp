@@ -8,6 +8,7 @@
 #include <glm/gtc/matrix_transform.hpp>
 
 #include "support/gpu_fixture.h"
+#include "support/sky_map.h"
 #include "volume/brick_grid.h"
 
 using namespace ember;
@@ -17,23 +18,24 @@ namespace {
 
 constexpr int kRuns = 12, kSize = 16, kBlock = 4, kRegions = (kSize / kBlock) * (kSize / kBlock);
 
-BrickGrid scatteringBlob() {
+BrickGrid scatteringBlob(float emission = 40.0f) {
   // A hot, non-scattering emitter (sigma_t = 0) inside a scattering shell with
   // a vacuum gap: scattering vertices stay away from the emission, so the 1/r^2
   // of point-sampled NEE keeps a finite variance (inside emitting, scattering
   // medium it is infinite and 4-sigma tests on it are unreliable). The point
   // estimator cannot see emission where sigma_t = 0, so it is not used here.
-  return buildBrickGrid(makeVolumeField(glm::ivec3(24), [](glm::ivec3 v) {
+  return buildBrickGrid(makeVolumeField(glm::ivec3(24), [=](glm::ivec3 v) {
     glm::vec3 p = glm::vec3(v) - 11.5f;
     float r = glm::length(p);
     float sigma = (r > 7 && r < 11) ? 6.0f + 3.0f * std::sin(0.9f * p.x) * std::cos(0.7f * p.y) : 0.0f;
-    float e = r < 4 ? 40.0f : 0.0f;
+    float e = r < 4 ? emission : 0.0f;
     return glm::vec4(sigma, e, 0.6f * e, 0.3f * e);
   }, glm::scale(glm::mat4(1.0f), glm::vec3(1.0f / 24))), EMBER_STORAGE_FLOAT);
 }
 
 // Per run: the mean of each region (channel 0).
-std::vector<std::vector<double>> regionMeans(const BrickGrid& grid, uint32_t technique, uint32_t estimator) {
+std::vector<std::vector<double>> regionMeans(const BrickGrid& grid, uint32_t technique, uint32_t estimator,
+                                             std::shared_ptr<const EnvironmentLight> environment = nullptr, uint32_t spp = 64) {
   std::vector<std::vector<double>> runs;
   for (int run = 0; run < kRuns; ++run) {
     RenderSettings s;
@@ -47,9 +49,10 @@ std::vector<std::vector<double>> regionMeans(const BrickGrid& grid, uint32_t tec
     s.albedo = glm::vec3(0.8f);
     s.phaseG = 0.4f;
     s.maxDepth = 8;
+    s.environment = environment;
     s.seed = 100u * technique + 10000u * estimator + uint32_t(run);
     Renderer r(test::gpuContext(), grid, s);
-    r.renderSamples(0, 64);
+    r.renderSamples(0, spp);
     EXPECT_EQ(r.totals().nonFinite, 0u);
     std::vector<double> m(kRegions, 0.0);
     const gpu::FilmPixel* f = r.filmPixels();
@@ -57,6 +60,9 @@ std::vector<std::vector<double>> regionMeans(const BrickGrid& grid, uint32_t tec
       for (int x = 0; x < kSize; ++x)
         m[size_t((y / kBlock) * (kSize / kBlock) + x / kBlock)] += f[y * kSize + x].sum[0] / f[y * kSize + x].samples;
     for (double& v : m) v /= kBlock * kBlock;
+    double whole = 0;  // the whole image as one more region: its mean is the least noisy
+    for (double v : m) whole += v / kRegions;
+    m.push_back(whole);
     runs.push_back(m);
   }
   return runs;
@@ -71,25 +77,49 @@ void meanAndError(const std::vector<std::vector<double>>& runs, int region, doub
   se = std::sqrt(var / double(runs.size() - 1) / double(runs.size()));
 }
 
-}  // namespace
+struct Config {
+  uint32_t technique, estimator;
+  const char* name;
+};
 
-TEST_F(GpuTest, TechniquesAgreeOnScatteringVolume) {
-  BrickGrid grid = scatteringBlob();
-  auto base = regionMeans(grid, EMBER_TECHNIQUE_PT, EMBER_ESTIMATOR_LINE);
-  struct Config { uint32_t technique, estimator; const char* name; };
-  for (Config c : {Config{EMBER_TECHNIQUE_NEE, EMBER_ESTIMATOR_LINE, "nee/line"},
-                   Config{EMBER_TECHNIQUE_NEE_RR, EMBER_ESTIMATOR_COMBINED, "nee-rr/combined"},
-                   Config{EMBER_TECHNIQUE_NEE, EMBER_ESTIMATOR_COMBINED, "nee/combined"},
-                   Config{EMBER_TECHNIQUE_FNEE, EMBER_ESTIMATOR_LINE, "fnee/line"},
-                   Config{EMBER_TECHNIQUE_FNEE, EMBER_ESTIMATOR_COMBINED, "fnee/combined"},
-                   Config{EMBER_TECHNIQUE_FNEE_CONNECTED, EMBER_ESTIMATOR_COMBINED, "fnee-connected/combined"}}) {
-    auto other = regionMeans(grid, c.technique, c.estimator);
-    // Sidak: 16 regions per comparison at 4 sigma each.
-    for (int region = 0; region < kRegions; ++region) {
+// Every configuration against pt/line, region by region.
+void expectAgreement(const BrickGrid& grid, const std::vector<Config>& configs,
+                     std::shared_ptr<const EnvironmentLight> environment = nullptr, uint32_t spp = 64) {
+  auto base = regionMeans(grid, EMBER_TECHNIQUE_PT, EMBER_ESTIMATOR_LINE, environment, spp);
+  for (const Config& c : configs) {
+    auto other = regionMeans(grid, c.technique, c.estimator, environment, spp);
+    // Sidak: 17 regions per comparison at 4 sigma each.
+    for (int region = 0; region <= kRegions; ++region) {
       double ma, sa, mb, sb;
       meanAndError(base, region, ma, sa);
       meanAndError(other, region, mb, sb);
-      EXPECT_NEAR(mb, ma, 4.0 * std::hypot(sa, sb)) << c.name << " vs pt/line, region " << region;
+      EXPECT_NEAR(mb, ma, 4.0 * std::hypot(sa, sb))
+          << c.name << " vs pt/line, " << (region == kRegions ? std::string("whole image") : "region " + std::to_string(region));
     }
   }
 }
+
+}  // namespace
+
+TEST_F(GpuTest, TechniquesAgreeOnScatteringVolume) {
+  expectAgreement(scatteringBlob(), {{EMBER_TECHNIQUE_NEE, EMBER_ESTIMATOR_LINE, "nee/line"},
+                                     {EMBER_TECHNIQUE_NEE_RR, EMBER_ESTIMATOR_COMBINED, "nee-rr/combined"},
+                                     {EMBER_TECHNIQUE_NEE, EMBER_ESTIMATOR_COMBINED, "nee/combined"},
+                                     {EMBER_TECHNIQUE_FNEE, EMBER_ESTIMATOR_LINE, "fnee/line"},
+                                     {EMBER_TECHNIQUE_FNEE, EMBER_ESTIMATOR_COMBINED, "fnee/combined"},
+                                     {EMBER_TECHNIQUE_FNEE_CONNECTED, EMBER_ESTIMATOR_COMBINED, "fnee-connected/combined"}});
+}
+
+// The same volume, dimmer, lit also by an environment map with a small hot sun:
+// MIS of map sampling, emission sampling and phase sampling. The sun makes pt's
+// region means heavy-tailed (their 64-spp standard errors come out too small),
+// hence more samples; the whole-image mean is what catches a wrong MIS weight
+// (it read 6 standard errors off with the map's density replaced by 1/4pi).
+TEST_F(GpuTest, TechniquesAgreeUnderAnEnvironmentMap) {
+  expectAgreement(scatteringBlob(2.0f), {{EMBER_TECHNIQUE_NEE, EMBER_ESTIMATOR_COMBINED, "nee/combined"},
+                                     {EMBER_TECHNIQUE_NEE_RR, EMBER_ESTIMATOR_COMBINED, "nee-rr/combined"},
+                                     {EMBER_TECHNIQUE_FNEE, EMBER_ESTIMATOR_COMBINED, "fnee/combined"},
+                                     {EMBER_TECHNIQUE_FNEE_CONNECTED, EMBER_ESTIMATOR_COMBINED, "fnee-connected/combined"}},
+                  test::skyMap(10.0f), 192);
+}
+

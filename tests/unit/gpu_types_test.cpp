@@ -16,7 +16,11 @@ TEST(GpuTypes, LayoutsMatchScalarBlockLayout) {
   EXPECT_EQ(offsetof(BrickGridInfo, words_per_voxel), 156u);
   EXPECT_EQ(offsetof(BrickGridInfo, brick_dims), 128u);
   EXPECT_EQ(offsetof(BrickGridInfo, voxel_world_length), 172u);
-  EXPECT_EQ(sizeof(FrameConstants), 304u);
+  EXPECT_EQ(sizeof(EnvironmentInfo), 96u);
+  EXPECT_EQ(offsetof(EnvironmentInfo, present), 76u);
+  EXPECT_EQ(offsetof(EnvironmentInfo, inv_total_weight), 88u);
+  EXPECT_EQ(sizeof(EnvironmentTexel), 16u);
+  EXPECT_EQ(sizeof(FrameConstants), 384u);
   EXPECT_EQ(offsetof(FrameConstants, environment), 288u);
   EXPECT_EQ(offsetof(FrameConstants, grid), 64u);
   EXPECT_EQ(offsetof(FrameConstants, film_size), 240u);

@@ -1,0 +1,55 @@
+#include "support/probe.h"
+
+#include <array>
+#include <cstring>
+
+#include "support/gpu_fixture.h"
+#include "vk/compute_passes.h"
+
+namespace ember::test {
+
+namespace {
+
+template <class T>
+vkx::Buffer upload(const vkx::Context& ctx, const std::vector<T>& data, const char* name) {
+  vkx::Buffer b = ctx.createStorageBuffer(std::max<size_t>(data.size() * sizeof(T), 16), name);
+  if (!data.empty()) std::memcpy(b.mapped, data.data(), data.size() * sizeof(T));
+  return b;
+}
+
+}  // namespace
+
+void runProbe(const char* shader, gpu::FrameConstants fc, const BrickGrid* grid, const EnvironmentLight* environment,
+              std::vector<gpu::PathState>& paths) {
+  const auto& ctx = gpuContext();
+  const uint32_t n = uint32_t(paths.size());
+  if (grid) {
+    fc.grid = grid->info;
+    fc.emission_brick_count = uint32_t(grid->emission.size());
+    fc.brick_world_volume = grid->brickWorldVolume;
+  }
+  if (environment) fc.environment = environment->gpuInfo();
+  if (fc.max_steps == 0) fc.max_steps = 1u << 20;
+  std::array<vkx::Buffer, EMBER_BINDING_COUNT> b;
+  b[EMBER_BINDING_FRAME] = upload(ctx, std::vector<gpu::FrameConstants>{fc}, "frame");
+  b[EMBER_BINDING_BRICK_HEADERS] = upload(ctx, grid ? grid->headers : std::vector<gpu::BrickHeader>{}, "headers");
+  b[EMBER_BINDING_BRICK_VOXELS] = upload(ctx, grid ? grid->voxels : std::vector<uint32_t>{}, "voxels");
+  b[EMBER_BINDING_RAYS] = upload(ctx, paths, "paths");
+  b[EMBER_BINDING_FILM] = ctx.createStorageBuffer(64, "film");
+  b[EMBER_BINDING_COUNTERS] = ctx.createStorageBuffer(64, "counters");
+  b[EMBER_BINDING_EMISSION] = upload(ctx, grid ? grid->emission : std::vector<gpu::EmissionBrick>{}, "emission");
+  bool map = environment && environment->isMap();
+  b[EMBER_BINDING_ENVIRONMENT_TEXELS] =
+      upload(ctx, map ? environment->texels : std::vector<gpu::EnvironmentTexel>{}, "environmentTexels");
+  b[EMBER_BINDING_ENVIRONMENT_ROWS] = upload(ctx, map ? environment->rowCdf : std::vector<float>{}, "environmentRows");
+  std::array<const vkx::Buffer*, EMBER_BINDING_COUNT> bound{};
+  for (uint32_t k = 0; k < EMBER_BINDING_COUNT; ++k) bound[k] = &b[k];
+  vkx::ComputePasses passes(ctx, bound);
+  ctx.submitAndWait([&](vk::CommandBuffer cb) {
+    passes.dispatch(cb, shader, {}, {0, n}, n);
+    vkx::ComputePasses::hostBarrier(cb);
+  });
+  std::memcpy(paths.data(), b[EMBER_BINDING_RAYS].mapped, paths.size() * sizeof(gpu::PathState));
+}
+
+}  // namespace ember::test
