@@ -48,6 +48,20 @@ TEST(Scene, ParsesContractKeysAndResolvesTheVolumePath) {
   EXPECT_EQ(s.integrator.seed, 3u);
 }
 
+TEST(Scene, ParsesEnvironmentMapKeys) {
+  Scene s = loadScene(writeScene("env.json", R"({"volume": {"file": "v.vdb"},
+    "environment": {"file": "maps/sky.exr", "scale": [2, 1, 0.5], "rotate_deg": [0, 90, 0]}})"));
+  EXPECT_TRUE(s.environment.present);
+  EXPECT_EQ(s.environment.file.filename(), "sky.exr");
+  EXPECT_EQ(s.environment.file.parent_path().filename(), "maps");
+  EXPECT_EQ(s.environment.scale, glm::vec3(2, 1, 0.5));
+  EXPECT_EQ(s.environment.rotateDeg, glm::vec3(0, 90, 0));
+  Scene c = loadScene(writeScene("envc.json", R"({"volume": {"file": "v.vdb"}, "environment": {"radiance": 0.5}})"));
+  EXPECT_TRUE(c.environment.present);
+  EXPECT_TRUE(c.environment.file.empty());
+  EXPECT_EQ(c.environment.radiance, glm::vec3(0.5f));
+}
+
 TEST(Scene, ErrorsNameTheFileAndTheField) {
   struct Case { const char* json; const char* field; };
   const Case cases[] = {
@@ -65,6 +79,9 @@ TEST(Scene, ErrorsNameTheFileAndTheField) {
       {R"({"volume": {"file": "v.vdb"}, "cmaera": {}})", "cmaera"},
       {R"({"film": {}})", "volume"},
       {R"({"volume": {"file": "v.vdb"}, "integrator": {"technique": "bdpt"}})", "integrator.technique"},
+      {R"({"volume": {"file": "v.vdb"}, "environment": {}})", "environment"},
+      {R"({"volume": {"file": "v.vdb"}, "environment": {"radiance": 1, "rotate_deg": [0, 1, 0]}})", "environment.scale"},
+      {R"({"volume": {"file": "v.vdb"}, "environment": {"file": "s.exr", "rotate_deg": [0, 1]}})", "environment.rotate_deg"},
   };
   for (const Case& c : cases) {
     std::string m = errorOf(c.json);
