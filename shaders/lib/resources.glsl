@@ -32,9 +32,24 @@ layout(set = 0, binding = EMBER_BINDING_EMISSION, scalar) readonly buffer Emissi
 layout(set = 0, binding = EMBER_BINDING_ENVIRONMENT_TEXELS, scalar) readonly buffer EnvironmentTexels { EnvironmentTexel environment_texels[]; };
 layout(set = 0, binding = EMBER_BINDING_ENVIRONMENT_ROWS, scalar) readonly buffer EnvironmentRows { float environment_row_cdf[]; };
 
+layout(set = 0, binding = EMBER_BINDING_PATH_LIST, scalar) buffer PathList { PathListHeader path_list_header; uint path_list[]; };
+
 layout(push_constant, scalar) uniform PushConstants {
   uint sample_index;       // sample index of this wave (one sample per pixel)
   uint pixel_count;
+  uint compacted;          // 1: per-path passes run over path_list (indirect dispatch), 0: over every path slot
 } pc;
+
+// The path slot of this invocation in a per-path pass, or false when it has none.
+bool path_slot(out uint i) {
+  uint slot = gl_GlobalInvocationID.x;
+  if (pc.compacted != 0u) {
+    if (slot >= path_list_header.count) return false;
+    i = path_list[slot];
+    return true;
+  }
+  i = slot;
+  return slot < pc.pixel_count;
+}
 
 #endif

@@ -15,8 +15,8 @@
 layout(local_size_x = EMBER_WORKGROUP_SIZE) in;
 
 void main() {
-  uint i = gl_GlobalInvocationID.x;
-  if (i >= pc.pixel_count) return;
+  uint i;
+  if (!path_slot(i)) return;
   PathState p = paths[i];
   if (p.alive == 0u) return;
   integrate_next_events_path(p);

@@ -14,8 +14,8 @@
 layout(local_size_x = EMBER_WORKGROUP_SIZE) in;
 
 void main() {
-  uint i = gl_GlobalInvocationID.x;
-  if (i >= pc.pixel_count) return;
+  uint i;
+  if (!path_slot(i)) return;
   PathState p = paths[i];
   if (p.alive == 0u) return;
   track_segments_path(p);

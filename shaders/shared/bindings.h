@@ -15,7 +15,8 @@
 #define EMBER_BINDING_EMISSION 6      // EmissionBrick[emission_brick_count]: the brick power CDF
 #define EMBER_BINDING_ENVIRONMENT_TEXELS 7 // EnvironmentTexel[width*height], rows top (y up) to bottom
 #define EMBER_BINDING_ENVIRONMENT_ROWS 8   // float[height]: inclusive CDF of row weights
-#define EMBER_BINDING_COUNT 9
+#define EMBER_BINDING_PATH_LIST 9          // PathListHeader, then uint[]: indices of the paths still alive
+#define EMBER_BINDING_COUNT 10
 
 // Specialisation constant ids.
 #define EMBER_SPEC_FILTER 0

@@ -95,6 +95,13 @@ struct PathState {
   float environment_weight; // MIS weight of the environment seen if the next segment escapes
 };
 
+// Head of the compacted list of live paths (followed by their indices). The
+// first three words are the indirect dispatch of the passes that read it.
+struct PathListHeader {
+  uvec3 groups;             // workgroups to cover `count` paths
+  uint count;               // live paths listed
+};
+
 // Running sums per pixel, in double so 1e6+ samples accumulate without drift.
 struct FilmPixel {
   double sum[3];

@@ -25,7 +25,7 @@ std::atomic<bool> gStop{false};
 extern "C" void onSignal(int) { gStop.store(true); }
 
 struct RenderArgs {
-  std::string scene, out, estimator, combinedWeight, technique, device, statsJson, kernel = "wavefront";
+  std::string scene, out, estimator, combinedWeight, technique, device, statsJson, kernel = "compacted";
   int64_t spp = -1, width = -1, height = -1, seed = -1;  // -1: not given
   double time = 0.0, writeEvery = 10.0, exposure = 0.0;
   bool quiet = false, noPreview = false, withError = false, allowOldDriver = false;
@@ -104,9 +104,10 @@ void run(const RenderArgs& a) {
   rs.phaseG = scene.volume.phaseG;
   rs.maxDepth = scene.integrator.maxDepth;
   rs.technique = scene.integrator.technique;
-  if (a.kernel != "wavefront" && a.kernel != "megakernel")
-    throw InputError(fmt::format("--kernel {}: must be wavefront or megakernel", a.kernel));
+  if (a.kernel != "wavefront" && a.kernel != "compacted" && a.kernel != "megakernel")
+    throw InputError(fmt::format("--kernel {}: must be wavefront, compacted or megakernel", a.kernel));
   rs.megakernel = a.kernel == "megakernel";
+  rs.compactPaths = a.kernel == "compacted";
   rs.environment = environment;
   Renderer renderer(ctx, grid, rs);
 
@@ -189,7 +190,7 @@ void addRenderCommand(CLI::App& app) {
   c->add_option("--time", a->time, "Stop after this many seconds of rendering");
   c->add_option("--estimator", a->estimator, "point | line | combined");
   c->add_option("--combined-weight", a->combinedWeight, "majorant | local | residual");
-  c->add_option("--kernel", a->kernel, "wavefront (default: one pass per stage) | megakernel (one fused pass)");
+  c->add_option("--kernel", a->kernel, "compacted (default: one pass per stage, over the live paths only) | wavefront (the same over every path) | megakernel (one fused pass)");
   c->add_option("--technique", a->technique, "pt | nee | nee-rr | fnee | fnee-connected (at scattering vertices)");
   c->add_option("--seed", a->seed, "Random seed");
   c->add_option("--width", a->width, "Film width");

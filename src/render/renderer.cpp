@@ -1,5 +1,6 @@
 #include "render/renderer.h"
 
+#include <cstddef>
 #include <cstring>
 
 #include "render/camera.h"
@@ -50,6 +51,8 @@ Renderer::Renderer(const vkx::Context& ctx, const BrickGrid& grid, const RenderS
     std::memcpy(environmentRows_.mapped, env->rowCdf.data(), env->rowCdf.size() * sizeof(float));
   }
 
+  pathList_ = ctx.createStorageBuffer(sizeof(gpu::PathListHeader) + size_t(pixelCount_) * 4, "pathList");
+
   std::array<const vkx::Buffer*, EMBER_BINDING_COUNT> b{};
   b[EMBER_BINDING_FRAME] = &frame_;
   b[EMBER_BINDING_BRICK_HEADERS] = &headers_;
@@ -60,13 +63,28 @@ Renderer::Renderer(const vkx::Context& ctx, const BrickGrid& grid, const RenderS
   b[EMBER_BINDING_EMISSION] = &emission_;
   b[EMBER_BINDING_ENVIRONMENT_TEXELS] = &environmentTexels_;
   b[EMBER_BINDING_ENVIRONMENT_ROWS] = &environmentRows_;
+  b[EMBER_BINDING_PATH_LIST] = &pathList_;
   passes_ = std::make_unique<vkx::ComputePasses>(ctx, b);
 }
 
-// One pass over every path of the wave, then a barrier before the next.
+// One pass over every path of the wave (or, once compacted, over the live
+// paths only), then a barrier before the next.
 void Renderer::runPass(vk::CommandBuffer cb, const char* pass, uint32_t sampleIndex) {
-  passes_->dispatch(cb, pass, spec_, {sampleIndex, pixelCount_}, pixelCount_);
+  if (listed_) passes_->dispatchIndirect(cb, pass, spec_, {sampleIndex, pixelCount_, 1u}, pathList_, 0);
+  else passes_->dispatch(cb, pass, spec_, {sampleIndex, pixelCount_, 0u}, pixelCount_);
   vkx::ComputePasses::shaderBarrier(cb);
+}
+
+// Lists the live paths; the per-path passes after it run over the list.
+void Renderer::compactPaths(vk::CommandBuffer cb) {
+  vkx::ComputePasses::shaderToTransferBarrier(cb);
+  cb.fillBuffer(*pathList_.buffer, offsetof(gpu::PathListHeader, count), 4, 0u);
+  vkx::ComputePasses::transferBarrier(cb);
+  passes_->dispatch(cb, "compact_paths", spec_, {0, pixelCount_, 0u}, pixelCount_);
+  vkx::ComputePasses::shaderBarrier(cb);
+  passes_->dispatch(cb, "size_path_list", spec_, {0, pixelCount_, 0u}, 1);
+  vkx::ComputePasses::indirectBarrier(cb);
+  listed_ = true;
 }
 
 void Renderer::generateCameraRays(vk::CommandBuffer cb, uint32_t s) { runPass(cb, "generate_camera_rays", s); }
@@ -85,14 +103,17 @@ void Renderer::renderSamples(uint32_t firstSample, uint32_t count) {
         runPass(cb, "render_paths", s);  // the same stages fused, path state in registers
         continue;
       }
+      listed_ = false;
       generateCameraRays(cb, s);
       for (uint32_t depth = 0; depth <= bounces; ++depth) {
         trackSegments(cb, s);
         if (depth == bounces) break;
+        if (settings_.compactPaths) compactPaths(cb);  // most paths end here (escape); RR ends a few in scatter
         if (settings_.technique != EMBER_TECHNIQUE_PT && settings_.technique != EMBER_TECHNIQUE_FNEE_CONNECTED)
           integrateNextEvents(cb, s);
         scatter(cb, s);
       }
+      listed_ = false;  // the film pass reads every pixel
       accumulateFilm(cb, s);
     }
     vkx::ComputePasses::hostBarrier(cb);

@@ -26,6 +26,8 @@ struct RenderSettings {
   uint32_t rrDepth = 3;          // Russian roulette from this depth on
   uint32_t technique = EMBER_TECHNIQUE_PT;
   bool megakernel = false;       // one fused pass per wave instead of the wavefront passes
+  bool compactPaths = true;      // wavefront: after each segment, per-path passes run over the live paths only
+                                 // (measured 1.07-1.13x faster, docs/performance.md)
   std::shared_ptr<const EnvironmentLight> environment;  // null: no environment light
   bool scatters() const { return albedo.x > 0.0f || albedo.y > 0.0f || albedo.z > 0.0f; }
 };
@@ -54,6 +56,7 @@ class Renderer {
 
  private:
   void runPass(vk::CommandBuffer cb, const char* pass, uint32_t sampleIndex);
+  void compactPaths(vk::CommandBuffer cb);
   void generateCameraRays(vk::CommandBuffer cb, uint32_t sampleIndex);
   void trackSegments(vk::CommandBuffer cb, uint32_t sampleIndex);
   void integrateNextEvents(vk::CommandBuffer cb, uint32_t sampleIndex);
@@ -64,7 +67,8 @@ class Renderer {
   RenderSettings settings_;
   vkx::SpecConstants spec_;
   uint32_t pixelCount_;
-  vkx::Buffer frame_, headers_, voxels_, paths_, film_, counters_, emission_, environmentTexels_, environmentRows_;
+  vkx::Buffer frame_, headers_, voxels_, paths_, film_, counters_, emission_, environmentTexels_, environmentRows_, pathList_;
+  bool listed_ = false;  // the per-path passes now read the live-path list
   std::unique_ptr<vkx::ComputePasses> passes_;
 };
 

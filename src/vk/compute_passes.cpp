@@ -59,13 +59,40 @@ vk::Pipeline ComputePasses::pipeline(const std::string& pass, const SpecConstant
   return *pipelines_.emplace(key, std::move(p)).first->second;
 }
 
-void ComputePasses::dispatch(vk::CommandBuffer cb, const std::string& pass, const SpecConstants& spec,
-                             const PushConstants& push, uint32_t invocations) {
+void ComputePasses::bind(vk::CommandBuffer cb, const std::string& pass, const SpecConstants& spec, const PushConstants& push) {
   vk::Pipeline p = pipeline(pass, spec);
   cb.bindPipeline(vk::PipelineBindPoint::eCompute, p);
   cb.bindDescriptorSets(vk::PipelineBindPoint::eCompute, *pipelineLayout_, 0, *set_, {});
   cb.pushConstants(*pipelineLayout_, vk::ShaderStageFlagBits::eCompute, 0, sizeof(PushConstants), &push);
+}
+
+void ComputePasses::dispatch(vk::CommandBuffer cb, const std::string& pass, const SpecConstants& spec,
+                             const PushConstants& push, uint32_t invocations) {
+  bind(cb, pass, spec, push);
   cb.dispatch((invocations + EMBER_WORKGROUP_SIZE - 1) / EMBER_WORKGROUP_SIZE, 1, 1);
+}
+
+void ComputePasses::dispatchIndirect(vk::CommandBuffer cb, const std::string& pass, const SpecConstants& spec,
+                                     const PushConstants& push, const Buffer& args, vk::DeviceSize offset) {
+  bind(cb, pass, spec, push);
+  cb.dispatchIndirect(*args.buffer, offset);
+}
+
+void ComputePasses::indirectBarrier(vk::CommandBuffer cb) {
+  vk::MemoryBarrier mb(vk::AccessFlagBits::eShaderWrite,
+                       vk::AccessFlagBits::eIndirectCommandRead | vk::AccessFlagBits::eShaderRead | vk::AccessFlagBits::eShaderWrite);
+  cb.pipelineBarrier(vk::PipelineStageFlagBits::eComputeShader,
+                     vk::PipelineStageFlagBits::eDrawIndirect | vk::PipelineStageFlagBits::eComputeShader, {}, mb, {}, {});
+}
+
+void ComputePasses::shaderToTransferBarrier(vk::CommandBuffer cb) {
+  vk::MemoryBarrier mb(vk::AccessFlagBits::eShaderRead | vk::AccessFlagBits::eShaderWrite, vk::AccessFlagBits::eTransferWrite);
+  cb.pipelineBarrier(vk::PipelineStageFlagBits::eComputeShader, vk::PipelineStageFlagBits::eTransfer, {}, mb, {}, {});
+}
+
+void ComputePasses::transferBarrier(vk::CommandBuffer cb) {
+  vk::MemoryBarrier mb(vk::AccessFlagBits::eTransferWrite, vk::AccessFlagBits::eShaderRead | vk::AccessFlagBits::eShaderWrite);
+  cb.pipelineBarrier(vk::PipelineStageFlagBits::eTransfer, vk::PipelineStageFlagBits::eComputeShader, {}, mb, {}, {});
 }
 
 void ComputePasses::shaderBarrier(vk::CommandBuffer cb) {

@@ -16,6 +16,7 @@ namespace ember::vkx {
 struct PushConstants {
   uint32_t sampleIndex = 0;
   uint32_t pixelCount = 0;
+  uint32_t compacted = 0;  // per-path passes read the live-path list (shaders/lib/resources.glsl)
 };
 
 // Values of the specialisation constants, by EMBER_SPEC_* id.
@@ -37,12 +38,23 @@ class ComputePasses {
                 uint32_t invocations);
 
   // Makes every shader write before it visible to every shader read and write after it.
+  // The same with the workgroup count read from `args` at `offset` (VkDispatchIndirectCommand).
+  void dispatchIndirect(vk::CommandBuffer cb, const std::string& pass, const SpecConstants& spec, const PushConstants& push,
+                        const Buffer& args, vk::DeviceSize offset);
+
   static void shaderBarrier(vk::CommandBuffer cb);
+  // Makes shader writes visible to indirect-argument reads and shaders after it.
+  static void indirectBarrier(vk::CommandBuffer cb);
+  // Orders shader accesses before a transfer write (fill) after it.
+  static void shaderToTransferBarrier(vk::CommandBuffer cb);
+  // Makes transfer writes (fills) visible to shaders after it.
+  static void transferBarrier(vk::CommandBuffer cb);
   // Makes every shader write visible to host reads after the fence.
   static void hostBarrier(vk::CommandBuffer cb);
 
  private:
   vk::Pipeline pipeline(const std::string& pass, const SpecConstants& spec);
+  void bind(vk::CommandBuffer cb, const std::string& pass, const SpecConstants& spec, const PushConstants& push);
 
   const Context& ctx_;
   vk::raii::DescriptorSetLayout setLayout_ = nullptr;

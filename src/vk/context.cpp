@@ -171,7 +171,8 @@ Buffer Context::createStorageBuffer(vk::DeviceSize size, const char* debugName) 
   b.size = size;
   b.buffer = vk::raii::Buffer(device_, vk::BufferCreateInfo({}, size, vk::BufferUsageFlagBits::eStorageBuffer |
                                                                          vk::BufferUsageFlagBits::eTransferSrc |
-                                                                         vk::BufferUsageFlagBits::eTransferDst));
+                                                                         vk::BufferUsageFlagBits::eTransferDst |
+                                                                         vk::BufferUsageFlagBits::eIndirectBuffer));
   auto req = b.buffer.getMemoryRequirements();
   if (!(req.memoryTypeBits & (1u << memoryType_)))
     throw std::runtime_error(std::string(debugName) + ": buffer cannot use the host-visible memory type");

@@ -58,9 +58,9 @@ TEST_F(GpuTest, TwoPassesOfEightEqualOnePassOfSixteen) {
   EXPECT_TRUE(sameFilm(one, two));
 }
 
-// The fused megakernel runs the same stages with the same random numbers, so
-// it renders the same samples as the wavefront passes.
-TEST_F(GpuTest, MegakernelRendersTheSameSamplesAsTheWavefront) {
+// The fused megakernel and the compacted wavefront run the same stages with the
+// same random numbers, so they render the same samples as the wavefront passes.
+TEST_F(GpuTest, MegakernelAndCompactedRenderTheSameSamplesAsTheWavefront) {
   BrickGrid g = blob();
   for (uint32_t technique : {uint32_t(EMBER_TECHNIQUE_NEE), uint32_t(EMBER_TECHNIQUE_FNEE_CONNECTED)}) {
     RenderSettings s = settings(3);
@@ -69,11 +69,17 @@ TEST_F(GpuTest, MegakernelRendersTheSameSamplesAsTheWavefront) {
     s.maxDepth = 6;
     s.technique = technique;
     s.environment = constantEnvironment(glm::vec3(0.2f));
+    s.compactPaths = false;
     Renderer wave(test::gpuContext(), g, s);
+    s.compactPaths = true;
+    Renderer compacted(test::gpuContext(), g, s);
+    s.compactPaths = false;
     s.megakernel = true;
     Renderer mega(test::gpuContext(), g, s);
     wave.renderSamples(0, 4);
+    compacted.renderSamples(0, 4);
     mega.renderSamples(0, 4);
     EXPECT_TRUE(sameFilm(wave, mega)) << "technique " << technique;
+    EXPECT_TRUE(sameFilm(wave, compacted)) << "technique " << technique;
   }
 }
