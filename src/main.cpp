@@ -11,6 +11,7 @@ int main(int argc, char** argv) {
   ember::cli::addInfoCommand(app);
   ember::cli::addCompareCommand(app);
   ember::cli::addMkvolCommand(app);
+  ember::cli::addConvergeCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

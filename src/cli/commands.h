@@ -10,5 +10,6 @@ void addRenderCommand(CLI::App& app);
 void addInfoCommand(CLI::App& app);
 void addCompareCommand(CLI::App& app);
 void addMkvolCommand(CLI::App& app);
+void addConvergeCommand(CLI::App& app);
 
 }  // namespace ember::cli

@@ -92,23 +92,11 @@ void run(const RenderArgs& a) {
     for (auto& e : sceneEffects(scene, grid.stats, environment.get())) std::cerr << "ember: " << formatEffect(e) << "\n";
   }
 
-  RenderSettings rs;
-  rs.width = scene.width;
-  rs.height = scene.height;
-  rs.camera = scene.camera;
-  rs.estimator = scene.integrator.estimator;
-  rs.combinedWeight = scene.integrator.combinedWeight;
-  rs.filter = scene.volume.filter;
-  rs.seed = scene.integrator.seed;
-  rs.albedo = scene.volume.albedo;
-  rs.phaseG = scene.volume.phaseG;
-  rs.maxDepth = scene.integrator.maxDepth;
-  rs.technique = scene.integrator.technique;
+  RenderSettings rs = settingsFromScene(scene, environment);
   if (a.kernel != "wavefront" && a.kernel != "compacted" && a.kernel != "megakernel")
     throw InputError(fmt::format("--kernel {}: must be wavefront, compacted or megakernel", a.kernel));
   rs.megakernel = a.kernel == "megakernel";
   rs.compactPaths = a.kernel == "compacted";
-  rs.environment = environment;
   Renderer renderer(ctx, grid, rs);
 
   ProgressiveOptions po;

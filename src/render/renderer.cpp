@@ -7,6 +7,23 @@
 
 namespace ember {
 
+RenderSettings settingsFromScene(const Scene& scene, std::shared_ptr<const EnvironmentLight> environment) {
+  RenderSettings rs;
+  rs.width = scene.width;
+  rs.height = scene.height;
+  rs.camera = scene.camera;
+  rs.estimator = scene.integrator.estimator;
+  rs.combinedWeight = scene.integrator.combinedWeight;
+  rs.filter = scene.volume.filter;
+  rs.seed = scene.integrator.seed;
+  rs.albedo = scene.volume.albedo;
+  rs.phaseG = scene.volume.phaseG;
+  rs.maxDepth = scene.integrator.maxDepth;
+  rs.technique = scene.integrator.technique;
+  rs.environment = std::move(environment);
+  return rs;
+}
+
 Renderer::Renderer(const vkx::Context& ctx, const BrickGrid& grid, const RenderSettings& settings)
     : ctx_(ctx), settings_(settings), pixelCount_(settings.width * settings.height) {
   spec_.filter = settings.filter;

@@ -32,6 +32,10 @@ struct RenderSettings {
   bool scatters() const { return albedo.x > 0.0f || albedo.y > 0.0f || albedo.z > 0.0f; }
 };
 
+// The render settings a scene asks for (film, camera, integrator, volume optics,
+// environment); the caller may override fields after.
+RenderSettings settingsFromScene(const Scene& scene, std::shared_ptr<const EnvironmentLight> environment);
+
 struct FilmTotals {
   uint64_t samples = 0;        // path samples accumulated over all pixels
   double steps = 0;            // voxel + tracking steps over all samples
