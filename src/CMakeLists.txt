@@ -13,7 +13,8 @@ add_library(ember_core STATIC
   render/progressive.cpp
   io/exr.cpp
   analysis/image_metrics.cpp
-  analysis/convergence.cpp)
+  analysis/convergence.cpp
+  analysis/study_1d.cpp)
 target_include_directories(ember_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(ember_core PUBLIC
   ember_shaders ember_shared_headers Vulkan::Vulkan OpenVDB::openvdb OpenImageIO::OpenImageIO
@@ -26,7 +27,9 @@ add_executable(ember
   cli/info.cpp
   cli/compare.cpp
   cli/mkvol.cpp
-  cli/converge.cpp)
+  cli/converge.cpp
+  cli/study_1d.cpp
+  cli/python.cpp)
 target_link_libraries(ember PRIVATE ember_core)
 target_compile_definitions(ember PRIVATE EMBER_TOOLS_DIR="${CMAKE_SOURCE_DIR}/tools")
 set_target_properties(ember PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

@@ -12,6 +12,7 @@ int main(int argc, char** argv) {
   ember::cli::addCompareCommand(app);
   ember::cli::addMkvolCommand(app);
   ember::cli::addConvergeCommand(app);
+  ember::cli::addStudy1dCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -11,5 +11,6 @@ void addInfoCommand(CLI::App& app);
 void addCompareCommand(CLI::App& app);
 void addMkvolCommand(CLI::App& app);
 void addConvergeCommand(CLI::App& app);
+void addStudy1dCommand(CLI::App& app);
 
 }  // namespace ember::cli

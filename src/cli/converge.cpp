@@ -15,16 +15,13 @@
 
 #include "analysis/convergence.h"
 #include "cli/commands.h"
+#include "cli/python.h"
 #include "io/exr.h"
 #include "light/environment_light.h"
 #include "render/renderer.h"
 #include "scene/scene.h"
 #include "volume/brick_grid.h"
 #include "volume/vdb_loader.h"
-
-#ifndef EMBER_TOOLS_DIR
-#define EMBER_TOOLS_DIR "tools"
-#endif
 
 namespace ember::cli {
 namespace {
@@ -78,14 +75,6 @@ std::string fileName(const std::string& label) {
   for (char& c : s)
     if (c == '/') c = '_';
   return s;
-}
-
-std::string findPython() {
-  if (const char* p = std::getenv("EMBER_PYTHON")) return p;
-  // Debian's python3-matplotlib belongs to the system interpreter, which a
-  // pyenv or venv `python3` on PATH may hide.
-  if (std::filesystem::exists("/usr/bin/python3")) return "/usr/bin/python3";
-  return "python3";
 }
 
 void run(const ConvergeArgs& a) {
@@ -238,12 +227,7 @@ void run(const ConvergeArgs& a) {
   }
   std::cout << table;
 
-  if (a.noPlots) return;
-  const char* toolsEnv = std::getenv("EMBER_TOOLS_DIR");
-  std::filesystem::path script = std::filesystem::path(toolsEnv ? toolsEnv : EMBER_TOOLS_DIR) / "plot_convergence.py";
-  std::string cmd = fmt::format("'{}' '{}' '{}' --baseline '{}'", findPython(), script.string(), dir.string(), baseline);
-  if (std::system(cmd.c_str()) != 0)
-    warn(fmt::format("plotting failed ({}); {} has the data", cmd, (dir / "convergence.csv").string()));
+  if (!a.noPlots) runPlotScript("plot_convergence.py", {dir.string(), "--baseline", baseline}, dir / "convergence.csv");
 }
 
 }  // namespace

@@ -1,0 +1,40 @@
+// The 1D study's volumes (supplemental Fig. 1) through ember's GPU estimators:
+// every estimator is unbiased at every density scale, from a transmittance of
+// 0.99 down to 1e-6 (mean of 1024 independent 32-sample estimates within 4 of
+// their standard errors of the exact value), and the exact values of the
+// normalised volumes are 1.
+#include <cmath>
+
+#include "analysis/study_1d.h"
+#include "support/gpu_fixture.h"
+
+using namespace ember;
+using ember::test::GpuTest;
+
+TEST(Study1d, ExactRadianceIsClosedForm) {
+  // One homogeneous voxel row: L = k / s (1 - e^{-s * length}).
+  std::vector<float> s(100, 2.0f), k(100, 3.0f);
+  EXPECT_NEAR(exactRadiance1d(s, k, 0.01), 1.5 * (1.0 - std::exp(-2.0)), 1e-12);
+  std::vector<float> zero(100, 0.0f);
+  EXPECT_NEAR(exactRadiance1d(zero, k, 0.01), 3.0, 1e-12);
+}
+
+TEST_F(GpuTest, Study1dEstimatorsAreUnbiasedAtEveryDensityScale) {
+  struct Est { uint32_t estimator, weight; const char* name; };
+  const Est estimators[] = {{EMBER_ESTIMATOR_POINT, 0, "point"},
+                            {EMBER_ESTIMATOR_LINE, 0, "line"},
+                            {EMBER_ESTIMATOR_COMBINED, EMBER_WEIGHT_MAJORANT, "combined-majorant"},
+                            {EMBER_ESTIMATOR_COMBINED, EMBER_WEIGHT_LOCAL, "combined-local"},
+                            {EMBER_ESTIMATOR_COMBINED, EMBER_WEIGHT_RESIDUAL, "combined-residual"}};
+  uint32_t seed = 500;
+  for (const Study1dProfile& p : study1dProfiles())
+    for (double T : {0.99, 0.05, 1e-3, 1e-6})
+      for (const Est& e : estimators) {
+        Study1dPoint r = runStudy1d(test::gpuContext(), p, T, e.estimator, e.weight, 32, 32, seed++);
+        EXPECT_NEAR(r.exact, 1.0, 1e-5) << p.name << " T " << T;
+        EXPECT_TRUE(std::isfinite(r.mean)) << p.name << " T " << T << " " << e.name;
+        // float32 accumulation along a path: a few ulps of the value.
+        EXPECT_NEAR(r.mean, r.exact, 4.0 * r.stdError + 1e-5)
+            << p.name << " T " << T << " " << e.name << ", standard error " << r.stdError;
+      }
+}
