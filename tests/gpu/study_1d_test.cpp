@@ -33,7 +33,9 @@ TEST_F(GpuTest, Study1dEstimatorsAreUnbiasedAtEveryDensityScale) {
         Study1dPoint r = runStudy1d(test::gpuContext(), p, T, e.estimator, e.weight, 32, 32, seed++);
         EXPECT_NEAR(r.exact, 1.0, 1e-5) << p.name << " T " << T;
         EXPECT_TRUE(std::isfinite(r.mean)) << p.name << " T " << T << " " << e.name;
-        // float32 accumulation along a path: a few ulps of the value.
+        // + 1e-5: in the densest volumes a path escapes with probability T per
+        // sample (~0.03 escapes in 32768 samples at T = 1e-6), so the sample
+        // standard error can miss that +-T term entirely; and float32 rounding.
         EXPECT_NEAR(r.mean, r.exact, 4.0 * r.stdError + 1e-5)
             << p.name << " T " << T << " " << e.name << ", standard error " << r.stdError;
       }
