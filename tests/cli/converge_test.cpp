@@ -102,3 +102,21 @@ TEST(Converge, BadArgumentsAreRefused) {
     EXPECT_NE(r.err.find("error"), std::string::npos) << args << ": " << r.err;
   }
 }
+
+// Without a working plotting interpreter the CSV and summary are still written
+// and the command succeeds with a warning.
+TEST(Converge, WritesTheCsvWhenPlottingIsUnavailable) {
+  fs::path dir = fs::temp_directory_path() / "ember_converge_noplot";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string scene = fmt::format("'{}'", (kScenes / "explosion.json").string());
+  CliResult r = runEmber("converge " + scene + " --width 4 --height 4 --estimators point --budget 0.2 --repeats 1 "
+                         "--reference-spp 64 --out conv",
+                         dir, "EMBER_PYTHON=/bin/false");
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_TRUE(fs::exists(dir / "conv" / "convergence.csv"));
+  EXPECT_TRUE(fs::exists(dir / "conv" / "summary.md"));
+  EXPECT_TRUE(fs::exists(dir / "conv" / "reference.exr"));
+  EXPECT_FALSE(fs::exists(dir / "conv" / "convergence.png"));
+  EXPECT_NE(r.err.find("plotting failed"), std::string::npos) << r.err;
+}

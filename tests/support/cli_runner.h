@@ -30,11 +30,12 @@ inline std::string slurp(const std::filesystem::path& p) {
   return s.str();
 }
 
-// `args` is appended to the binary path as shell words.
-inline CliResult runEmber(const std::string& args, const std::filesystem::path& workDir) {
+// `args` is appended to the binary path as shell words; `env` (shell words
+// NAME=value) is set for the command only.
+inline CliResult runEmber(const std::string& args, const std::filesystem::path& workDir, const std::string& env = "") {
   std::filesystem::create_directories(workDir);
   auto out = workDir / "stdout.txt", err = workDir / "stderr.txt";
-  std::string cmd = std::string("cd '") + workDir.string() + "' && '" + EMBER_BINARY + "' " + args + " >'" +
+  std::string cmd = std::string("cd '") + workDir.string() + "' && " + env + " '" + EMBER_BINARY + "' " + args + " >'" +
                     out.string() + "' 2>'" + err.string() + "' </dev/null";
   int status = std::system(cmd.c_str());
   CliResult r;
