@@ -3,6 +3,7 @@
 #define EMBER_STAGE_TRACK_SEGMENTS_GLSL
 #include "lib/emission.glsl"
 #include "lib/environment.glsl"
+#include "lib/exact.glsl"
 
 void track_segments_path(inout PathState p) {
   if (p.alive == 0u) return;
@@ -11,7 +12,16 @@ void track_segments_path(inout PathState p) {
   vec3 d = (frame.grid.index_from_world * vec4(p.direction, 0.0)).xyz;  // index units per world unit
   vec2 span = grid_clip(o, d);
   bool scatters = false;
-  if (span.x < span.y) {
+  if (SPEC_ESTIMATOR == EMBER_ESTIMATOR_EXACT) {
+    // Non-scattering volume: the whole ray integrated exactly (lib/exact.glsl).
+    float T = 1.0;
+    if (span.x < span.y) {
+      uint steps = 0u;
+      p.radiance += p.throughput * exact_radiance(o + span.x * d, d, span.y - span.x, steps, T);
+      p.steps += steps;
+    }
+    if (frame.environment.present != 0u) p.radiance += (p.throughput * T) * environment_radiance(p.direction);
+  } else if (span.x < span.y) {
     // Measure t from the grid entry so that far cameras keep float precision.
     o += span.x * d;
     float d_exit = span.y - span.x;

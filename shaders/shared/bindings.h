@@ -45,6 +45,7 @@
 #define EMBER_ESTIMATOR_POINT 0
 #define EMBER_ESTIMATOR_LINE 1
 #define EMBER_ESTIMATOR_COMBINED 2
+#define EMBER_ESTIMATOR_EXACT 3     // no random decisions: closed form / quadrature along the whole ray (non-scattering volumes only)
 
 // Weight u(s) of the combined estimator (estimators.md, "combined").
 #define EMBER_WEIGHT_MAJORANT 0 // u = 1 - exp(-int_s^d sigma_bar)

@@ -42,6 +42,9 @@ double zTestFailFraction(const Image& a, const Image& b, double z, uint32_t bloc
   if (a.stdError.size() != a.rgb.size() || b.stdError.size() != b.rgb.size())
     throw InputError("the z-test needs both images to carry stderr channels (render with --error-channels)");
   block = std::max(block, 1u);
+  double scale = 0;  // mean |B|: the image's scale for the rounding floor below
+  for (const glm::vec3& v : b.rgb) scale += (std::fabs(v.x) + std::fabs(v.y) + std::fabs(v.z)) / 3.0;
+  scale /= double(std::max<size_t>(b.rgb.size(), 1));
   size_t fails = 0, tiles = 0;
   for (uint32_t ty = 0; ty < a.height; ty += block)
     for (uint32_t tx = 0; tx < a.width; tx += block) {
@@ -52,7 +55,13 @@ double zTestFailFraction(const Image& a, const Image& b, double z, uint32_t bloc
           size_t i = size_t(y) * a.width + x;
           diff += glm::dvec3(a.rgb[i]) - glm::dvec3(b.rgb[i]);
           glm::dvec3 sa(a.stdError[i]), sb(b.stdError[i]);
-          var += sa * sa + sb * sb;
+          // A floor of float32 rounding (2^-20 of the value, and of 1e-6 of the
+          // image's mean): where both estimates are deterministic (zero error,
+          // e.g. the exact integrator against a line estimate that never
+          // collided) they still differ by rounding, and near-black pixels by
+          // flushed denormals.
+          glm::dvec3 rounding = std::ldexp(1.0, -20) * glm::abs(glm::dvec3(b.rgb[i])) + glm::dvec3(1e-6 * scale);
+          var += sa * sa + sb * sb + rounding * rounding;
           n += 1;
         }
       bool fail = false;

@@ -25,7 +25,7 @@ std::atomic<bool> gStop{false};
 extern "C" void onSignal(int) { gStop.store(true); }
 
 struct RenderArgs {
-  std::string scene, out, estimator, combinedWeight, technique, device, statsJson, kernel = "compacted";
+  std::string scene, out, estimator, combinedWeight, technique, device, statsJson, kernel = "compacted", exact;
   int64_t spp = -1, width = -1, height = -1, seed = -1;  // -1: not given
   double time = 0.0, writeEvery = 10.0, exposure = 0.0;
   bool quiet = false, noPreview = false, withError = false, allowOldDriver = false;
@@ -60,7 +60,22 @@ void run(const RenderArgs& a) {
     scene.width = uint32_t(w);
     scene.height = uint32_t(h);
   }
-  if (!a.estimator.empty()) scene.integrator.estimator = parseEstimator("--estimator", a.estimator);
+  if (!a.estimator.empty()) {
+    scene.integrator.estimator = parseEstimator("--estimator", a.estimator);
+    // An explicit stochastic estimator on the command line is what the user wants to see.
+    scene.integrator.exact = scene.integrator.estimator == EMBER_ESTIMATOR_EXACT;
+  }
+  if (!a.exact.empty()) {
+    if (a.exact != "on" && a.exact != "off") throw InputError(fmt::format("--exact {}: must be on or off", a.exact));
+    scene.integrator.exact = a.exact == "on";
+    if (!scene.integrator.exact && scene.integrator.estimator == EMBER_ESTIMATOR_EXACT)
+      throw InputError("--exact off contradicts the estimator \"exact\"");
+  }
+  {
+    const glm::vec3& al = scene.volume.albedo;
+    if (scene.integrator.estimator == EMBER_ESTIMATOR_EXACT && (al.x > 0 || al.y > 0 || al.z > 0))
+      throw InputError("--estimator exact needs a volume that does not scatter (volume.albedo 0)");
+  }
   if (!a.technique.empty()) scene.integrator.technique = parseTechnique("--technique", a.technique);
   if (!a.combinedWeight.empty()) scene.integrator.combinedWeight = parseCombinedWeight("--combined-weight", a.combinedWeight);
   if (a.seed >= 0) {
@@ -86,13 +101,12 @@ void run(const RenderArgs& a) {
   co.device = a.device;
   co.allowOldDriver = a.allowOldDriver;
   vkx::Context ctx(co);
+  RenderSettings rs = settingsFromScene(scene, environment);
   if (!a.quiet) {
     std::cerr << fmt::format("ember: {} ({}), {}x{}, {} spp, estimator {}\n", ctx.deviceName(), ctx.driverInfo(),
-                             scene.width, scene.height, scene.integrator.spp, estimatorName(scene.integrator.estimator));
+                             scene.width, scene.height, scene.integrator.spp, estimatorName(rs.estimator));
     for (auto& e : sceneEffects(scene, grid.stats, environment.get())) std::cerr << "ember: " << formatEffect(e) << "\n";
   }
-
-  RenderSettings rs = settingsFromScene(scene, environment);
   if (a.kernel != "wavefront" && a.kernel != "compacted" && a.kernel != "megakernel")
     throw InputError(fmt::format("--kernel {}: must be wavefront, compacted or megakernel", a.kernel));
   rs.megakernel = a.kernel == "megakernel";
@@ -176,7 +190,8 @@ void addRenderCommand(CLI::App& app) {
   c->add_option("-o,--output", a->out, "Output EXR (default: <scene name>.exr)")->take_last();
   c->add_option("--spp", a->spp, "Samples per pixel (overrides integrator.spp)");
   c->add_option("--time", a->time, "Stop after this many seconds of rendering");
-  c->add_option("--estimator", a->estimator, "point | line | combined");
+  c->add_option("--estimator", a->estimator, "point | line | combined (stochastic; implies --exact off) | exact");
+  c->add_option("--exact", a->exact, "on (default: integrate a non-scattering volume exactly) | off (stochastic estimator)");
   c->add_option("--combined-weight", a->combinedWeight, "majorant | local | residual");
   c->add_option("--kernel", a->kernel, "compacted (default: one pass per stage, over the live paths only) | wavefront (the same over every path) | megakernel (one fused pass)");
   c->add_option("--technique", a->technique, "pt | nee | nee-rr | fnee | fnee-connected (at scattering vertices)");

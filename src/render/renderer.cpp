@@ -21,11 +21,14 @@ RenderSettings settingsFromScene(const Scene& scene, std::shared_ptr<const Envir
   rs.maxDepth = scene.integrator.maxDepth;
   rs.technique = scene.integrator.technique;
   rs.environment = std::move(environment);
+  if (scene.integrator.exact && !rs.scatters()) rs.estimator = EMBER_ESTIMATOR_EXACT;
   return rs;
 }
 
 Renderer::Renderer(const vkx::Context& ctx, const BrickGrid& grid, const RenderSettings& settings)
     : ctx_(ctx), settings_(settings), pixelCount_(settings.width * settings.height) {
+  if (settings.estimator == EMBER_ESTIMATOR_EXACT && settings.scatters())
+    throw std::logic_error("the exact integrator cannot render a scattering volume");
   spec_.filter = settings.filter;
   spec_.storage = grid.storage;
   spec_.estimator = settings.estimator;

@@ -21,6 +21,12 @@ std::vector<Effect> sceneEffects(const Scene& scene, const BrickGridStats& stats
     e.push_back({"scattering", true,
                  fmt::format("albedo up to {:.3g}, Henyey-Greenstein g = {:.3g}, max depth {} technique {}",
                              maxAlbedo, v.phaseG, scene.integrator.maxDepth, techniqueName(scene.integrator.technique))});
+  if (maxAlbedo > 0.0f)
+    e.push_back({"exact integration", false, "the volume scatters: paths are random walks"});
+  else if (scene.integrator.exact)
+    e.push_back({"exact integration", true, "no scattering: each camera ray is integrated exactly (--exact off for random walks)"});
+  else
+    e.push_back({"exact integration", false, fmt::format("turned off: stochastic {} estimator", estimatorName(scene.integrator.estimator))});
   if (environment)
     e.push_back({"environment", true, environment->description});
   else

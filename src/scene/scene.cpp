@@ -52,6 +52,12 @@ class Reader {
       fail(fmt::format("{} must be an integer, got {}", key(k), v.dump()));
     return v.is_number_integer() ? v.get<int64_t>() : int64_t(v.get<double>());
   }
+  bool boolean(const std::string& k, bool def) {
+    if (!has(k)) return def;
+    const json& v = raw(k);
+    if (!v.is_boolean()) fail(fmt::format("{} must be true or false, got {}", key(k), v.dump()));
+    return v.get<bool>();
+  }
   std::string string(const std::string& k, const std::string& def) {
     if (!has(k)) return def;
     const json& v = raw(k);
@@ -113,7 +119,8 @@ uint32_t parseEstimator(const std::string& where, const std::string& v) {
   if (v == "point") return EMBER_ESTIMATOR_POINT;
   if (v == "line") return EMBER_ESTIMATOR_LINE;
   if (v == "combined") return EMBER_ESTIMATOR_COMBINED;
-  throw InputError(fmt::format("{} = \"{}\", must be one of point, line, combined", where, v));
+  if (v == "exact") return EMBER_ESTIMATOR_EXACT;
+  throw InputError(fmt::format("{} = \"{}\", must be one of point, line, combined, exact", where, v));
 }
 
 uint32_t parseCombinedWeight(const std::string& where, const std::string& v) {
@@ -143,7 +150,7 @@ const char* techniqueName(uint32_t t) {
 }
 
 const char* estimatorName(uint32_t e) {
-  return e == EMBER_ESTIMATOR_POINT ? "point" : e == EMBER_ESTIMATOR_LINE ? "line" : "combined";
+  return e == EMBER_ESTIMATOR_POINT ? "point" : e == EMBER_ESTIMATOR_LINE ? "line" : e == EMBER_ESTIMATOR_EXACT ? "exact" : "combined";
 }
 const char* combinedWeightName(uint32_t w) {
   return w == EMBER_WEIGHT_MAJORANT ? "majorant" : w == EMBER_WEIGHT_LOCAL ? "local" : "residual";
@@ -182,7 +189,11 @@ const char* storageName(uint32_t s) {
 //                            (shaders/shared/environment_mapping.h); importance sampled by texel power
 //   .scale        [3]|number >= 0, default 1: multiplies the map's radiance (file only)
 //   .rotate_deg   [3]        rotation of the map into the world: x, then y, then z (file only)
-// integrator.estimator string "point" | "line" | "combined" (default)
+// integrator.estimator string "point" | "line" | "combined" (default) | "exact" (non-scattering volumes only)
+// integrator.exact boolean   default true: a volume that does not scatter (albedo 0) is integrated exactly
+//                            along each camera ray (closed form per voxel for nearest filtering, quadrature
+//                            for trilinear; lib/exact.glsl) instead of by the stochastic estimator; false
+//                            keeps the stochastic estimator
 // integrator.combined_weight string "majorant" | "local" | "residual" (default): u(s) of the combined
 //                            estimator, or its residual (control-variate) form with g = L~ (estimators.md)
 // integrator.technique string "pt" (default: phase sampling only) | "nee" (+ emission sampling, ratio-tracked
@@ -318,6 +329,7 @@ Scene loadScene(const std::filesystem::path& path) {
     IntegratorSpec& in = scene.integrator;
     in.estimator = g.enumeration("estimator", in.estimator, parseEstimator);
     in.combinedWeight = g.enumeration("combined_weight", in.combinedWeight, parseCombinedWeight);
+    in.exact = g.boolean("exact", in.exact);
     in.technique = g.enumeration("technique", in.technique, parseTechnique);
     int64_t depth = g.integer("max_depth", in.maxDepth);
     if (depth < 1 || depth > 1024) g.fail(fmt::format("integrator.max_depth = {}, must lie in [1, 1024]", depth));
@@ -329,6 +341,9 @@ Scene loadScene(const std::filesystem::path& path) {
     if (seed < 0 || seed > int64_t(0xFFFFFFFF)) g.fail(fmt::format("integrator.seed = {}, must lie in [0, 2^32)", seed));
     in.seed = uint32_t(seed);
   }
+  const glm::vec3& al = scene.volume.albedo;
+  if (scene.integrator.estimator == EMBER_ESTIMATOR_EXACT && (al.x > 0 || al.y > 0 || al.z > 0))
+    throw InputError(file + ": integrator.estimator = \"exact\" needs a volume that does not scatter (volume.albedo 0)");
   return scene;
 }
 

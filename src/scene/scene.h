@@ -59,6 +59,7 @@ struct IntegratorSpec {
   uint32_t maxDepth = 16;
   uint32_t spp = 64;
   uint32_t seed = 1;
+  bool exact = true;                // a non-scattering volume is integrated exactly (no random walk)
 };
 
 struct EnvironmentSpec {

@@ -61,6 +61,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"unknown_estimator", scene(kBox, R"(, "integrator": {"estimator": "pointy"})"), "",
                 {"scene.json", "integrator.estimator", "pointy"}},
         BadCase{"unknown_estimator_flag", scene(kBox), "--estimator pointy", {"--estimator", "pointy"}},
+        BadCase{"exact_flag_value", scene(kBox), "--exact maybe", {"--exact", "maybe"}},
         BadCase{"unknown_key", scene(kBox, R"(, "integrater": {})"), "", {"scene.json", "integrater"}},
         BadCase{"missing_grid", scene(R"({"file": ")" + (kScenes / "box.vdb").string() + R"(", "density_grid": "smoke"})"),
                 "", {"box.vdb", "smoke", "volume.density_grid", "\"density\""}},

@@ -84,9 +84,24 @@ TEST(DefaultScene, MatchesStoredReference) {
 // undershoot: measured fail fractions 0.61% at 256 spp, 0.10% at 1024, 0.02%
 // at 4096 (falling with spp: tails, not bias). The GPU tests check every
 // estimator against exact values.
+// The default scene does not scatter, so by default it is integrated exactly:
+// only pixel jitter is left, and the image must agree with the stochastic
+// line-estimator reference within their standard errors.
+TEST(DefaultScene, ExactIntegrationAgreesWithLineReference) {
+  fs::path dir = workDir("exact");
+  CliResult r = renderDefaultScene("-o exact.exr --width 64 --height 64 --spp 256 --seed 5 --error-channels --quiet --no-preview",
+                                   dir);
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  std::map<std::string, std::string> attr;
+  Image exact = readExr(dir / "exact.exr", &attr);
+  EXPECT_EQ(attr["ember:estimator"], "exact");
+  EXPECT_LE(zTestFailFraction(exact, readExr(kData / "explosion_64.exr"), 4.5), 0.0025);
+}
+
 TEST(DefaultScene, DefaultEstimatorAgreesWithLineReference) {
   fs::path dir = workDir("agree");
-  CliResult r = renderDefaultScene("-o combined.exr --width 64 --height 64 --spp 1024 --seed 5 --error-channels --quiet --no-preview",
+  CliResult r = renderDefaultScene("-o combined.exr --width 64 --height 64 --spp 1024 --seed 5 --error-channels --quiet --no-preview "
+                                   "--exact off",
                          dir);
   ASSERT_EQ(r.exitCode, 0) << r.err;
   std::map<std::string, std::string> attr;

@@ -185,3 +185,57 @@ TEST_F(GpuTest, MajorantBelowDensityIsDetected) {
   RunStats s = runMany(grid, EMBER_ESTIMATOR_POINT, EMBER_FILTER_NEAREST, 0);
   EXPECT_GT(std::fabs(s.mean - exact), 4.0 * s.standardError + floatTolerance(exact));
 }
+
+// The exact integrator (no scattering): deterministic, so one sample per pixel
+// must match the exact value to 1e-5 relative.
+namespace {
+
+double exactRender(const BrickGrid& grid, uint32_t filter) {
+  Renderer ren(test::gpuContext(), grid, orthoSettings(EMBER_ESTIMATOR_EXACT, filter, 0, 7));
+  ren.renderSamples(0, 1);
+  EXPECT_EQ(ren.totals().nonFinite, 0u);
+  return test::filmMean(ren);
+}
+
+// k_e proportional to sigma_t (k_e = c sigma_t everywhere) gives L = c (1 - T)
+// for any profile and any filter: an exact value at every density.
+Profile proportional(double scale, double c) {
+  return Profile{[=](int k) { return scale * (0.5 + 3.0 * (1.0 + std::sin(0.7 * k))); },
+                 [=](int k) { return c * scale * (0.5 + 3.0 * (1.0 + std::sin(0.7 * k))); }};
+}
+
+}  // namespace
+
+TEST_F(GpuTest, ExactIntegratorMatchesClosedFormsAndQuadrature) {
+  struct Case {
+    Profile p;
+    uint32_t filter;
+    std::function<double(const Profile&)> exact;
+    const char* name;
+  };
+  std::vector<Case> cases = {
+      {kHomogeneous, EMBER_FILTER_NEAREST, exactNearest, "homogeneous box, nearest"},
+      {kDenseHomogeneous, EMBER_FILTER_NEAREST, exactNearest, "dense box, nearest"},
+      {kOneAxis, EMBER_FILTER_NEAREST, exactNearest, "one-axis, nearest"},
+      {kOneAxis, EMBER_FILTER_TRILINEAR, exactTrilinear, "one-axis, trilinear"},
+      {kDenseHomogeneous, EMBER_FILTER_TRILINEAR, exactTrilinear, "dense box, trilinear"},
+  };
+  for (double scale : {1e-4, 1.0, 100.0, 3e4}) {
+    for (uint32_t filter : {uint32_t(EMBER_FILTER_NEAREST), uint32_t(EMBER_FILTER_TRILINEAR)}) {
+      // Optical depth of the whole ray: scale * sum_k (0.5 + 3 (1 + sin 0.7k)) / kN.
+      cases.push_back({proportional(scale, 0.5), filter,
+                       [](const Profile& p) {
+                         double tau = 0;
+                         for (int k = 0; k < kN; ++k) tau += p.sigmaT(k) * kH;
+                         return 0.5 * -std::expm1(-tau);
+                       },
+                       filter == EMBER_FILTER_NEAREST ? "k_e = sigma_t / 2, nearest" : "k_e = sigma_t / 2, trilinear"});
+    }
+  }
+  for (const Case& c : cases) {
+    BrickGrid grid = buildBrickGrid(profileField(c.p), EMBER_STORAGE_FLOAT);
+    double exact = c.exact(decodedProfile(grid, c.p));
+    double got = exactRender(grid, c.filter);
+    EXPECT_NEAR(got, exact, 1e-5 * std::fabs(exact)) << c.name << ", sigma_t(0) = " << c.p.sigmaT(0);
+  }
+}

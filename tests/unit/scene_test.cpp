@@ -80,6 +80,8 @@ TEST(Scene, ErrorsNameTheFileAndTheField) {
       {R"({"film": {}})", "volume"},
       {R"({"volume": {"file": "v.vdb"}, "integrator": {"technique": "bdpt"}})", "integrator.technique"},
       {R"({"volume": {"file": "v.vdb"}, "environment": {}})", "environment"},
+      {R"({"volume": {"file": "v.vdb"}, "integrator": {"exact": 1}})", "integrator.exact"},
+      {R"({"volume": {"file": "v.vdb", "albedo": 0.5}, "integrator": {"estimator": "exact"}})", "integrator.estimator"},
       {R"({"volume": {"file": "v.vdb"}, "environment": {"radiance": 1, "rotate_deg": [0, 1, 0]}})", "environment.scale"},
       {R"({"volume": {"file": "v.vdb"}, "environment": {"file": "s.exr", "rotate_deg": [0, 1]}})", "environment.rotate_deg"},
   };
