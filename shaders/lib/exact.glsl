@@ -12,14 +12,17 @@
 // depth to every node. Gauss-3 is exact to degree 5; with k_e
 // cubic the first neglected terms are 20 dtau^3 k''' h^3 / 6! ... which bounds
 // the relative error of a sub-piece by about 20 * 0.5^3 * 5e-7 ~ 1.3e-6
-// (docs/design.md). The walk ends once T < 1e-30, below any contribution a
-// float image can hold, so any density costs at most ~140 sub-pieces.
+// (docs/design.md). The walk ends once what the rest of the ray could still
+// add, T * emission_max * (remaining length), is below EMBER_EXACT_REL_TAIL of
+// what it has collected (or T < 1e-30), so any density costs a bounded number
+// of sub-pieces.
 #ifndef EMBER_EXACT_GLSL
 #define EMBER_EXACT_GLSL
 #include "lib/emission.glsl"
 
 const float EMBER_EXACT_SUB_DEPTH = 0.25;
 const float EMBER_EXACT_T_MIN = 1e-30;
+const float EMBER_EXACT_REL_TAIL = 1e-6;
 const float EMBER_GAUSS3_NODE = 0.7745966692414834;  // sqrt(3/5)
 
 // The filtered field on one piece as cubic polynomials in u = (s - a) / (e - a)
@@ -110,6 +113,15 @@ vec3 exact_radiance(vec3 o, vec3 d, float d_exit, inout uint steps, out float T_
   double T = 1.0;
   Dda b = brick_dda_begin(o, d, 0.0);
   while (brick_inside(b.cell) && b.t < d_exit && T >= EMBER_EXACT_T_MIN) {
+    // Bound of what the rest of the ray can add: T * max k_e * remaining length.
+    // With an environment the caller needs the full transmittance, so the walk
+    // goes on (to T < 1e-30).
+    double tail = T * double(frame.emission_max) * double(d_exit - b.t);
+    double collected = max(L.x, max(L.y, L.z));
+    if (frame.environment.present == 0u && collected > 0.0 && tail < double(EMBER_EXACT_REL_TAIL) * collected) {
+      T_out = 0.0;
+      return vec3(L);
+    }
     float brick_end = min(dda_piece_end(b), d_exit);
     BrickHeader h = brick_headers[brick_index(b.cell)];
     // A brick with majorant 0 and emission bound 0 changes neither L nor T.

@@ -59,6 +59,7 @@ struct FrameConstants {
   uint emission_brick_count; // entries of the emission CDF (0: the scene emits nothing)
   float brick_world_volume; // world volume of one brick's region (8^3 index units)
   EnvironmentInfo environment;
+  float emission_max;       // largest k_e of any channel in the grid: bounds what the rest of a ray can add
 };
 
 // One entry of the emission sampling distribution p_V: bricks in table order,

@@ -48,6 +48,7 @@ Renderer::Renderer(const vkx::Context& ctx, const BrickGrid& grid, const RenderS
   fc.emission_brick_count = uint32_t(grid.emission.size());
   fc.brick_world_volume = grid.brickWorldVolume;
   if (settings.environment) fc.environment = settings.environment->gpuInfo();
+  fc.emission_max = std::max(grid.stats.maxValue[1], std::max(grid.stats.maxValue[2], grid.stats.maxValue[3]));
 
   frame_ = ctx.createStorageBuffer(sizeof(fc), "frameConstants");
   std::memcpy(frame_.mapped, &fc, sizeof(fc));
