@@ -47,7 +47,8 @@ void expectMean(const BrickGrid& grid, RenderSettings s, double exact, const cha
 
 TEST_F(GpuTest, AbsorbingSlabInFrontOfEnvironment) {
   BrickGrid grid = box(2.0f);
-  for (uint32_t estimator : {uint32_t(EMBER_ESTIMATOR_POINT), uint32_t(EMBER_ESTIMATOR_LINE), uint32_t(EMBER_ESTIMATOR_COMBINED)}) {
+  for (uint32_t estimator : {uint32_t(EMBER_ESTIMATOR_POINT), uint32_t(EMBER_ESTIMATOR_LINE), uint32_t(EMBER_ESTIMATOR_COMBINED),
+                             uint32_t(EMBER_ESTIMATOR_EXACT)}) {
     RenderSettings s;
     s.width = s.height = 16;
     float c = 15.5f / 32;  // box centre
@@ -76,6 +77,8 @@ TEST_F(GpuTest, AbsorbingSlabInFrontOfEnvironmentMap) {
   s.estimator = EMBER_ESTIMATOR_LINE;
   s.environment = test::skyMap();
   expectMean(grid, s, s.environment->radiance(glm::vec3(0, 0, -1)).x * std::exp(-2.0), "slab before a map");
+  s.estimator = EMBER_ESTIMATOR_EXACT;
+  expectMean(grid, s, s.environment->radiance(glm::vec3(0, 0, -1)).x * std::exp(-2.0), "slab before a map, exact");
 }
 
 TEST_F(GpuTest, WhiteFurnaceGivesTheEnvironment) {
