@@ -6,7 +6,7 @@
 #define EMBER_ENVIRONMENT_GLSL
 #include "lib/resources.glsl"
 
-bool environment_is_map() { return frame.environment.size.x != 0u; }
+bool environment_is_map() { return has_environment_map(); }
 
 uvec2 environment_texel_of(vec3 w_world) {
   vec3 w = (frame.environment.env_from_world * vec4(w_world, 0.0)).xyz;

@@ -118,7 +118,7 @@ vec3 exact_radiance(vec3 o, vec3 d, float d_exit, inout uint steps, out float T_
     // goes on (to T < 1e-30).
     double tail = T * double(frame.emission_max) * double(d_exit - b.t);
     double collected = max(L.x, max(L.y, L.z));
-    if (frame.environment.present == 0u && collected > 0.0 && tail < double(EMBER_EXACT_REL_TAIL) * collected) {
+    if (!has_environment() && collected > 0.0 && tail < double(EMBER_EXACT_REL_TAIL) * collected) {
       T_out = 0.0;
       return vec3(L);
     }

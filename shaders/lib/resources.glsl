@@ -18,6 +18,7 @@ layout(constant_id = EMBER_SPEC_STORAGE) const uint SPEC_STORAGE = EMBER_STORAGE
 layout(constant_id = EMBER_SPEC_ESTIMATOR) const uint SPEC_ESTIMATOR = EMBER_ESTIMATOR_LINE;
 layout(constant_id = EMBER_SPEC_COMBINED_WEIGHT) const uint SPEC_COMBINED_WEIGHT = EMBER_WEIGHT_MAJORANT;
 layout(constant_id = EMBER_SPEC_TECHNIQUE) const uint SPEC_TECHNIQUE = EMBER_TECHNIQUE_PT;
+layout(constant_id = EMBER_SPEC_EFFECTS) const uint SPEC_EFFECTS = EMBER_EFFECTS_ALL;
 
 layout(set = 0, binding = EMBER_BINDING_FRAME, scalar) readonly buffer FrameBuffer { FrameConstants frame; };
 layout(set = 0, binding = EMBER_BINDING_BRICK_HEADERS, scalar) readonly buffer BrickHeaders { BrickHeader brick_headers[]; };
@@ -39,6 +40,17 @@ layout(push_constant, scalar) uniform PushConstants {
   uint pixel_count;
   uint compacted;          // 1: per-path passes run over path_list (indirect dispatch), 0: over every path slot
 } pc;
+
+// Effects present in this frame: compiled away when the pipeline was built
+// without them, else decided by the frame's data.
+bool has_scattering() {
+  return (SPEC_EFFECTS & EMBER_EFFECT_SCATTERING) != 0u && max(frame.albedo.x, max(frame.albedo.y, frame.albedo.z)) > 0.0;
+}
+bool has_emission() { return (SPEC_EFFECTS & EMBER_EFFECT_EMISSION) != 0u && frame.emission_brick_count > 0u; }
+bool has_environment() { return (SPEC_EFFECTS & EMBER_EFFECT_ENVIRONMENT) != 0u && frame.environment.present != 0u; }
+bool has_environment_map() {
+  return (SPEC_EFFECTS & EMBER_EFFECT_ENVIRONMENT_MAP) != 0u && frame.environment.size.x != 0u;
+}
 
 // The path slot of this invocation in a per-path pass, or false when it has none.
 bool path_slot(out uint i) {

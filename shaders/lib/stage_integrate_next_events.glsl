@@ -10,7 +10,7 @@ void integrate_next_events_path(inout PathState p) {
   Rng rng = rng_make(p.pixel, p.sample_index, frame.seed, p.rng_dimension);
   vec3 beta = p.throughput * frame.albedo;
   uint steps = 0u;
-  if (frame.environment.present != 0u) {
+  if (has_environment()) {
     // The environment as one more solid-angle technique: a direction from its
     // distribution, shadow transmittance to the bounds, MIS with phase.
     float p_env;
@@ -24,7 +24,7 @@ void integrate_next_events_path(inout PathState p) {
       if (T > 0.0) p.radiance += beta * (rho * T / (p_env + rho)) * environment_radiance(w);
     }
   }
-  if (frame.emission_brick_count == 0u) {
+  if (!has_emission()) {
     p.steps += steps;
     p.rng_dimension = rng.key.w;
     return;

@@ -23,7 +23,7 @@ void scatter_path(inout PathState p) {
     const float c = EMBER_FNEE_CONNECTED_PHASE_FRACTION;
     vec3 w_in = p.direction;
     vec3 w;
-    if (frame.emission_brick_count == 0u || rng_next(rng) < c) {
+    if (!has_emission() || rng_next(rng) < c) {
       w = direction_around(w_in, hg_sample_cos(frame.phase_g, rng_next(rng)), rng_next(rng));
     } else {
       uint brick;
@@ -33,12 +33,12 @@ void scatter_path(inout PathState p) {
     }
     float rho = hg_eval(dot(w_in, w), frame.phase_g);
     float p_e = 0.0;
-    if (frame.emission_brick_count > 0u) {
+    if (has_emission()) {
       vec3 o = (frame.grid.index_from_world * vec4(p.origin, 1.0)).xyz;
       vec3 d = (frame.grid.index_from_world * vec4(w, 0.0)).xyz;
       p_e = emission_pdf_solid_angle(o, d);
     }
-    float q = frame.emission_brick_count == 0u ? rho : c * rho + (1.0 - c) * p_e;
+    float q = !has_emission() ? rho : c * rho + (1.0 - c) * p_e;
     p.throughput *= rho / q;
     p.direction = w;
     p.emission_weight = 1.0;
@@ -49,9 +49,9 @@ void scatter_path(inout PathState p) {
     p.emission_weight = 1.0;
     p.environment_weight = 1.0;
     float rho = hg_eval(cos_theta, frame.phase_g);
-    if (SPEC_TECHNIQUE != EMBER_TECHNIQUE_PT && frame.environment.present != 0u)
+    if (SPEC_TECHNIQUE != EMBER_TECHNIQUE_PT && has_environment())
       p.environment_weight = rho / (rho + environment_pdf(p.direction));
-    if (SPEC_TECHNIQUE != EMBER_TECHNIQUE_PT && frame.emission_brick_count > 0u) {
+    if (SPEC_TECHNIQUE != EMBER_TECHNIQUE_PT && has_emission()) {
       vec3 o = (frame.grid.index_from_world * vec4(p.origin, 1.0)).xyz;
       vec3 d = (frame.grid.index_from_world * vec4(p.direction, 0.0)).xyz;
       p.emission_weight = rho / (rho + emission_pdf_solid_angle(o, d));

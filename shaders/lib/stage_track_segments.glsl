@@ -20,7 +20,7 @@ void track_segments_path(inout PathState p) {
       p.radiance += p.throughput * exact_radiance(o + span.x * d, d, span.y - span.x, steps, T);
       p.steps += steps;
     }
-    if (frame.environment.present != 0u) p.radiance += (p.throughput * T) * environment_radiance(p.direction);
+    if (has_environment()) p.radiance += (p.throughput * T) * environment_radiance(p.direction);
   } else if (span.x < span.y) {
     // Measure t from the grid entry so that far cameras keep float precision.
     o += span.x * d;
@@ -28,13 +28,13 @@ void track_segments_path(inout PathState p) {
     bool collided;
     uint steps = 0u;
     float t = track_delta(o, d, d_exit, rng, steps, collided);
-    p.radiance += (p.throughput * p.emission_weight) * segment_emission(o, d, t, collided, d_exit, steps);
+    if (has_emission()) p.radiance += (p.throughput * p.emission_weight) * segment_emission(o, d, t, collided, d_exit, steps);
     p.steps += steps;
-    scatters = collided && max_component(frame.albedo) > 0.0 && p.depth < frame.max_depth;
+    scatters = collided && has_scattering() && p.depth < frame.max_depth;
     if (scatters) p.origin += (span.x + t) * p.direction;  // world space: t and span are world distances
-    if (!collided && frame.environment.present != 0u)
+    if (!collided && has_environment())
       p.radiance += (p.throughput * p.environment_weight) * environment_radiance(p.direction);
-  } else if (frame.environment.present != 0u) {
+  } else if (has_environment()) {
     p.radiance += (p.throughput * p.environment_weight) * environment_radiance(p.direction);  // misses the volume
   }
   p.alive = scatters ? 1u : 0u;

@@ -24,6 +24,16 @@
 #define EMBER_SPEC_ESTIMATOR 2
 #define EMBER_SPEC_COMBINED_WEIGHT 3
 #define EMBER_SPEC_TECHNIQUE 4
+#define EMBER_SPEC_EFFECTS 5   // bitmask of EMBER_EFFECT_*: effects the pipeline may meet (others are compiled away)
+
+// Effects a scene calls for (scene/effects.cpp decides; shaders/lib/resources.glsl
+// has_*()). A pipeline built without a bit never runs that effect's code; with
+// the bit it still checks the frame's data at run time (the general kernel has all).
+#define EMBER_EFFECT_SCATTERING 1u
+#define EMBER_EFFECT_EMISSION 2u
+#define EMBER_EFFECT_ENVIRONMENT 4u
+#define EMBER_EFFECT_ENVIRONMENT_MAP 8u
+#define EMBER_EFFECTS_ALL 15u
 
 // Techniques at scattering vertices (estimators.md, "Next-event techniques").
 #define EMBER_TECHNIQUE_PT 0       // phase sampling only

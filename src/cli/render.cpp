@@ -28,7 +28,7 @@ struct RenderArgs {
   std::string scene, out, estimator, combinedWeight, technique, device, statsJson, kernel = "compacted", exact;
   int64_t spp = -1, width = -1, height = -1, seed = -1;  // -1: not given
   double time = 0.0, writeEvery = 10.0, exposure = 0.0;
-  bool quiet = false, noPreview = false, withError = false, allowOldDriver = false;
+  bool quiet = false, noPreview = false, withError = false, allowOldDriver = false, generalKernel = false;
 };
 
 std::string formatDuration(double s) {
@@ -111,6 +111,7 @@ void run(const RenderArgs& a) {
     throw InputError(fmt::format("--kernel {}: must be wavefront, compacted or megakernel", a.kernel));
   rs.megakernel = a.kernel == "megakernel";
   rs.compactPaths = a.kernel == "compacted";
+  rs.specialise = !a.generalKernel;
   Renderer renderer(ctx, grid, rs);
 
   ProgressiveOptions po;
@@ -167,6 +168,8 @@ void run(const RenderArgs& a) {
                         {"estimator", estimatorName(rs.estimator)},
                         {"technique", techniqueName(rs.technique)},
                         {"kernel", a.kernel},
+                        {"effects", renderer.effects()},
+                        {"pipeline_seconds", renderer.pipelineSeconds()},
                         {"device", ctx.deviceName()},
                         {"driver", ctx.driverInfo()},
                         {"interrupted", r.stopped}};
@@ -206,6 +209,7 @@ void addRenderCommand(CLI::App& app) {
   c->add_flag("--no-preview", a->noPreview, "Do not write OUT.png");
   c->add_flag("--error-channels", a->withError, "Also write the standard error of each pixel mean (stderr.R/G/B)");
   c->add_flag("--allow-old-driver", a->allowOldDriver, "Run on lavapipe older than Mesa 24 (wrong images)");
+  c->add_flag("--general-kernel", a->generalKernel, "Pipelines for every effect instead of the scene's (for comparison)");
   c->callback([a] { run(*a); });
 }
 

@@ -34,6 +34,14 @@ Renderer::Renderer(const vkx::Context& ctx, const BrickGrid& grid, const RenderS
   spec_.estimator = settings.estimator;
   spec_.combinedWeight = settings.combinedWeight;
   spec_.technique = settings.technique;
+  if (settings.specialise) {
+    // Only the effects the frame has; the rest is compiled away (shaders/lib/resources.glsl has_*).
+    spec_.effects = 0u;
+    if (settings.scatters()) spec_.effects |= EMBER_EFFECT_SCATTERING;
+    if (!grid.emission.empty()) spec_.effects |= EMBER_EFFECT_EMISSION;
+    if (settings.environment) spec_.effects |= EMBER_EFFECT_ENVIRONMENT;
+    if (settings.environment && settings.environment->isMap()) spec_.effects |= EMBER_EFFECT_ENVIRONMENT_MAP;
+  }
 
   gpu::FrameConstants fc{};
   fc.camera = makeCameraParams(settings.camera, settings.width, settings.height);

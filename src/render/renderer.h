@@ -29,6 +29,7 @@ struct RenderSettings {
   bool compactPaths = true;      // wavefront: after each segment, per-path passes run over the live paths only
                                  // (measured 1.07-1.13x faster, docs/performance.md)
   std::shared_ptr<const EnvironmentLight> environment;  // null: no environment light
+  bool specialise = true;        // pipelines built for the scene's effects only (false: the general kernel)
   bool scatters() const { return albedo.x > 0.0f || albedo.y > 0.0f || albedo.z > 0.0f; }
 };
 
@@ -57,6 +58,9 @@ class Renderer {
   const gpu::FilmPixel* filmPixels() const { return film_.as<gpu::FilmPixel>(); }
 
   const RenderSettings& settings() const { return settings_; }
+  // EMBER_EFFECT_* bits of the pipelines in use.
+  uint32_t effects() const { return spec_.effects; }
+  double pipelineSeconds() const { return passes_->pipelineSeconds(); }
 
  private:
   void runPass(vk::CommandBuffer cb, const char* pass, uint32_t sampleIndex);

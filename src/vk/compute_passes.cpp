@@ -1,5 +1,7 @@
 #include "vk/compute_passes.h"
 
+#include <chrono>
+
 #include <stdexcept>
 #include <vector>
 
@@ -45,16 +47,19 @@ vk::Pipeline ComputePasses::pipeline(const std::string& pass, const SpecConstant
     if (words.empty()) throw std::logic_error("no embedded shader named " + pass);
     mit = modules_.emplace(pass, vk::raii::ShaderModule(ctx_.device(), vk::ShaderModuleCreateInfo({}, words.size_bytes(), words.data()))).first;
   }
-  const uint32_t values[] = {spec.filter, spec.storage, spec.estimator, spec.combinedWeight, spec.technique};
+  const uint32_t values[] = {spec.filter, spec.storage, spec.estimator, spec.combinedWeight, spec.technique, spec.effects};
   const vk::SpecializationMapEntry entries[] = {{EMBER_SPEC_FILTER, 0, 4},
                                                 {EMBER_SPEC_STORAGE, 4, 4},
                                                 {EMBER_SPEC_ESTIMATOR, 8, 4},
                                                 {EMBER_SPEC_COMBINED_WEIGHT, 12, 4},
-                                                {EMBER_SPEC_TECHNIQUE, 16, 4}};
-  vk::SpecializationInfo si(5, entries, sizeof(values), values);
+                                                {EMBER_SPEC_TECHNIQUE, 16, 4},
+                                                {EMBER_SPEC_EFFECTS, 20, 4}};
+  vk::SpecializationInfo si(6, entries, sizeof(values), values);
   vk::PipelineShaderStageCreateInfo stage({}, vk::ShaderStageFlagBits::eCompute, *mit->second, "main", &si);
   vk::ComputePipelineCreateInfo ci({}, stage, *pipelineLayout_);
+  auto t0 = std::chrono::steady_clock::now();
   vk::raii::Pipeline p(ctx_.device(), nullptr, ci);
+  pipelineSeconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   ctx_.setDebugName(vk::ObjectType::ePipeline, uint64_t(static_cast<VkPipeline>(*p)), pass.c_str());
   return *pipelines_.emplace(key, std::move(p)).first->second;
 }

@@ -26,7 +26,8 @@ struct SpecConstants {
   uint32_t estimator = EMBER_ESTIMATOR_LINE;
   uint32_t combinedWeight = EMBER_WEIGHT_MAJORANT;
   uint32_t technique = EMBER_TECHNIQUE_PT;
-  auto key() const { return std::tuple(filter, storage, estimator, combinedWeight, technique); }
+  uint32_t effects = EMBER_EFFECTS_ALL;  // EMBER_EFFECT_* bits the pipeline may meet
+  auto key() const { return std::tuple(filter, storage, estimator, combinedWeight, technique, effects); }
 };
 
 class ComputePasses {
@@ -41,6 +42,9 @@ class ComputePasses {
   // The same with the workgroup count read from `args` at `offset` (VkDispatchIndirectCommand).
   void dispatchIndirect(vk::CommandBuffer cb, const std::string& pass, const SpecConstants& spec, const PushConstants& push,
                         const Buffer& args, vk::DeviceSize offset);
+
+  // Seconds spent creating pipelines so far (shader compilation on lavapipe).
+  double pipelineSeconds() const { return pipelineSeconds_; }
 
   static void shaderBarrier(vk::CommandBuffer cb);
   // Makes shader writes visible to indirect-argument reads and shaders after it.
@@ -62,7 +66,8 @@ class ComputePasses {
   vk::raii::DescriptorPool pool_ = nullptr;
   vk::raii::DescriptorSet set_ = nullptr;
   std::map<std::string, vk::raii::ShaderModule> modules_;
-  std::map<std::tuple<std::string, uint32_t, uint32_t, uint32_t, uint32_t, uint32_t>, vk::raii::Pipeline> pipelines_;
+  double pipelineSeconds_ = 0;
+  std::map<std::tuple<std::string, uint32_t, uint32_t, uint32_t, uint32_t, uint32_t, uint32_t>, vk::raii::Pipeline> pipelines_;
 };
 
 }  // namespace ember::vkx

@@ -83,3 +83,49 @@ TEST_F(GpuTest, MegakernelAndCompactedRenderTheSameSamplesAsTheWavefront) {
     EXPECT_TRUE(sameFilm(wave, compacted)) << "technique " << technique;
   }
 }
+
+// Effects specialisation (issue: simulate only the effects a scene calls for):
+// a pipeline built without an effect the scene lacks skips exactly the code
+// that the general kernel skips at run time, with the same random numbers, so
+// the images are identical.
+TEST_F(GpuTest, SpecialisedKernelsRenderTheSameSamplesAsTheGeneralKernel) {
+  BrickGrid emitting = blob();
+  BrickGrid dark = buildBrickGrid(makeVolumeField(glm::ivec3(20), [](glm::ivec3 v) {
+    float r = glm::length(glm::vec3(v) - 9.5f);
+    return glm::vec4(r < 9 ? 15.0f : 0.0f, 0.0f, 0.0f, 0.0f);
+  }, glm::scale(glm::mat4(1.0f), glm::vec3(0.1f))), EMBER_STORAGE_FLOAT);
+  struct Case {
+    const BrickGrid* grid;
+    bool scatter, environment;
+    uint32_t technique, expectedEffects;
+    const char* name;
+  };
+  const Case cases[] = {
+      {&emitting, false, false, EMBER_TECHNIQUE_PT, EMBER_EFFECT_EMISSION, "emission only"},
+      {&emitting, true, false, EMBER_TECHNIQUE_NEE, EMBER_EFFECT_EMISSION | EMBER_EFFECT_SCATTERING, "no environment"},
+      {&emitting, true, false, EMBER_TECHNIQUE_FNEE_CONNECTED, EMBER_EFFECT_EMISSION | EMBER_EFFECT_SCATTERING,
+       "no environment, fnee-connected"},
+      {&dark, true, true, EMBER_TECHNIQUE_FNEE, EMBER_EFFECT_SCATTERING | EMBER_EFFECT_ENVIRONMENT, "no emission"},
+      {&emitting, false, true, EMBER_TECHNIQUE_PT, EMBER_EFFECT_EMISSION | EMBER_EFFECT_ENVIRONMENT,
+       "no scattering, constant environment (no map)"},
+  };
+  for (const Case& c : cases) {
+    RenderSettings s = settings(11);
+    s.technique = c.technique;
+    if (c.scatter) {
+      s.albedo = glm::vec3(0.8f);
+      s.phaseG = 0.2f;
+      s.maxDepth = 6;
+    }
+    if (c.environment) s.environment = constantEnvironment(glm::vec3(0.3f));
+    Renderer special(test::gpuContext(), *c.grid, s);
+    s.specialise = false;
+    Renderer general(test::gpuContext(), *c.grid, s);
+    EXPECT_EQ(special.effects(), c.expectedEffects) << c.name;
+    EXPECT_EQ(general.effects(), EMBER_EFFECTS_ALL) << c.name;
+    special.renderSamples(0, 4);
+    general.renderSamples(0, 4);
+    EXPECT_GT(test::filmMean(general), 0.0) << c.name;
+    EXPECT_TRUE(sameFilm(special, general)) << c.name << ": " << test::filmMean(special) << " vs " << test::filmMean(general);
+  }
+}
