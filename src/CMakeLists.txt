@@ -1,6 +1,7 @@
 add_library(ember_core STATIC
   vk/context.cpp
   vk/compute_passes.cpp
+  vk/pipeline_cache.cpp
   scene/scene.cpp
   scene/effects.cpp
   volume/volume_field.cpp

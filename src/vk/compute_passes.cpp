@@ -58,7 +58,8 @@ vk::Pipeline ComputePasses::pipeline(const std::string& pass, const SpecConstant
   vk::PipelineShaderStageCreateInfo stage({}, vk::ShaderStageFlagBits::eCompute, *mit->second, "main", &si);
   vk::ComputePipelineCreateInfo ci({}, stage, *pipelineLayout_);
   auto t0 = std::chrono::steady_clock::now();
-  vk::raii::Pipeline p(ctx_.device(), nullptr, ci);
+  vk::raii::Pipeline p(ctx_.device(), ctx_.pipelineCache().cache(), ci);
+  ctx_.pipelineCache().pipelineCreated();
   pipelineSeconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   ctx_.setDebugName(vk::ObjectType::ePipeline, uint64_t(static_cast<VkPipeline>(*p)), pass.c_str());
   return *pipelines_.emplace(key, std::move(p)).first->second;

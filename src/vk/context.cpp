@@ -138,6 +138,7 @@ Context::Context(const ContextOptions& options) {
   vk::DeviceCreateInfo dci({}, qci, {}, {}, nullptr);
   dci.pNext = &enabled.get<vk::PhysicalDeviceFeatures2>();
   device_ = vk::raii::Device(physical_, dci);
+  pipelineCache_ = std::make_unique<PipelineCache>(device_, properties_);
   queue_ = device_.getQueue(queueFamily_, 0);
   commandPool_ = vk::raii::CommandPool(device_, {vk::CommandPoolCreateFlagBits::eResetCommandBuffer, queueFamily_});
 

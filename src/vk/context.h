@@ -5,8 +5,11 @@
 #include <atomic>
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <string>
 #include <vulkan/vulkan_raii.hpp>
+
+#include "vk/pipeline_cache.h"
 
 namespace ember::vkx {
 
@@ -47,6 +50,9 @@ class Context {
 
   void setDebugName(vk::ObjectType type, uint64_t handle, const char* name) const;
 
+  // The on-disk pipeline cache every pipeline of this context goes through.
+  PipelineCache& pipelineCache() const { return *pipelineCache_; }
+
  private:
   vk::raii::Context context_;
   vk::raii::Instance instance_ = nullptr;
@@ -55,6 +61,7 @@ class Context {
   vk::raii::Device device_ = nullptr;
   vk::raii::Queue queue_ = nullptr;
   vk::raii::CommandPool commandPool_ = nullptr;
+  std::unique_ptr<PipelineCache> pipelineCache_;  // after device_: saved and destroyed before it
   vk::PhysicalDeviceProperties properties_;
   std::string deviceName_, driverInfo_;
   uint32_t queueFamily_ = 0;

@@ -173,3 +173,21 @@ TEST(Render, InterruptWritesTheAccumulatedImage) {
   EXPECT_LT(spp, 10000000);
   EXPECT_NE(slurp(dir / "err.txt").find("interrupted"), std::string::npos);
 }
+
+// The on-disk pipeline cache: written after a render, and a corrupt cache file
+// is ignored rather than failing the next render.
+TEST(Render, PipelineCacheIsWrittenAndSurvivesCorruption) {
+  fs::path dir = workDir("pipeline_cache");
+  const std::string env = "EMBER_PIPELINE_CACHE_DIR='" + (dir / "cache").string() + "'";
+  CliResult first = runEmber("render '" + (kScenes / "explosion.json").string() + "' -o a.exr --width 8 --height 8 --spp 1 --quiet",
+                             dir, env);
+  ASSERT_EQ(first.exitCode, 0) << first.err;
+  std::vector<fs::path> files;
+  for (auto& e : fs::directory_iterator(dir / "cache")) files.push_back(e.path());
+  ASSERT_EQ(files.size(), 1u);
+  EXPECT_EQ(files[0].extension(), ".bin");
+  writeText(files[0], "not a pipeline cache");
+  CliResult second = runEmber("render '" + (kScenes / "explosion.json").string() + "' -o b.exr --width 8 --height 8 --spp 1 --quiet",
+                              dir, env);
+  EXPECT_EQ(second.exitCode, 0) << second.err;
+}
