@@ -21,6 +21,10 @@ std::vector<Effect> sceneEffects(const Scene& scene, const BrickGridStats& stats
     e.push_back({"scattering", true,
                  fmt::format("albedo up to {:.3g}, Henyey-Greenstein g = {:.3g}, max depth {} technique {}",
                              maxAlbedo, v.phaseG, scene.integrator.maxDepth, techniqueName(scene.integrator.technique))});
+  if (maxAlbedo > 0.0f && (v.albedo.x != v.albedo.y || v.albedo.y != v.albedo.z))
+    e.push_back({"chromatic albedo", true, fmt::format("({:.3g}, {:.3g}, {:.3g})", v.albedo.x, v.albedo.y, v.albedo.z)});
+  else
+    e.push_back({"chromatic albedo", false, maxAlbedo > 0.0f ? "grey albedo" : "no scattering"});
   if (maxAlbedo > 0.0f)
     e.push_back({"exact integration", false, "the volume scatters: paths are random walks"});
   else if (scene.integrator.exact)

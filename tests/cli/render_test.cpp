@@ -132,7 +132,8 @@ TEST(Info, DescribesGridsBricksAndEffects) {
   CliResult r = runEmber("info '" + (kScenes / "explosion.json").string() + "'", workDir("info"));
   ASSERT_EQ(r.exitCode, 0) << r.err;
   for (const char* s : {"device:", "grid \"density\"", "grid \"temperature\"", "bricks:", "with voxels", "empty",
-                        "ratio", "max quantisation error", "emission: on", "scattering: off - albedo is 0"})
+                        "ratio", "max quantisation error", "emission: on", "scattering: off - albedo is 0",
+                        "exact integration: on", "environment: off", "chromatic albedo: off"})
     EXPECT_NE(r.out.find(s), std::string::npos) << "missing '" << s << "' in:\n" << r.out;
 }
 
