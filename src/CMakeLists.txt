@@ -13,6 +13,7 @@ add_library(ember_core STATIC
   render/renderer.cpp
   render/progressive.cpp
   io/exr.cpp
+  io/film_state.cpp
   analysis/image_metrics.cpp
   analysis/convergence.cpp
   analysis/study_1d.cpp)

@@ -11,6 +11,7 @@
 
 #include "cli/commands.h"
 #include "io/exr.h"
+#include "io/film_state.h"
 #include "render/progressive.h"
 #include "render/renderer.h"
 #include "scene/effects.h"
@@ -25,7 +26,7 @@ std::atomic<bool> gStop{false};
 extern "C" void onSignal(int) { gStop.store(true); }
 
 struct RenderArgs {
-  std::string scene, out, estimator, combinedWeight, technique, device, statsJson, kernel = "compacted", exact;
+  std::string scene, out, estimator, combinedWeight, technique, device, statsJson, kernel = "compacted", exact, resume;
   int64_t spp = -1, width = -1, height = -1, seed = -1;  // -1: not given
   double time = 0.0, writeEvery = 10.0, exposure = 0.0;
   bool quiet = false, noPreview = false, withError = false, allowOldDriver = false, generalKernel = false;
@@ -84,7 +85,9 @@ void run(const RenderArgs& a) {
   }
   if (a.time < 0 || !std::isfinite(a.time)) throw InputError("--time must be >= 0 seconds");
   if (a.writeEvery <= 0 || !std::isfinite(a.writeEvery)) throw InputError("--write-every must be > 0 seconds");
-  std::filesystem::path out = a.out.empty() ? std::filesystem::path(scene.path.stem().string() + ".exr") : std::filesystem::path(a.out);
+  std::filesystem::path out = !a.out.empty()    ? std::filesystem::path(a.out)
+                              : !a.resume.empty() ? std::filesystem::path(a.resume)
+                                                  : std::filesystem::path(scene.path.stem().string() + ".exr");
   checkOutputPath(out);
 
   const bool tty = !a.quiet && ::isatty(STDERR_FILENO);
@@ -113,8 +116,27 @@ void run(const RenderArgs& a) {
   rs.compactPaths = a.kernel == "compacted";
   rs.specialise = !a.generalKernel;
   Renderer renderer(ctx, grid, rs);
+  // What a resumed render must share with the one it continues (the kernel
+  // variant does not matter: every variant renders the same samples).
+  const std::string resumeKey = fmt::format(
+      "scene {} | {}x{} | seed {} | estimator {} {} | technique {} | filter {} | storage {} | depth {} | albedo {} {} {} | g {}",
+      std::filesystem::absolute(scene.path).string(), rs.width, rs.height, rs.seed, estimatorName(rs.estimator),
+      combinedWeightName(rs.combinedWeight), techniqueName(rs.technique), filterName(rs.filter), storageName(grid.storage),
+      rs.maxDepth, rs.albedo.x, rs.albedo.y, rs.albedo.z, rs.phaseG);
+  uint32_t firstSample = 0;
+  if (!a.resume.empty()) {
+    std::filesystem::path statePath = filmStatePath(a.resume);
+    FilmState state = readFilmState(statePath);
+    if (state.width != rs.width || state.height != rs.height || state.settings != resumeKey)
+      throw InputError(fmt::format("--resume {}: it was rendered with other settings ({}); this render has ({})", a.resume,
+                                   state.settings, resumeKey));
+    renderer.loadFilm(state.pixels);
+    firstSample = state.spp;
+    if (!a.quiet) std::cerr << fmt::format("ember: resuming {} at {} spp\n", a.resume, firstSample);
+  }
 
   ProgressiveOptions po;
+  po.firstSample = firstSample;
   po.spp = scene.integrator.spp;
   po.timeLimit = a.time;
   po.writeEvery = a.writeEvery;
@@ -135,6 +157,14 @@ void run(const RenderArgs& a) {
     attr["ember:filter"] = std::string(filterName(rs.filter));
     attr["ember:storage"] = std::string(storageName(grid.storage));
     writeExr(out, img, attr, a.withError);
+    FilmState state;
+    state.width = rs.width;
+    state.height = rs.height;
+    state.spp = p.samplesDone;
+    state.settings = resumeKey;
+    const gpu::FilmPixel* f = renderer.filmPixels();
+    state.pixels.assign(f, f + size_t(rs.width) * rs.height);
+    writeFilmState(filmStatePath(out), state);
     if (!a.noPreview) writePreviewPng(std::filesystem::path(out.string() + ".png"), img, float(a.exposure));
   };
   auto progress = [&](const Progress& p) {
@@ -209,6 +239,7 @@ void addRenderCommand(CLI::App& app) {
   c->add_flag("--no-preview", a->noPreview, "Do not write OUT.png");
   c->add_flag("--error-channels", a->withError, "Also write the standard error of each pixel mean (stderr.R/G/B)");
   c->add_flag("--allow-old-driver", a->allowOldDriver, "Run on lavapipe older than Mesa 24 (wrong images)");
+  c->add_option("--resume", a->resume, "Continue OUT.exr (from OUT.exr.film) up to --spp with the same settings; writes OUT.exr");
   c->add_flag("--general-kernel", a->generalKernel, "Pipelines for every effect instead of the scene's (for comparison)");
   c->callback([a] { run(*a); });
 }

@@ -12,6 +12,7 @@ ProgressiveResult renderProgressive(Renderer& renderer, const ProgressiveOptions
   using clock = std::chrono::steady_clock;
   const double pixels = double(renderer.settings().width) * renderer.settings().height;
   ProgressiveResult r;
+  r.spp = std::min(o.firstSample, o.spp);
   double renderSeconds = 0.0, lastCheckpoint = 0.0;
   uint32_t batch = 1;
   Progress p;

@@ -13,6 +13,7 @@ namespace ember {
 
 struct ProgressiveOptions {
   uint32_t spp = 64;
+  uint32_t firstSample = 0;          // samples below it are already in the film (a resumed render)
   double timeLimit = 0.0;            // seconds; 0 = none
   double writeEvery = 10.0;          // seconds between checkpoints
   double targetSubmitSeconds = 0.25; // GPU time per submit (bounds latency; lavapipe has no watchdog)

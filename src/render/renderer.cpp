@@ -154,6 +154,11 @@ void Renderer::clearFilm() {
   std::memset(counters_.mapped, 0, counters_.size);
 }
 
+void Renderer::loadFilm(const std::vector<gpu::FilmPixel>& pixels) {
+  if (pixels.size() != pixelCount_) throw std::logic_error("loadFilm: size mismatch");
+  std::memcpy(film_.mapped, pixels.data(), pixels.size() * sizeof(gpu::FilmPixel));
+}
+
 Image Renderer::readImage() const {
   Image img;
   img.width = settings_.width;

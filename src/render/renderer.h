@@ -50,6 +50,8 @@ class Renderer {
   // Renders samples [firstSample, firstSample + count) of every pixel in one submit.
   void renderSamples(uint32_t firstSample, uint32_t count);
   void clearFilm();
+  // Replaces the running sums (a resumed render); `pixels` must match the film size.
+  void loadFilm(const std::vector<gpu::FilmPixel>& pixels);
 
   // Mean and standard error of the mean per pixel (the error needs >= 2 samples).
   Image readImage() const;

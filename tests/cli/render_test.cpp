@@ -2,6 +2,8 @@
 // reference, output metadata, preview, stats, and `compare` / `info`.
 #include <gtest/gtest.h>
 
+#include <fmt/format.h>
+
 #include <cmath>
 #include <filesystem>
 #include <nlohmann/json.hpp>
@@ -191,4 +193,27 @@ TEST(Render, PipelineCacheIsWrittenAndSurvivesCorruption) {
   CliResult second = runEmber("render '" + (kScenes / "explosion.json").string() + "' -o b.exr --width 8 --height 8 --spp 1 --quiet",
                               dir, env);
   EXPECT_EQ(second.exitCode, 0) << second.err;
+}
+
+// --resume: a render continued from its film state equals one uninterrupted
+// run with the same seed, bit for bit; other settings are refused.
+TEST(Render, ResumedRenderEqualsAnUninterruptedOne) {
+  fs::path dir = workDir("resume");
+  const std::string scene =
+      fmt::format("'{}' --width 12 --height 10 --exact off --quiet --no-preview ", (kScenes / "explosion.json").string());
+  ASSERT_EQ(runEmber("render " + scene + "-o a.exr --spp 3", dir).exitCode, 0);
+  EXPECT_TRUE(fs::exists(dir / "a.exr.film"));
+  CliResult resumed = runEmber("render " + scene + "--resume a.exr --spp 7", dir);
+  ASSERT_EQ(resumed.exitCode, 0) << resumed.err;
+  ASSERT_EQ(runEmber("render " + scene + "-o b.exr --spp 7", dir).exitCode, 0);
+  EXPECT_EQ(attributesOf(dir / "a.exr")["ember:spp"], "7");
+  Image a = readExr(dir / "a.exr"), b = readExr(dir / "b.exr");
+  ASSERT_EQ(a.rgb.size(), b.rgb.size());
+  for (size_t i = 0; i < a.rgb.size(); ++i) ASSERT_EQ(a.rgb[i], b.rgb[i]) << "pixel " << i;
+  CliResult other = runEmber("render " + scene + "--resume a.exr --spp 9 --seed 4", dir);
+  EXPECT_NE(other.exitCode, 0);
+  EXPECT_NE(other.err.find("--resume a.exr"), std::string::npos) << other.err;
+  CliResult missing = runEmber("render " + scene + "--resume nothing.exr --spp 9", dir);
+  EXPECT_NE(missing.exitCode, 0);
+  EXPECT_NE(missing.err.find("nothing.exr.film"), std::string::npos) << missing.err;
 }
