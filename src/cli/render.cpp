@@ -180,6 +180,11 @@ void run(const RenderArgs& a) {
   ProgressiveResult r = renderProgressive(renderer, po, progress, write);
   if (tty) std::cerr << "\n";
   FilmTotals t = renderer.totals();
+  // Rates of this run only: a resumed film also holds the earlier run's samples and steps
+  // (this run's steps are taken as its share of the samples).
+  const double share = r.spp > 0 ? double(r.spp - std::min(r.spp, firstSample)) / double(r.spp) : 0.0;
+  t.samples = uint64_t(double(t.samples) * share + 0.5);
+  t.steps *= share;
   double sps = r.seconds > 0 ? double(t.samples) / r.seconds : 0.0;
   if (!a.quiet || !tty)
     std::cerr << fmt::format("ember: {} spp in {:.2f}s ({:.3g} Msamples/s, {:.3g} Gsteps/s){} -> {}\n", r.spp, r.seconds,
