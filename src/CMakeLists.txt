@@ -12,6 +12,7 @@ add_library(ember_core STATIC
   light/environment_light.cpp
   render/renderer.cpp
   render/progressive.cpp
+  io/atomic_file.cpp
   io/exr.cpp
   io/film_state.cpp
   analysis/image_metrics.cpp

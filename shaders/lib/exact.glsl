@@ -58,10 +58,11 @@ float poly_depth(CellPoly p, float u) {
   return p.len * u * (p.c[0].x + u * (p.c[1].x / 2.0 + u * (p.c[2].x / 3.0 + u * p.c[3].x / 4.0)));
 }
 
-// The end of the sub-piece that starts at ux: depth(uy) - depth(ux) ~ EMBER_EXACT_SUB_DEPTH, or 1.
-float exact_sub_end(CellPoly p, float ux, float depth_x) {
+// The end of the sub-piece that starts at ux: depth(uy) - depth(ux) ~ EMBER_EXACT_SUB_DEPTH,
+// or 1 when the rest of the piece (depth_end = depth(1)) is no deeper than that.
+float exact_sub_end(CellPoly p, float ux, float depth_x, float depth_end) {
   const float target = EMBER_EXACT_SUB_DEPTH;
-  if (poly_depth(p, 1.0) - depth_x <= 1.05 * target) return 1.0;
+  if (depth_end - depth_x <= 1.05 * target) return 1.0;
   float lo = ux, hi = 1.0;  // depth(lo) - depth_x <= target < depth(hi) - depth_x
   float sigma = max(poly_value(p, ux).x, 0.0) * p.len;
   float u = sigma > 0.0 ? min(ux + target / sigma, 0.5 * (ux + 1.0)) : 0.5 * (ux + 1.0);
@@ -91,9 +92,10 @@ void exact_piece(CellValues c, vec3 o, vec3 d, float a, float e, inout dvec3 L, 
     return;
   }
   CellPoly p = cell_poly(c, o, d, a, e);
+  const float depth_end = poly_depth(p, 1.0);
   float ux = 0.0, depth_x = 0.0;
   for (int guard = 0; guard < 4096 && ux < 1.0 && T >= EMBER_EXACT_T_MIN; ++guard) {
-    float uy = exact_sub_end(p, ux, depth_x);
+    float uy = exact_sub_end(p, ux, depth_x, depth_end);
     float h = uy - ux, m = 0.5 * (ux + uy), r = 0.5 * h * EMBER_GAUSS3_NODE;
     float depth_y = poly_depth(p, uy);
     vec3 f0 = poly_value(p, m - r).yzw * exp(-(poly_depth(p, m - r) - depth_x));

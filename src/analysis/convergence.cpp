@@ -2,7 +2,6 @@
 
 #include <chrono>
 #include <cmath>
-#include <fstream>
 #include <map>
 
 #include <fmt/format.h>
@@ -66,21 +65,17 @@ void writeConvergenceCsv(const std::filesystem::path& path, const std::vector<Co
                          const std::vector<Checkpoint>& checkpoints) {
   std::map<std::string, const ConvergenceConfig*> byLabel;
   for (auto& c : configs) byLabel[c.label] = &c;
-  std::filesystem::path tmp = path.string() + ".tmp";
-  {
-    std::ofstream f(tmp);
-    f << "config,technique,estimator,combined_weight,storage,filter,max_depth,repeat,seed,spp,seconds,rmse,relmse,mean,"
-         "reference_mean\n";
-    for (const Checkpoint& p : checkpoints) {
-      const ConvergenceConfig& c = *byLabel.at(p.label);
-      f << fmt::format("{},{},{},{},{},{},{},{},{},{},{:.6g},{:.6g},{:.6g},{:.8g},{:.8g}\n", c.label,
+  std::string f =
+      "config,technique,estimator,combined_weight,storage,filter,max_depth,repeat,seed,spp,seconds,rmse,relmse,mean,"
+      "reference_mean\n";
+  for (const Checkpoint& p : checkpoints) {
+    const ConvergenceConfig& c = *byLabel.at(p.label);
+    f += fmt::format("{},{},{},{},{},{},{},{},{},{},{:.6g},{:.6g},{:.6g},{:.8g},{:.8g}\n", c.label,
                        techniqueName(c.technique), estimatorName(c.estimator), combinedWeightName(c.combinedWeight),
                        storageName(c.storage), filterName(c.filter), c.maxDepth, p.repeat, p.seed, p.spp, p.seconds,
-                       p.metrics.rmse, p.metrics.relMse, p.metrics.meanA, p.metrics.meanB);
-    }
-    if (!f) throw OutputError(path.string() + ": cannot write");
+                     p.metrics.rmse, p.metrics.relMse, p.metrics.meanA, p.metrics.meanB);
   }
-  std::filesystem::rename(tmp, path);
+  writeFileAtomically(path, f);
 }
 
 namespace {

@@ -34,6 +34,14 @@ std::vector<Study1dProfile> study1dProfiles() {
   return p;
 }
 
+std::vector<Study1dEstimator> study1dEstimators() {
+  return {{EMBER_ESTIMATOR_POINT, 0, "point"},
+          {EMBER_ESTIMATOR_LINE, 0, "line"},
+          {EMBER_ESTIMATOR_COMBINED, EMBER_WEIGHT_MAJORANT, "combined-majorant"},
+          {EMBER_ESTIMATOR_COMBINED, EMBER_WEIGHT_LOCAL, "combined-local"},
+          {EMBER_ESTIMATOR_COMBINED, EMBER_WEIGHT_RESIDUAL, "combined-residual"}};
+}
+
 double exactRadiance1d(const std::vector<float>& sigmaT, const std::vector<float>& emission, double h) {
   double L = 0, T = 1;
   for (size_t i = 0; i < sigmaT.size(); ++i) {

@@ -22,6 +22,13 @@ struct Study1dProfile {
 // The three volumes (documented in docs/results.md and in study_1d.cpp).
 std::vector<Study1dProfile> study1dProfiles();
 
+// The estimators the study compares: point, line, and combined with each weight.
+struct Study1dEstimator {
+  uint32_t estimator, combinedWeight;
+  const char* name;
+};
+std::vector<Study1dEstimator> study1dEstimators();
+
 struct Study1dPoint {
   std::string profile;
   uint32_t estimator = 0, combinedWeight = 0;

@@ -7,7 +7,6 @@
 
 #include <chrono>
 #include <cstdlib>
-#include <fstream>
 #include <iostream>
 #include <map>
 #include <memory>
@@ -52,17 +51,6 @@ std::vector<uint32_t> parseList(const std::string& flag, const std::string& list
   return v;
 }
 
-uint32_t parseStorage(const std::string& where, const std::string& v) {
-  if (v == "float") return EMBER_STORAGE_FLOAT;
-  if (v == "u16") return EMBER_STORAGE_U16;
-  if (v == "u8") return EMBER_STORAGE_U8;
-  throw InputError(fmt::format("{} {}: must be float, u16 or u8", where, v));
-}
-uint32_t parseFilter(const std::string& where, const std::string& v) {
-  if (v == "trilinear") return EMBER_FILTER_TRILINEAR;
-  if (v == "nearest") return EMBER_FILTER_NEAREST;
-  throw InputError(fmt::format("{} {}: must be trilinear or nearest", where, v));
-}
 uint32_t parseDepth(const std::string& where, const std::string& v) {
   char* end = nullptr;
   long d = std::strtol(v.c_str(), &end, 10);
@@ -210,21 +198,16 @@ void run(const ConvergeArgs& a) {
   }
 
   std::string table = convergenceSummary(configs, all, baseline, a.targetRelMse);
-  {
-    std::filesystem::path p = dir / "summary.md", tmp = p.string() + ".tmp";
-    std::ofstream f(tmp);
-    f << "# Convergence of " << scene.path.filename().string() << "\n\n"
-      << fmt::format("{}x{}, {} s per configuration and repeat, {} repeats (seeds {}..{}), device {}.\n", scene.width,
-                     scene.height, a.budget, a.repeats, opt.baseSeed, opt.baseSeed + a.repeats - 1, ctx.deviceName())
-      << (a.reference.empty() ? fmt::format("Reference: reference.exr, {} spp.\n\n", a.referenceSpp)
-                              : fmt::format("Reference: {}.\n\n", a.reference))
-      << "Values at the end of the budget, means over repeats. The error of a knob is measured against the "
-         "float/trilinear/deep reference, so its bias shows as a floor.\n\n"
-      << table;
-    if (!f) throw OutputError(p.string() + ": cannot write");
-    f.close();
-    std::filesystem::rename(tmp, p);
-  }
+  writeFileAtomically(
+      dir / "summary.md",
+      "# Convergence of " + scene.path.filename().string() + "\n\n" +
+          fmt::format("{}x{}, {} s per configuration and repeat, {} repeats (seeds {}..{}), device {}.\n", scene.width,
+                      scene.height, a.budget, a.repeats, opt.baseSeed, opt.baseSeed + a.repeats - 1, ctx.deviceName()) +
+          (a.reference.empty() ? fmt::format("Reference: reference.exr, {} spp.\n\n", a.referenceSpp)
+                               : fmt::format("Reference: {}.\n\n", a.reference)) +
+          "Values at the end of the budget, means over repeats. The error of a knob is measured against the "
+          "float/trilinear/deep reference, so its bias shows as a floor.\n\n" +
+          table);
   std::cout << table;
 
   if (!a.noPlots) runPlotScript("plot_convergence.py", {dir.string(), "--baseline", baseline}, dir / "convergence.csv");

@@ -208,13 +208,7 @@ void run(const RenderArgs& a) {
                         {"device", ctx.deviceName()},
                         {"driver", ctx.driverInfo()},
                         {"interrupted", r.stopped}};
-    std::filesystem::path sj = a.statsJson, tmp = sj.string() + ".tmp";
-    {
-      std::ofstream f(tmp);
-      f << j.dump(2) << "\n";
-      if (!f) throw OutputError(sj.string() + ": cannot write stats");
-    }
-    std::filesystem::rename(tmp, sj);
+    writeFileAtomically(a.statsJson, j.dump(2) + "\n");
   }
   if (r.stopped) gExitCode = 130;
 }

@@ -5,7 +5,6 @@
 
 #include <cmath>
 #include <cstdlib>
-#include <fstream>
 #include <iostream>
 #include <memory>
 
@@ -32,32 +31,23 @@ void run(const StudyArgs& a) {
   vkx::ContextOptions co;
   co.device = a.device;
   vkx::Context ctx(co);
-  struct Est { uint32_t estimator, weight; const char* name; };
-  const Est estimators[] = {{EMBER_ESTIMATOR_POINT, 0, "point"},
-                            {EMBER_ESTIMATOR_LINE, 0, "line"},
-                            {EMBER_ESTIMATOR_COMBINED, EMBER_WEIGHT_MAJORANT, "combined-majorant"},
-                            {EMBER_ESTIMATOR_COMBINED, EMBER_WEIGHT_LOCAL, "combined-local"},
-                            {EMBER_ESTIMATOR_COMBINED, EMBER_WEIGHT_RESIDUAL, "combined-residual"}};
-  std::filesystem::path csv = dir / "study_1d.csv", tmp = csv.string() + ".tmp";
-  std::ofstream f(tmp);
-  f << "profile,estimator,transmittance,density_scale,emission_scale,exact,mean,std_error,rmse,estimates,samples\n";
+  std::string f = "profile,estimator,transmittance,density_scale,emission_scale,exact,mean,std_error,rmse,estimates,samples\n";
   uint32_t seed = 1;
   for (const Study1dProfile& p : study1dProfiles()) {
     for (uint32_t k = 0; k < a.points; ++k) {
       // log-spaced transmittance from 0.99 down to 1e-6
       double T = std::exp(std::log(0.99) + (std::log(1e-6) - std::log(0.99)) * k / (a.points - 1));
-      for (const Est& e : estimators) {
-        Study1dPoint r = runStudy1d(ctx, p, T, e.estimator, e.weight, a.samples, a.side, seed++);
-        f << fmt::format("{},{},{:.6g},{:.6g},{:.6g},{:.9g},{:.9g},{:.6g},{:.6g},{},{}\n", p.name, e.name, T,
+      for (const Study1dEstimator& e : study1dEstimators()) {
+        Study1dPoint r = runStudy1d(ctx, p, T, e.estimator, e.combinedWeight, a.samples, a.side, seed++);
+        f += fmt::format("{},{},{:.6g},{:.6g},{:.6g},{:.9g},{:.9g},{:.6g},{:.6g},{},{}\n", p.name, e.name, T,
                          r.densityScale, r.emissionScale, r.exact, r.mean, r.stdError, r.rmse, r.estimates, r.samples);
         std::cerr << fmt::format("ember: {:<12} T {:<10.3g} {:<18} mean {:.5f} +- {:.5f}  RMSE {:.4g}\n", p.name, T, e.name,
                                  r.mean, r.stdError, r.rmse);
       }
     }
   }
-  f.close();
-  if (!f) throw OutputError(csv.string() + ": cannot write");
-  std::filesystem::rename(tmp, csv);
+  const std::filesystem::path csv = dir / "study_1d.csv";
+  writeFileAtomically(csv, f);
   if (!a.noPlots) runPlotScript("plot_study_1d.py", {dir.string()}, csv);
 }
 

@@ -2,7 +2,6 @@
 
 #include <fmt/format.h>
 #include <OpenImageIO/imageio.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
@@ -12,15 +11,9 @@
 namespace ember {
 namespace {
 
-std::filesystem::path tempPathFor(const std::filesystem::path& target) {
-  // Same folder (rename is atomic only within a filesystem), same extension (OIIO picks the format by it).
-  std::string name = fmt::format(".{}.tmp-{}{}", target.stem().string(), ::getpid(), target.extension().string());
-  return target.parent_path() / name;
-}
-
 void writeAtomically(const std::filesystem::path& path, const OIIO::ImageSpec& spec, const void* pixels,
                      OIIO::TypeDesc type) {
-  std::filesystem::path tmp = tempPathFor(path);
+  std::filesystem::path tmp = temporaryPathFor(path);
   auto out = OIIO::ImageOutput::create(path.string());
   if (!out) throw OutputError(fmt::format("{}: cannot write this image format ({})", path.string(), OIIO::geterror()));
   if (!out->open(tmp.string(), spec)) {
@@ -36,12 +29,7 @@ void writeAtomically(const std::filesystem::path& path, const OIIO::ImageSpec& s
     std::filesystem::remove(tmp, ec);
     throw OutputError(fmt::format("{}: write failed ({})", path.string(), err));
   }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::filesystem::remove(tmp, ec);
-    throw OutputError(fmt::format("{}: cannot replace the file ({})", path.string(), ec.message()));
-  }
+  replaceWith(tmp, path);
 }
 
 }  // namespace

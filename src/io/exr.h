@@ -8,16 +8,13 @@
 #include <string>
 #include <variant>
 
+#include "io/atomic_file.h"
 #include "render/image.h"
 
 namespace ember {
 
 using AttributeValue = std::variant<int, float, std::string>;
 using Attributes = std::map<std::string, AttributeValue>;
-
-struct OutputError : std::runtime_error {
-  using std::runtime_error::runtime_error;
-};
 
 // Channels R, G, B (and stderr.R/G/B when `withError` and the image has them).
 void writeExr(const std::filesystem::path& path, const Image& image, const Attributes& attributes, bool withError);

@@ -5,7 +5,7 @@
 #include <cstring>
 #include <fstream>
 
-#include "io/exr.h"
+#include "io/atomic_file.h"
 #include "scene/scene.h"
 
 namespace ember {
@@ -17,21 +17,12 @@ constexpr char kMagic[8] = {'E', 'M', 'B', 'F', 'I', 'L', 'M', '1'};
 std::filesystem::path filmStatePath(const std::filesystem::path& image) { return image.string() + ".film"; }
 
 void writeFilmState(const std::filesystem::path& path, const FilmState& s) {
-  std::filesystem::path tmp = path.string() + ".tmp";
-  {
-    std::ofstream f(tmp, std::ios::binary);
-    uint32_t header[4] = {s.width, s.height, s.spp, uint32_t(s.settings.size())};
-    f.write(kMagic, sizeof(kMagic));
-    f.write(reinterpret_cast<const char*>(header), sizeof(header));
-    f.write(s.settings.data(), std::streamsize(s.settings.size()));
-    f.write(reinterpret_cast<const char*>(s.pixels.data()), std::streamsize(s.pixels.size() * sizeof(gpu::FilmPixel)));
-    if (!f) {
-      std::error_code ec;
-      std::filesystem::remove(tmp, ec);
-      throw OutputError(path.string() + ": cannot write the film state");
-    }
-  }
-  std::filesystem::rename(tmp, path);
+  uint32_t header[4] = {s.width, s.height, s.spp, uint32_t(s.settings.size())};
+  std::string bytes(kMagic, sizeof(kMagic));
+  bytes.append(reinterpret_cast<const char*>(header), sizeof(header));
+  bytes += s.settings;
+  bytes.append(reinterpret_cast<const char*>(s.pixels.data()), s.pixels.size() * sizeof(gpu::FilmPixel));
+  writeFileAtomically(path, bytes);
 }
 
 FilmState readFilmState(const std::filesystem::path& path) {

@@ -96,10 +96,10 @@ Renderer::Renderer(const vkx::Context& ctx, const BrickGrid& grid, const RenderS
   passes_ = std::make_unique<vkx::ComputePasses>(ctx, b);
 }
 
-// One pass over every path of the wave (or, once compacted, over the live
-// paths only), then a barrier before the next.
-void Renderer::runPass(vk::CommandBuffer cb, const char* pass, uint32_t sampleIndex) {
-  if (listed_) passes_->dispatchIndirect(cb, pass, spec_, {sampleIndex, pixelCount_, 1u}, pathList_, 0);
+// One pass over every path of the wave, or with `listed` over the live paths
+// that compactPaths listed, then a barrier before the next.
+void Renderer::runPass(vk::CommandBuffer cb, const char* pass, uint32_t sampleIndex, bool listed) {
+  if (listed) passes_->dispatchIndirect(cb, pass, spec_, {sampleIndex, pixelCount_, 1u}, pathList_, 0);
   else passes_->dispatch(cb, pass, spec_, {sampleIndex, pixelCount_, 0u}, pixelCount_);
   vkx::ComputePasses::shaderBarrier(cb);
 }
@@ -113,14 +113,15 @@ void Renderer::compactPaths(vk::CommandBuffer cb) {
   vkx::ComputePasses::shaderBarrier(cb);
   passes_->dispatch(cb, "size_path_list", spec_, {0, pixelCount_, 0u}, 1);
   vkx::ComputePasses::indirectBarrier(cb);
-  listed_ = true;
 }
 
-void Renderer::generateCameraRays(vk::CommandBuffer cb, uint32_t s) { runPass(cb, "generate_camera_rays", s); }
-void Renderer::trackSegments(vk::CommandBuffer cb, uint32_t s) { runPass(cb, "track_segments", s); }
-void Renderer::integrateNextEvents(vk::CommandBuffer cb, uint32_t s) { runPass(cb, "integrate_next_events", s); }
-void Renderer::scatter(vk::CommandBuffer cb, uint32_t s) { runPass(cb, "scatter", s); }
-void Renderer::accumulateFilm(vk::CommandBuffer cb, uint32_t s) { runPass(cb, "accumulate_film", s); }
+void Renderer::generateCameraRays(vk::CommandBuffer cb, uint32_t s) { runPass(cb, "generate_camera_rays", s, false); }
+void Renderer::trackSegments(vk::CommandBuffer cb, uint32_t s, bool listed) { runPass(cb, "track_segments", s, listed); }
+void Renderer::integrateNextEvents(vk::CommandBuffer cb, uint32_t s, bool listed) {
+  runPass(cb, "integrate_next_events", s, listed);
+}
+void Renderer::scatter(vk::CommandBuffer cb, uint32_t s, bool listed) { runPass(cb, "scatter", s, listed); }
+void Renderer::accumulateFilm(vk::CommandBuffer cb, uint32_t s) { runPass(cb, "accumulate_film", s, false); }
 
 // The pass order of one wave; a reader finds the algorithm here. A scene
 // without scattering runs one segment per path and no scatter pass.
@@ -129,21 +130,23 @@ void Renderer::renderSamples(uint32_t firstSample, uint32_t count) {
   ctx_.submitAndWait([&](vk::CommandBuffer cb) {
     for (uint32_t s = firstSample; s < firstSample + count; ++s) {
       if (settings_.megakernel) {
-        runPass(cb, "render_paths", s);  // the same stages fused, path state in registers
+        runPass(cb, "render_paths", s, false);  // the same stages fused, path state in registers
         continue;
       }
-      listed_ = false;
       generateCameraRays(cb, s);
+      bool listed = false;  // the per-path passes run over the live-path list once it exists
       for (uint32_t depth = 0; depth <= bounces; ++depth) {
-        trackSegments(cb, s);
+        trackSegments(cb, s, listed);
         if (depth == bounces) break;
-        if (settings_.compactPaths) compactPaths(cb);  // most paths end here (escape); RR ends a few in scatter
+        if (settings_.compactPaths) {
+          compactPaths(cb);  // most paths end here (escape); RR ends a few in scatter
+          listed = true;
+        }
         if (settings_.technique != EMBER_TECHNIQUE_PT && settings_.technique != EMBER_TECHNIQUE_FNEE_CONNECTED)
-          integrateNextEvents(cb, s);
-        scatter(cb, s);
+          integrateNextEvents(cb, s, listed);
+        scatter(cb, s, listed);
       }
-      listed_ = false;  // the film pass reads every pixel
-      accumulateFilm(cb, s);
+      accumulateFilm(cb, s);  // over every pixel
     }
     vkx::ComputePasses::hostBarrier(cb);
   });

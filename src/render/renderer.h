@@ -65,12 +65,12 @@ class Renderer {
   double pipelineSeconds() const { return passes_->pipelineSeconds(); }
 
  private:
-  void runPass(vk::CommandBuffer cb, const char* pass, uint32_t sampleIndex);
+  void runPass(vk::CommandBuffer cb, const char* pass, uint32_t sampleIndex, bool listed);
   void compactPaths(vk::CommandBuffer cb);
   void generateCameraRays(vk::CommandBuffer cb, uint32_t sampleIndex);
-  void trackSegments(vk::CommandBuffer cb, uint32_t sampleIndex);
-  void integrateNextEvents(vk::CommandBuffer cb, uint32_t sampleIndex);
-  void scatter(vk::CommandBuffer cb, uint32_t sampleIndex);
+  void trackSegments(vk::CommandBuffer cb, uint32_t sampleIndex, bool listed);
+  void integrateNextEvents(vk::CommandBuffer cb, uint32_t sampleIndex, bool listed);
+  void scatter(vk::CommandBuffer cb, uint32_t sampleIndex, bool listed);
   void accumulateFilm(vk::CommandBuffer cb, uint32_t sampleIndex);
 
   const vkx::Context& ctx_;
@@ -78,7 +78,6 @@ class Renderer {
   vkx::SpecConstants spec_;
   uint32_t pixelCount_;
   vkx::Buffer frame_, headers_, voxels_, paths_, film_, counters_, emission_, environmentTexels_, environmentRows_, pathList_;
-  bool listed_ = false;  // the per-path passes now read the live-path list
   std::unique_ptr<vkx::ComputePasses> passes_;
 };
 

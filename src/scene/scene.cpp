@@ -139,6 +139,19 @@ uint32_t parseTechnique(const std::string& where, const std::string& v) {
   throw InputError(fmt::format("{} = \"{}\", must be one of pt, nee, nee-rr, fnee, fnee-connected", where, v));
 }
 
+uint32_t parseFilter(const std::string& where, const std::string& v) {
+  if (v == "trilinear") return EMBER_FILTER_TRILINEAR;
+  if (v == "nearest") return EMBER_FILTER_NEAREST;
+  throw InputError(fmt::format("{} = \"{}\", must be one of trilinear, nearest", where, v));
+}
+
+uint32_t parseStorage(const std::string& where, const std::string& v) {
+  if (v == "float") return EMBER_STORAGE_FLOAT;
+  if (v == "u16") return EMBER_STORAGE_U16;
+  if (v == "u8") return EMBER_STORAGE_U8;
+  throw InputError(fmt::format("{} = \"{}\", must be one of float, u16, u8", where, v));
+}
+
 const char* techniqueName(uint32_t t) {
   switch (t) {
     case EMBER_TECHNIQUE_PT: return "pt";
@@ -284,15 +297,8 @@ Scene loadScene(const std::filesystem::path& path) {
       }
       if (em.grid.empty()) e.fail("volume.emission grid name is empty");
     }
-    std::string filter = v.string("filter", "trilinear");
-    if (filter == "trilinear") vol.filter = EMBER_FILTER_TRILINEAR;
-    else if (filter == "nearest") vol.filter = EMBER_FILTER_NEAREST;
-    else v.fail(fmt::format("volume.filter = \"{}\", must be one of trilinear, nearest", filter));
-    std::string storage = v.string("storage", "float");
-    if (storage == "float") vol.storage = EMBER_STORAGE_FLOAT;
-    else if (storage == "u16") vol.storage = EMBER_STORAGE_U16;
-    else if (storage == "u8") vol.storage = EMBER_STORAGE_U8;
-    else v.fail(fmt::format("volume.storage = \"{}\", must be one of float, u16, u8", storage));
+    vol.filter = v.enumeration("filter", vol.filter, parseFilter);
+    vol.storage = v.enumeration("storage", vol.storage, parseStorage);
     if (v.has("transform")) {
       Reader t = v.object("transform");
       glm::vec3 s = t.vec3("scale", glm::vec3(1), 1e-9, 1e9);

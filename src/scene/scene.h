@@ -87,6 +87,8 @@ void checkSpp(const std::string& where, int64_t spp);
 uint32_t parseEstimator(const std::string& where, const std::string& value);
 uint32_t parseCombinedWeight(const std::string& where, const std::string& value);
 uint32_t parseTechnique(const std::string& where, const std::string& value);
+uint32_t parseFilter(const std::string& where, const std::string& value);
+uint32_t parseStorage(const std::string& where, const std::string& value);
 const char* techniqueName(uint32_t technique);
 const char* estimatorName(uint32_t estimator);
 const char* combinedWeightName(uint32_t weight);

@@ -2,14 +2,13 @@
 
 #include <fmt/format.h>
 
-#include <unistd.h>
-
 #include <cstdlib>
 #include <fstream>
 #include <iostream>
 #include <iterator>
 #include <vector>
 
+#include "io/atomic_file.h"
 #include "vk/shader_library.h"
 
 namespace ember::vkx {
@@ -51,13 +50,8 @@ PipelineCache::~PipelineCache() {
   try {
     std::vector<uint8_t> data = cache_.getData();
     std::filesystem::create_directories(path_.parent_path());
-    std::filesystem::path tmp = path_.string() + fmt::format(".{}.tmp", ::getpid());
-    {
-      std::ofstream f(tmp, std::ios::binary);
-      f.write(reinterpret_cast<const char*>(data.data()), std::streamsize(data.size()));
-      if (!f) throw std::runtime_error("write failed");
-    }
-    std::filesystem::rename(tmp, path_);  // atomic: concurrent runs never see a half file
+    // Atomic: concurrent runs never see a half-written file.
+    writeFileAtomically(path_, std::string_view(reinterpret_cast<const char*>(data.data()), data.size()));
   } catch (const std::exception& e) {
     std::cerr << fmt::format("ember: warning: cannot save the pipeline cache {} ({})\n", path_.string(), e.what());
   }

@@ -8,6 +8,7 @@
 
 #include <glm/gtc/matrix_transform.hpp>
 
+#include "support/chi_square.h"
 #include "support/gpu_fixture.h"
 #include "support/probe.h"
 #include "volume/brick_grid.h"
@@ -98,22 +99,11 @@ TEST_F(GpuTest, EmissionBricksFollowTheirWeights) {
     ASSERT_TRUE(expected.count(b)) << "drew brick " << b << " outside the distribution";
     observed[b] += 1;
   }
-  double chi2 = 0, pooledE = 0, pooledO = 0;
-  int dof = -1;
-  for (auto& [b, e] : expected) {
-    if (e < 5) {
-      pooledE += e;
-      pooledO += observed[b];
-      continue;
-    }
-    chi2 += (observed[b] - e) * (observed[b] - e) / e;
-    ++dof;
+  std::vector<double> o, e;
+  for (auto& [b, count] : expected) {
+    e.push_back(count);
+    o.push_back(observed[b]);
   }
-  if (pooledE > 0) {
-    chi2 += (pooledO - pooledE) * (pooledO - pooledE) / pooledE;
-    ++dof;
-  }
-  // Wilson-Hilferty upper quantile at alpha = 1e-4 (z = 3.719).
-  double k = dof, limit = k * std::pow(1.0 - 2.0 / (9.0 * k) + 3.719 * std::sqrt(2.0 / (9.0 * k)), 3.0);
-  EXPECT_LT(chi2, limit) << dof << " degrees of freedom";
+  test::ChiSquare c = test::chiSquare(o, e);
+  EXPECT_TRUE(c.passes()) << c.statistic << " against " << c.limit << " at " << c.degreesOfFreedom << " degrees of freedom";
 }

@@ -6,6 +6,7 @@
 #include <random>
 #include <vector>
 
+#include "support/chi_square.h"
 #include "support/gpu_fixture.h"
 #include "support/probe.h"
 #include "support/sky_map.h"
@@ -53,29 +54,16 @@ TEST_F(GpuTest, EnvironmentSamplesFollowTexelProbabilities) {
     if (!close(p.radiance.x, env->pdf(w)) || !close(p.radiance.x, p.radiance.y)) ++pdfMismatch;
   }
   EXPECT_LT(pdfMismatch, n / 1000) << "samples whose densities disagree";
-  double chi2 = 0, pooledE = 0, pooledO = 0;
-  int dof = -1;
+  std::vector<double> expected(kWidth * kHeight);
   for (uint32_t y = 0; y < kHeight; ++y)
     for (uint32_t x = 0; x < kWidth; ++x) {
-      double e = env->texelProbability(x, y) * n, o = observed[y * kWidth + x];
+      expected[y * kWidth + x] = env->texelProbability(x, y) * n;
       if (y == test::kSkyBlackRow) {
-        EXPECT_EQ(o, 0.0) << "drew a black texel";
+        EXPECT_EQ(observed[y * kWidth + x], 0.0) << "drew a black texel";
       }
-      if (e < 5) {
-        pooledE += e;
-        pooledO += o;
-        continue;
-      }
-      chi2 += (o - e) * (o - e) / e;
-      ++dof;
     }
-  if (pooledE > 0) {
-    chi2 += (pooledO - pooledE) * (pooledO - pooledE) / pooledE;
-    ++dof;
-  }
-  // Wilson-Hilferty upper quantile at alpha = 1e-4 (z = 3.719).
-  double k = dof, limit = k * std::pow(1.0 - 2.0 / (9.0 * k) + 3.719 * std::sqrt(2.0 / (9.0 * k)), 3.0);
-  EXPECT_LT(chi2, limit) << dof << " degrees of freedom";
+  test::ChiSquare c = test::chiSquare(observed, expected);
+  EXPECT_TRUE(c.passes()) << c.statistic << " against " << c.limit << " at " << c.degreesOfFreedom << " degrees of freedom";
 }
 
 // Monte Carlo over uniform directions: the mean of 4 pi p(w) must lie within 4

@@ -56,7 +56,8 @@ void expectAllEstimators(const BrickGrid& grid, float distance, float height, do
     double m = std::accumulate(means.begin(), means.end(), 0.0) / 16, var = 0;
     for (double x : means) var += (x - m) * (x - m);
     double se = std::sqrt(var / 15 / 16);
-    EXPECT_NEAR(m, exact, 4 * se + 1e-6 * exact) << what << ", estimator " << e << ", standard error " << se;
+    // + 16 float32 roundings of the value: a homogeneous box makes some estimators exact per sample.
+    EXPECT_NEAR(m, exact, 4 * se + 16.0 * std::ldexp(1.0, -24) * exact) << what << ", estimator " << e << ", standard error " << se;
   }
 }
 

@@ -20,23 +20,19 @@ TEST(Study1d, ExactRadianceIsClosedForm) {
 }
 
 TEST_F(GpuTest, Study1dEstimatorsAreUnbiasedAtEveryDensityScale) {
-  struct Est { uint32_t estimator, weight; const char* name; };
-  const Est estimators[] = {{EMBER_ESTIMATOR_POINT, 0, "point"},
-                            {EMBER_ESTIMATOR_LINE, 0, "line"},
-                            {EMBER_ESTIMATOR_COMBINED, EMBER_WEIGHT_MAJORANT, "combined-majorant"},
-                            {EMBER_ESTIMATOR_COMBINED, EMBER_WEIGHT_LOCAL, "combined-local"},
-                            {EMBER_ESTIMATOR_COMBINED, EMBER_WEIGHT_RESIDUAL, "combined-residual"}};
   uint32_t seed = 500;
   for (const Study1dProfile& p : study1dProfiles())
     for (double T : {0.99, 0.05, 1e-3, 1e-6})
-      for (const Est& e : estimators) {
-        Study1dPoint r = runStudy1d(test::gpuContext(), p, T, e.estimator, e.weight, 32, 32, seed++);
+      for (const Study1dEstimator& e : study1dEstimators()) {
+        Study1dPoint r = runStudy1d(test::gpuContext(), p, T, e.estimator, e.combinedWeight, 32, 32, seed++);
         EXPECT_NEAR(r.exact, 1.0, 1e-5) << p.name << " T " << T;
         EXPECT_TRUE(std::isfinite(r.mean)) << p.name << " T " << T << " " << e.name;
-        // + 1e-5: in the densest volumes a path escapes with probability T per
-        // sample (~0.03 escapes in 32768 samples at T = 1e-6), so the sample
-        // standard error can miss that +-T term entirely; and float32 rounding.
-        EXPECT_NEAR(r.mean, r.exact, 4.0 * r.stdError + 1e-5)
+        // + T: a path escapes with probability T per sample (0.03 escapes in
+        // 32768 samples at T = 1e-6), which shifts an estimate by up to T of its
+        // value and which the sample standard error misses when no escape was
+        // drawn; + 16 float32 roundings of the value.
+        double tol = 4.0 * r.stdError + (T + 16.0 * std::ldexp(1.0, -24)) * r.exact;
+        EXPECT_NEAR(r.mean, r.exact, tol)
             << p.name << " T " << T << " " << e.name << ", standard error " << r.stdError;
       }
 }
