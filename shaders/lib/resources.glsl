@@ -36,8 +36,8 @@ layout(set = 0, binding = EMBER_BINDING_ENVIRONMENT_ROWS, scalar) readonly buffe
 layout(set = 0, binding = EMBER_BINDING_PATH_LIST, scalar) buffer PathList { PathListHeader path_list_header; uint path_list[]; };
 
 layout(push_constant, scalar) uniform PushConstants {
-  uint sample_index;       // sample index of this wave (one sample per pixel)
-  uint pixel_count;
+  uint sample_index;       // first sample index of this wave
+  uint path_count;         // path slots of this wave: pixels x samples per pixel in the wave (slot = pixel + k * pixels)
   uint compacted;          // 1: per-path passes run over path_list (indirect dispatch), 0: over every path slot
 } pc;
 
@@ -52,6 +52,8 @@ bool has_environment_map() {
   return (SPEC_EFFECTS & EMBER_EFFECT_ENVIRONMENT_MAP) != 0u && frame.environment.size.x != 0u;
 }
 
+uint film_pixel_count() { return frame.film_size.x * frame.film_size.y; }
+
 // The path slot of this invocation in a per-path pass, or false when it has none.
 bool path_slot(out uint i) {
   uint slot = gl_GlobalInvocationID.x;
@@ -61,7 +63,7 @@ bool path_slot(out uint i) {
     return true;
   }
   i = slot;
-  return slot < pc.pixel_count;
+  return slot < pc.path_count;
 }
 
 #endif

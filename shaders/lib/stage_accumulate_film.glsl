@@ -3,13 +3,13 @@
 #define EMBER_STAGE_ACCUMULATE_FILM_GLSL
 #include "lib/resources.glsl"
 
-void accumulate_film_path(PathState p) {
+// Adds one finished path to its pixel's sums `f` (a non-finite one is counted instead).
+void accumulate_film_path(inout FilmPixel f, PathState p) {
   vec3 L = p.radiance;
   if (any(isnan(L)) || any(isinf(L))) {
     atomicAdd(counters[0], 1u);
     return;
   }
-  FilmPixel f = film[p.pixel];
   for (int c = 0; c < 3; ++c) {
     double v = double(L[c]);
     f.sum[c] += v;
@@ -17,7 +17,6 @@ void accumulate_film_path(PathState p) {
   }
   f.steps += double(p.steps);
   f.samples += 1.0lf;
-  film[p.pixel] = f;
 }
 
 #endif

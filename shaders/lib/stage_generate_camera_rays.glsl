@@ -8,6 +8,7 @@ PathState generate_camera_ray(uint pixel, uint sample_index) {
   uint x = pixel % size.x, y = pixel / size.x;
   Rng rng = rng_make(pixel, sample_index, frame.seed, 0u);
   float jx = rng_next(rng), jy = rng_next(rng);
+  if (frame.pixel_jitter == 0u) jx = jy = 0.5;
   float sx = 2.0 * (float(x) + jx) / float(size.x) - 1.0;  // -1 left .. +1 right
   float sy = 1.0 - 2.0 * (float(y) + jy) / float(size.y);  // +1 top .. -1 bottom
   CameraParams cam = frame.camera;

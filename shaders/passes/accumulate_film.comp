@@ -1,14 +1,17 @@
 #version 460
 #extension GL_GOOGLE_include_directive : require
-// accumulate_film: adds each path's radiance to its pixel's running sums (double).
-// Reads: paths. Writes: film, counters[0] (non-finite samples, skipped).
-// One invocation per pixel; one path per pixel per wave, so no atomics on film.
+// accumulate_film: adds the wave's samples of each pixel to its running sums
+// (double), in sample order, so the sums do not depend on how many samples a
+// wave holds. Reads: paths. Writes: film, counters[0] (non-finite samples,
+// skipped). One invocation per pixel, so no atomics on film.
 #include "lib/stage_accumulate_film.glsl"
 
 layout(local_size_x = EMBER_WORKGROUP_SIZE) in;
 
 void main() {
-  uint i = gl_GlobalInvocationID.x;
-  if (i >= pc.pixel_count) return;
-  accumulate_film_path(paths[i]);
+  uint pixel = gl_GlobalInvocationID.x, pixels = film_pixel_count();
+  if (pixel >= pixels) return;
+  FilmPixel f = film[pixel];
+  for (uint slot = pixel; slot < pc.path_count; slot += pixels) accumulate_film_path(f, paths[slot]);
+  film[pixel] = f;
 }

@@ -11,7 +11,7 @@ layout(local_size_x = EMBER_WORKGROUP_SIZE) in;
 
 void main() {
   uint i = gl_GlobalInvocationID.x;
-  bool alive = i < pc.pixel_count && paths[i].alive != 0u;
+  bool alive = i < pc.path_count && paths[i].alive != 0u;
   uvec4 ballot = subgroupBallot(alive);
   uint n = subgroupBallotBitCount(ballot);
   uint base = 0u;

@@ -1,15 +1,19 @@
 #version 460
 #extension GL_GOOGLE_include_directive : require
-// generate_camera_rays: one primary ray per pixel for the wave's sample index.
-// Reads: frame.camera. Writes: paths[pixel] (origin, direction, rng dimension,
-// radiance 0, throughput 1, depth 0, alive). One invocation per pixel. Dimensions 0 and 1 of the
-// sample's random sequence are the pixel jitter (box filter).
+// generate_camera_rays: the primary rays of one wave. A wave holds `k` samples
+// of every pixel (k = path_count / pixels, more than 1 on small films so the
+// device stays busy): slot pixel + j * pixels gets sample sample_index + j.
+// Reads: frame.camera. Writes: paths[slot] (origin, direction, rng dimension,
+// radiance 0, throughput 1, depth 0, alive). One invocation per slot.
+// Dimensions 0 and 1 of the sample's random sequence are the pixel jitter (box
+// filter), drawn even without jitter so the later dimensions stay the same.
 #include "lib/stage_generate_camera_rays.glsl"
 
 layout(local_size_x = EMBER_WORKGROUP_SIZE) in;
 
 void main() {
-  uint pixel = gl_GlobalInvocationID.x;
-  if (pixel >= pc.pixel_count) return;
-  paths[pixel] = generate_camera_ray(pixel, pc.sample_index);
+  uint slot = gl_GlobalInvocationID.x;
+  if (slot >= pc.path_count) return;
+  uint pixels = film_pixel_count();
+  paths[slot] = generate_camera_ray(slot % pixels, pc.sample_index + slot / pixels);
 }

@@ -16,7 +16,7 @@ layout(local_size_x = EMBER_WORKGROUP_SIZE) in;
 
 void main() {
   uint pixel = gl_GlobalInvocationID.x;
-  if (pixel >= pc.pixel_count) return;
+  if (pixel >= pc.path_count) return;  // one sample per pixel per wave
   PathState p = generate_camera_ray(pixel, pc.sample_index);
   // Bounded: track_segments ends the path once depth reaches max_depth.
   while (true) {
@@ -27,5 +27,7 @@ void main() {
     scatter_path(p);
     if (p.alive == 0u) break;
   }
-  accumulate_film_path(p);
+  FilmPixel f = film[pixel];
+  accumulate_film_path(f, p);
+  film[pixel] = f;
 }

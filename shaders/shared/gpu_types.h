@@ -60,6 +60,7 @@ struct FrameConstants {
   float brick_world_volume; // world volume of one brick's region (8^3 index units)
   EnvironmentInfo environment;
   float emission_max;       // largest k_e of any channel in the grid: bounds what the rest of a ray can add
+  uint pixel_jitter;        // 1: primary rays jittered over the pixel (box filter); 0: through pixel centres
 };
 
 // One entry of the emission sampling distribution p_V: bricks in table order,

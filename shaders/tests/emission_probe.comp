@@ -9,7 +9,7 @@ layout(local_size_x = EMBER_WORKGROUP_SIZE) in;
 
 void main() {
   uint i = gl_GlobalInvocationID.x;
-  if (i >= pc.pixel_count) return;
+  if (i >= pc.path_count) return;
   PathState p = paths[i];
   vec3 o = (frame.grid.index_from_world * vec4(p.origin, 1.0)).xyz;
   vec3 d = (frame.grid.index_from_world * vec4(p.direction, 0.0)).xyz;

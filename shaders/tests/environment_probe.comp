@@ -10,7 +10,7 @@ layout(local_size_x = EMBER_WORKGROUP_SIZE) in;
 
 void main() {
   uint i = gl_GlobalInvocationID.x;
-  if (i >= pc.pixel_count) return;
+  if (i >= pc.path_count) return;
   PathState p = paths[i];
   Rng rng = rng_make(i, 0u, frame.seed, 0u);
   float pdf;

@@ -9,7 +9,7 @@ layout(local_size_x = EMBER_WORKGROUP_SIZE) in;
 
 void main() {
   uint i = gl_GlobalInvocationID.x;
-  if (i >= pc.pixel_count) return;
+  if (i >= pc.path_count) return;
   uint n = 0u;
   for (uint k = 0u; k < pc.sample_index; ++k) n += 1u + (k & 0u) * counters[0];
   counters[1u + i] = n;

@@ -119,8 +119,8 @@ void run(const RenderArgs& a) {
   // What a resumed render must share with the one it continues (the kernel
   // variant does not matter: every variant renders the same samples).
   const std::string resumeKey = fmt::format(
-      "scene {} | {}x{} | seed {} | estimator {} {} | technique {} | filter {} | storage {} | depth {} | albedo {} {} {} | g {}",
-      std::filesystem::absolute(scene.path).string(), rs.width, rs.height, rs.seed, estimatorName(rs.estimator),
+      "scene {} | {}x{}{} | seed {} | estimator {} {} | technique {} | filter {} | storage {} | depth {} | albedo {} {} {} | g {}",
+      std::filesystem::absolute(scene.path).string(), rs.width, rs.height, rs.pixelJitter ? "" : " centres", rs.seed, estimatorName(rs.estimator),
       combinedWeightName(rs.combinedWeight), techniqueName(rs.technique), filterName(rs.filter), storageName(grid.storage),
       rs.maxDepth, rs.albedo.x, rs.albedo.y, rs.albedo.z, rs.phaseG);
   uint32_t firstSample = 0;
@@ -152,6 +152,7 @@ void run(const RenderArgs& a) {
     if (rs.estimator == EMBER_ESTIMATOR_COMBINED) attr["ember:combined_weight"] = std::string(combinedWeightName(rs.combinedWeight));
     attr["ember:technique"] = std::string(techniqueName(rs.technique));
     attr["ember:seed"] = int(rs.seed);
+    if (!rs.pixelJitter) attr["ember:pixel_jitter"] = std::string("off");
     attr["ember:scene"] = std::filesystem::absolute(scene.path).string();
     attr["ember:device"] = ctx.deviceName();
     attr["ember:filter"] = std::string(filterName(rs.filter));

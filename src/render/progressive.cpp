@@ -33,7 +33,8 @@ ProgressiveResult renderProgressive(Renderer& renderer, const ProgressiveOptions
     double perSample = dt / n;
     double want = o.targetSubmitSeconds / std::max(perSample, 1e-6);
     if (o.timeLimit > 0.0) want = std::min(want, std::max(1.0, (o.timeLimit - renderSeconds) / std::max(perSample, 1e-9)));
-    batch = uint32_t(std::clamp(want, 1.0, 4096.0));
+    // Small films hold many samples per wave: let a submit hold several waves.
+    batch = uint32_t(std::clamp(want, 1.0, std::max(4096.0, 64.0 * renderer.samplesPerWave())));
     p.samplesDone = r.spp;
     p.seconds = renderSeconds;
     p.samplesPerSecond = renderSeconds > 0 ? pixels * r.spp / renderSeconds : 0.0;

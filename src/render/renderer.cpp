@@ -1,5 +1,6 @@
 #include "render/renderer.h"
 
+#include <algorithm>
 #include <cstddef>
 #include <cstring>
 
@@ -12,6 +13,7 @@ RenderSettings settingsFromScene(const Scene& scene, std::shared_ptr<const Envir
   rs.width = scene.width;
   rs.height = scene.height;
   rs.camera = scene.camera;
+  rs.pixelJitter = scene.pixelJitter;
   rs.estimator = scene.integrator.estimator;
   rs.combinedWeight = scene.integrator.combinedWeight;
   rs.filter = scene.volume.filter;
@@ -26,7 +28,10 @@ RenderSettings settingsFromScene(const Scene& scene, std::shared_ptr<const Envir
 }
 
 Renderer::Renderer(const vkx::Context& ctx, const BrickGrid& grid, const RenderSettings& settings)
-    : ctx_(ctx), settings_(settings), pixelCount_(settings.width * settings.height) {
+    : ctx_(ctx),
+      settings_(settings),
+      pixelCount_(settings.width * settings.height),
+      samplesPerWave_(settings.megakernel ? 1u : std::max(1u, settings.wavePaths / std::max(1u, pixelCount_))) {
   if (settings.estimator == EMBER_ESTIMATOR_EXACT && settings.scatters())
     throw std::logic_error("the exact integrator cannot render a scattering volume");
   spec_.filter = settings.filter;
@@ -57,6 +62,7 @@ Renderer::Renderer(const vkx::Context& ctx, const BrickGrid& grid, const RenderS
   fc.brick_world_volume = grid.brickWorldVolume;
   if (settings.environment) fc.environment = settings.environment->gpuInfo();
   fc.emission_max = std::max(grid.stats.maxValue[1], std::max(grid.stats.maxValue[2], grid.stats.maxValue[3]));
+  fc.pixel_jitter = settings.pixelJitter ? 1u : 0u;
 
   frame_ = ctx.createStorageBuffer(sizeof(fc), "frameConstants");
   std::memcpy(frame_.mapped, &fc, sizeof(fc));
@@ -64,7 +70,8 @@ Renderer::Renderer(const vkx::Context& ctx, const BrickGrid& grid, const RenderS
   std::memcpy(headers_.mapped, grid.headers.data(), grid.headers.size() * sizeof(gpu::BrickHeader));
   voxels_ = ctx.createStorageBuffer(grid.voxels.size() * 4, "brickVoxels");
   if (!grid.voxels.empty()) std::memcpy(voxels_.mapped, grid.voxels.data(), grid.voxels.size() * 4);
-  paths_ = ctx.createStorageBuffer(size_t(pixelCount_) * sizeof(gpu::PathState), "paths");
+  const size_t pathSlots = size_t(pixelCount_) * samplesPerWave_;
+  paths_ = ctx.createStorageBuffer(pathSlots * sizeof(gpu::PathState), "paths");
   film_ = ctx.createStorageBuffer(size_t(pixelCount_) * sizeof(gpu::FilmPixel), "film");
   counters_ = ctx.createStorageBuffer(64, "counters");
   emission_ = ctx.createStorageBuffer(grid.emission.size() * sizeof(gpu::EmissionBrick), "emissionCdf");
@@ -80,7 +87,7 @@ Renderer::Renderer(const vkx::Context& ctx, const BrickGrid& grid, const RenderS
     std::memcpy(environmentRows_.mapped, env->rowCdf.data(), env->rowCdf.size() * sizeof(float));
   }
 
-  pathList_ = ctx.createStorageBuffer(sizeof(gpu::PathListHeader) + size_t(pixelCount_) * 4, "pathList");
+  pathList_ = ctx.createStorageBuffer(sizeof(gpu::PathListHeader) + pathSlots * 4, "pathList");
 
   std::array<const vkx::Buffer*, EMBER_BINDING_COUNT> b{};
   b[EMBER_BINDING_FRAME] = &frame_;
@@ -98,55 +105,64 @@ Renderer::Renderer(const vkx::Context& ctx, const BrickGrid& grid, const RenderS
 
 // One pass over every path of the wave, or with `listed` over the live paths
 // that compactPaths listed, then a barrier before the next.
-void Renderer::runPass(vk::CommandBuffer cb, const char* pass, uint32_t sampleIndex, bool listed) {
-  if (listed) passes_->dispatchIndirect(cb, pass, spec_, {sampleIndex, pixelCount_, 1u}, pathList_, 0);
-  else passes_->dispatch(cb, pass, spec_, {sampleIndex, pixelCount_, 0u}, pixelCount_);
+void Renderer::runPass(vk::CommandBuffer cb, const char* pass, Wave w, bool listed) {
+  if (listed) passes_->dispatchIndirect(cb, pass, spec_, {w.firstSample, w.paths, 1u}, pathList_, 0);
+  else passes_->dispatch(cb, pass, spec_, {w.firstSample, w.paths, 0u}, w.paths);
   vkx::ComputePasses::shaderBarrier(cb);
 }
 
 // Lists the live paths; the per-path passes after it run over the list.
-void Renderer::compactPaths(vk::CommandBuffer cb) {
+void Renderer::compactPaths(vk::CommandBuffer cb, Wave w) {
   vkx::ComputePasses::shaderToTransferBarrier(cb);
   cb.fillBuffer(*pathList_.buffer, offsetof(gpu::PathListHeader, count), 4, 0u);
   vkx::ComputePasses::transferBarrier(cb);
-  passes_->dispatch(cb, "compact_paths", spec_, {0, pixelCount_, 0u}, pixelCount_);
+  passes_->dispatch(cb, "compact_paths", spec_, {0, w.paths, 0u}, w.paths);
   vkx::ComputePasses::shaderBarrier(cb);
-  passes_->dispatch(cb, "size_path_list", spec_, {0, pixelCount_, 0u}, 1);
+  passes_->dispatch(cb, "size_path_list", spec_, {0, w.paths, 0u}, 1);
   vkx::ComputePasses::indirectBarrier(cb);
 }
 
-void Renderer::generateCameraRays(vk::CommandBuffer cb, uint32_t s) { runPass(cb, "generate_camera_rays", s, false); }
-void Renderer::trackSegments(vk::CommandBuffer cb, uint32_t s, bool listed) { runPass(cb, "track_segments", s, listed); }
-void Renderer::integrateNextEvents(vk::CommandBuffer cb, uint32_t s, bool listed) {
-  runPass(cb, "integrate_next_events", s, listed);
+void Renderer::generateCameraRays(vk::CommandBuffer cb, Wave w) { runPass(cb, "generate_camera_rays", w, false); }
+void Renderer::trackSegments(vk::CommandBuffer cb, Wave w, bool listed) { runPass(cb, "track_segments", w, listed); }
+void Renderer::integrateNextEvents(vk::CommandBuffer cb, Wave w, bool listed) {
+  runPass(cb, "integrate_next_events", w, listed);
 }
-void Renderer::scatter(vk::CommandBuffer cb, uint32_t s, bool listed) { runPass(cb, "scatter", s, listed); }
-void Renderer::accumulateFilm(vk::CommandBuffer cb, uint32_t s) { runPass(cb, "accumulate_film", s, false); }
+void Renderer::scatter(vk::CommandBuffer cb, Wave w, bool listed) { runPass(cb, "scatter", w, listed); }
+void Renderer::accumulateFilm(vk::CommandBuffer cb, Wave w) {
+  // One invocation per pixel, each adding its samples of the wave in order.
+  passes_->dispatch(cb, "accumulate_film", spec_, {w.firstSample, w.paths, 0u}, pixelCount_);
+  vkx::ComputePasses::shaderBarrier(cb);
+}
 
 // The pass order of one wave; a reader finds the algorithm here. A scene
 // without scattering runs one segment per path and no scatter pass.
-void Renderer::renderSamples(uint32_t firstSample, uint32_t count) {
+void Renderer::renderWave(vk::CommandBuffer cb, Wave w) {
+  if (settings_.megakernel) {
+    runPass(cb, "render_paths", w, false);  // the same stages fused, path state in registers
+    return;
+  }
   const uint32_t bounces = settings_.scatters() ? settings_.maxDepth : 0;
+  generateCameraRays(cb, w);
+  bool listed = false;  // the per-path passes run over the live-path list once it exists
+  for (uint32_t depth = 0; depth <= bounces; ++depth) {
+    trackSegments(cb, w, listed);
+    if (depth == bounces) break;
+    if (settings_.compactPaths) {
+      compactPaths(cb, w);  // most paths end here (escape); RR ends a few in scatter
+      listed = true;
+    }
+    if (settings_.technique != EMBER_TECHNIQUE_PT && settings_.technique != EMBER_TECHNIQUE_FNEE_CONNECTED)
+      integrateNextEvents(cb, w, listed);
+    scatter(cb, w, listed);
+  }
+  accumulateFilm(cb, w);
+}
+
+void Renderer::renderSamples(uint32_t firstSample, uint32_t count) {
   ctx_.submitAndWait([&](vk::CommandBuffer cb) {
-    for (uint32_t s = firstSample; s < firstSample + count; ++s) {
-      if (settings_.megakernel) {
-        runPass(cb, "render_paths", s, false);  // the same stages fused, path state in registers
-        continue;
-      }
-      generateCameraRays(cb, s);
-      bool listed = false;  // the per-path passes run over the live-path list once it exists
-      for (uint32_t depth = 0; depth <= bounces; ++depth) {
-        trackSegments(cb, s, listed);
-        if (depth == bounces) break;
-        if (settings_.compactPaths) {
-          compactPaths(cb);  // most paths end here (escape); RR ends a few in scatter
-          listed = true;
-        }
-        if (settings_.technique != EMBER_TECHNIQUE_PT && settings_.technique != EMBER_TECHNIQUE_FNEE_CONNECTED)
-          integrateNextEvents(cb, s, listed);
-        scatter(cb, s, listed);
-      }
-      accumulateFilm(cb, s);  // over every pixel
+    for (uint32_t s = firstSample; s < firstSample + count; s += samplesPerWave_) {
+      uint32_t samples = std::min(samplesPerWave_, firstSample + count - s);
+      renderWave(cb, Wave{s, samples * pixelCount_});
     }
     vkx::ComputePasses::hostBarrier(cb);
   });

@@ -30,6 +30,10 @@ struct RenderSettings {
                                  // (measured 1.07-1.13x faster, docs/performance.md)
   std::shared_ptr<const EnvironmentLight> environment;  // null: no environment light
   bool specialise = true;        // pipelines built for the scene's effects only (false: the general kernel)
+  bool pixelJitter = true;       // primary rays jittered over the pixel (box filter); false: pixel centres
+  // Path slots a wave aims for: a film with fewer pixels renders several samples
+  // per pixel in one wave, so small films keep the device as busy as large ones.
+  uint32_t wavePaths = 1u << 16;
   bool scatters() const { return albedo.x > 0.0f || albedo.y > 0.0f || albedo.z > 0.0f; }
 };
 
@@ -47,7 +51,8 @@ class Renderer {
  public:
   Renderer(const vkx::Context& ctx, const BrickGrid& grid, const RenderSettings& settings);
 
-  // Renders samples [firstSample, firstSample + count) of every pixel in one submit.
+  // Renders samples [firstSample, firstSample + count) of every pixel in one submit,
+  // in waves of samplesPerWave() samples per pixel. The film is the same for any wave size.
   void renderSamples(uint32_t firstSample, uint32_t count);
   void clearFilm();
   // Replaces the running sums (a resumed render); `pixels` must match the film size.
@@ -60,23 +65,30 @@ class Renderer {
   const gpu::FilmPixel* filmPixels() const { return film_.as<gpu::FilmPixel>(); }
 
   const RenderSettings& settings() const { return settings_; }
+  uint32_t samplesPerWave() const { return samplesPerWave_; }
   // EMBER_EFFECT_* bits of the pipelines in use.
   uint32_t effects() const { return spec_.effects; }
   double pipelineSeconds() const { return passes_->pipelineSeconds(); }
 
  private:
-  void runPass(vk::CommandBuffer cb, const char* pass, uint32_t sampleIndex, bool listed);
-  void compactPaths(vk::CommandBuffer cb);
-  void generateCameraRays(vk::CommandBuffer cb, uint32_t sampleIndex);
-  void trackSegments(vk::CommandBuffer cb, uint32_t sampleIndex, bool listed);
-  void integrateNextEvents(vk::CommandBuffer cb, uint32_t sampleIndex, bool listed);
-  void scatter(vk::CommandBuffer cb, uint32_t sampleIndex, bool listed);
-  void accumulateFilm(vk::CommandBuffer cb, uint32_t sampleIndex);
+  // One wave: `samples` samples of every pixel from `firstSample` on.
+  struct Wave {
+    uint32_t firstSample, paths;
+  };
+  void renderWave(vk::CommandBuffer cb, Wave w);
+  void runPass(vk::CommandBuffer cb, const char* pass, Wave w, bool listed);
+  void compactPaths(vk::CommandBuffer cb, Wave w);
+  void generateCameraRays(vk::CommandBuffer cb, Wave w);
+  void trackSegments(vk::CommandBuffer cb, Wave w, bool listed);
+  void integrateNextEvents(vk::CommandBuffer cb, Wave w, bool listed);
+  void scatter(vk::CommandBuffer cb, Wave w, bool listed);
+  void accumulateFilm(vk::CommandBuffer cb, Wave w);
 
   const vkx::Context& ctx_;
   RenderSettings settings_;
   vkx::SpecConstants spec_;
   uint32_t pixelCount_;
+  uint32_t samplesPerWave_;   // samples of every pixel in one wave (1 for the megakernel)
   vkx::Buffer frame_, headers_, voxels_, paths_, film_, counters_, emission_, environmentTexels_, environmentRows_, pathList_;
   std::unique_ptr<vkx::ComputePasses> passes_;
 };

@@ -182,6 +182,8 @@ const char* storageName(uint32_t s) {
 // camera.projection string   "perspective" (default) | "orthographic"
 // camera.ortho_height number orthographic view height in world units, > 0, default 2
 // film.width, film.height    integers in [1, 16384], default 256
+// film.jitter    boolean    default true: primary rays jitter over the pixel (box filter); false: through pixel
+//                            centres, so an exactly integrated (albedo 0) image has no noise at all
 // volume.file     string     required; VDB path relative to the scene file
 // volume.density_grid string float grid name, default "density"
 // volume.sigma_t_scale number sigma_t = density * this, 1/world unit, [0, 1e12], default 1
@@ -264,6 +266,7 @@ Scene loadScene(const std::filesystem::path& path) {
     checkFilmSize(file, w, h);
     scene.width = uint32_t(w);
     scene.height = uint32_t(h);
+    scene.pixelJitter = f.boolean("jitter", scene.pixelJitter);
   }
 
   if (!root.has("volume")) root.fail("volume is required");

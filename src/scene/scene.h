@@ -75,6 +75,7 @@ struct Scene {
   CameraSpec camera;
   EnvironmentSpec environment;
   uint32_t width = 256, height = 256;
+  bool pixelJitter = true;          // film.jitter: false renders through pixel centres (noise-free exact images)
   VolumeSpec volume;
   IntegratorSpec integrator;
 };

@@ -14,8 +14,8 @@
 namespace ember::vkx {
 
 struct PushConstants {
-  uint32_t sampleIndex = 0;
-  uint32_t pixelCount = 0;
+  uint32_t sampleIndex = 0;  // first sample of the wave
+  uint32_t pathCount = 0;    // path slots of the wave (pixels x samples per pixel in the wave)
   uint32_t compacted = 0;  // per-path passes read the live-path list (shaders/lib/resources.glsl)
 };
 

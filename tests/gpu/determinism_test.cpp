@@ -58,6 +58,31 @@ TEST_F(GpuTest, TwoPassesOfEightEqualOnePassOfSixteen) {
   EXPECT_TRUE(sameFilm(one, two));
 }
 
+// A small film renders several samples of each pixel per wave; the film adds
+// them in sample order, so it does not depend on the wave size, even when the
+// last wave of a submit is partial (10 = 7 + 3 samples).
+TEST_F(GpuTest, FilmDoesNotDependOnSamplesPerWave) {
+  BrickGrid g = blob();
+  RenderSettings s = settings(4);
+  s.albedo = glm::vec3(0.6f);
+  s.maxDepth = 5;
+  s.technique = EMBER_TECHNIQUE_FNEE;
+  s.environment = constantEnvironment(glm::vec3(0.2f));
+  s.wavePaths = 1;
+  Renderer single(test::gpuContext(), g, s);
+  s.wavePaths = 7 * s.width * s.height;
+  Renderer seven(test::gpuContext(), g, s);
+  s.wavePaths = RenderSettings{}.wavePaths;
+  Renderer standard(test::gpuContext(), g, s);
+  EXPECT_EQ(single.samplesPerWave(), 1u);
+  EXPECT_EQ(seven.samplesPerWave(), 7u);
+  EXPECT_GT(standard.samplesPerWave(), 10u);
+  for (Renderer* r : {&single, &seven, &standard}) r->renderSamples(0, 10);
+  EXPECT_TRUE(sameFilm(single, seven));
+  EXPECT_TRUE(sameFilm(single, standard));
+  EXPECT_GT(test::filmMean(single), 0.0);
+}
+
 // The fused megakernel and the compacted wavefront run the same stages with the
 // same random numbers, so they render the same samples as the wavefront passes.
 TEST_F(GpuTest, MegakernelAndCompactedRenderTheSameSamplesAsTheWavefront) {

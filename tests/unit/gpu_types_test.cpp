@@ -20,8 +20,9 @@ TEST(GpuTypes, LayoutsMatchScalarBlockLayout) {
   EXPECT_EQ(offsetof(EnvironmentInfo, present), 76u);
   EXPECT_EQ(offsetof(EnvironmentInfo, inv_total_weight), 88u);
   EXPECT_EQ(sizeof(EnvironmentTexel), 16u);
-  EXPECT_EQ(sizeof(FrameConstants), 388u);
+  EXPECT_EQ(sizeof(FrameConstants), 392u);
   EXPECT_EQ(offsetof(FrameConstants, emission_max), 384u);
+  EXPECT_EQ(offsetof(FrameConstants, pixel_jitter), 388u);
   EXPECT_EQ(offsetof(FrameConstants, environment), 288u);
   EXPECT_EQ(offsetof(FrameConstants, grid), 64u);
   EXPECT_EQ(offsetof(FrameConstants, film_size), 240u);
