@@ -27,7 +27,8 @@ add_executable(ember_gpu_tests
   gpu/hard_cases_test.cpp
   support/gpu_fixture.cpp
   support/probe.cpp
-  support/sky_map.cpp)
+  support/sky_map.cpp
+  support/reference_ray.cpp)
 target_include_directories(ember_gpu_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(ember_gpu_tests PRIVATE ember_core GTest::gtest_main)
 set_target_properties(ember_gpu_tests PROPERTIES

@@ -68,9 +68,11 @@ float shadow_transmittance(vec3 o, vec3 d, float r, inout Rng rng, inout uint st
   Dda s = brick_dda_begin(entry, d, 0.0);
   uint budget = frame.max_steps;
   while (brick_inside(s.cell) && s.t < t_end && budget > 0u && T > 0.0) {
-    float tb = min(dda_piece_end(s), t_end);
-    float m = brick_headers[brick_index(s.cell)].sigma_t_majorant;
-    float ta = s.t;
+    BrickHeader h = brick_headers[brick_index(s.cell)];
+    float m = h.sigma_t_majorant;
+    vec2 piece = m > 0.0 ? brick_active_span(h, s.cell, entry, d, s.t, min(dda_piece_end(s), t_end)) : vec2(0.0);
+    float ta = piece.x, tb = piece.y;
+    if (ta >= tb) m = 0.0;
     while (m > 0.0 && budget > 0u) {
       --budget;
       ta += sample_exponential(rng_next(rng)) / m;

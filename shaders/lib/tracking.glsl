@@ -11,6 +11,25 @@ Dda brick_dda_begin(vec3 o, vec3 d, float t_start) {
   return dda_begin(o, d, float(EMBER_BRICK_SIZE), 0.5, t_start, ivec3(0), ivec3(frame.grid.brick_dims) - 1);
 }
 
+// The part of the ray piece [ta, tb] inside brick `cell` where filtered sigma_t can
+// be non-zero (BrickHeader.active_box); empty (x >= y) when there is none.
+vec2 brick_active_span(BrickHeader h, ivec3 cell, vec3 o, vec3 d, float ta, float tb) {
+  uint b = SPEC_FILTER == EMBER_FILTER_NEAREST ? h.active_box.x : h.active_box.y;
+  vec3 base = vec3(cell * EMBER_BRICK_SIZE) - 0.5;
+  vec3 lo = base + 0.5 * vec3(uvec3(b, b >> 5u, b >> 10u) & 31u);
+  vec3 hi = base + 0.5 * vec3(uvec3(b >> 15u, b >> 20u, b >> 25u) & 31u);
+  for (int a = 0; a < 3; ++a) {
+    if (d[a] == 0.0) {
+      if (o[a] < lo[a] || o[a] > hi[a]) return vec2(1.0, 0.0);
+    } else {
+      float t0 = (lo[a] - o[a]) / d[a], t1 = (hi[a] - o[a]) / d[a];
+      ta = max(ta, min(t0, t1));
+      tb = min(tb, max(t0, t1));
+    }
+  }
+  return vec2(ta, tb);
+}
+
 // Samples the first real collision on [0, t_end]; returns t_end without collision.
 float track_delta(vec3 o, vec3 d, float t_end, inout Rng rng, inout uint steps, out bool collided) {
   collided = false;
@@ -18,9 +37,12 @@ float track_delta(vec3 o, vec3 d, float t_end, inout Rng rng, inout uint steps, 
   float tau = sample_exponential(rng_next(rng));  // optical depth left to the next tentative collision
   uint budget = frame.max_steps;
   while (brick_inside(s.cell) && s.t < t_end && budget > 0u) {
-    float tb = min(dda_piece_end(s), t_end);
-    float m = brick_headers[brick_index(s.cell)].sigma_t_majorant;
-    float ta = s.t;
+    BrickHeader h = brick_headers[brick_index(s.cell)];
+    float m = h.sigma_t_majorant;
+    // sigma_t is 0 outside the active box: tentative collisions only inside it.
+    vec2 piece = m > 0.0 ? brick_active_span(h, s.cell, o, d, s.t, min(dda_piece_end(s), t_end)) : vec2(0.0);
+    float ta = piece.x, tb = piece.y;
+    if (ta >= tb) m = 0.0;
     while (m > 0.0 && budget > 0u) {
       --budget;
       float dt = tau / m;

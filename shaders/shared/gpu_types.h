@@ -79,7 +79,18 @@ struct BrickHeader {
   float emission_pdf;       // p_V in this brick's region, per world volume (0: never sampled)
   vec4 value_min;           // per channel (sigma_t, k_e.rgb)
   vec4 value_step;
+  // Where filtered sigma_t can be non-zero inside the brick's region, for the
+  // nearest (x) and trilinear (y) filter: a box in half-voxel units from the
+  // region's low corner 8b - 0.5, 5 bits per bound (lo.x, lo.y, lo.z, hi.x,
+  // hi.y, hi.z). Tracking skips the rest of the region, so a dense face does not
+  // cost its majorant across the empty brick beside it.
+  uvec2 active_box;
 };
+
+// Packs an active box given in half-voxel units [0, 16] per bound; lo > hi on an axis: empty.
+EMBER_INLINE uint brick_active_box_pack(uvec3 lo, uvec3 hi) {
+  return lo.x | (lo.y << 5u) | (lo.z << 10u) | (hi.x << 15u) | (hi.y << 20u) | (hi.z << 25u);
+}
 
 // One path (camera sample) in flight.
 struct PathState {

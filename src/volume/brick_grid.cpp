@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <stdexcept>
 
@@ -17,6 +18,54 @@ uint32_t quantLevels(uint32_t storage) { return storage == EMBER_STORAGE_U16 ? 6
 // Safety factor on majorants: covers float rounding of the decode on the GPU
 // (FMA contraction) and of trilinear weights whose sum exceeds 1 by a few ulps.
 constexpr float kMajorantRounding = 1.0f + 1e-5f;
+
+// BrickHeader.active_box of every brick: filtered sigma_t is non-zero only within
+// one voxel of a voxel with sigma_t > 0 (trilinear support) or half a voxel
+// (nearest), so the box is the union of the 27 neighbours' non-zero voxel boxes,
+// grown by that much and clipped to the brick's region [8b-0.5, 8b+7.5].
+void setActiveBoxes(BrickGrid& g, glm::ivec3 dims) {
+  auto idx = [&](glm::ivec3 t) { return size_t(t.x) + size_t(dims.x) * (size_t(t.y) + size_t(dims.y) * size_t(t.z)); };
+  const size_t count = size_t(dims.x) * dims.y * dims.z;
+  std::vector<glm::ivec3> lo(count, glm::ivec3(INT32_MAX)), hi(count, glm::ivec3(INT32_MIN));
+  for (int z = 0; z < dims.z; ++z)
+    for (int y = 0; y < dims.y; ++y)
+      for (int x = 0; x < dims.x; ++x) {
+        glm::ivec3 t(x, y, z);
+        const gpu::BrickHeader& h = g.headers[idx(t)];
+        if (h.voxel_offset == EMBER_BRICK_NO_VOXELS) {
+          if (h.value_min.x > 0.0f) lo[idx(t)] = 8 * t, hi[idx(t)] = 8 * t + 7;
+          continue;
+        }
+        for (int k = 0; k < 512; ++k) {
+          glm::ivec3 v = 8 * t + glm::ivec3(k & 7, (k >> 3) & 7, k >> 6);
+          if (g.voxel(v).x > 0.0f) lo[idx(t)] = glm::min(lo[idx(t)], v), hi[idx(t)] = glm::max(hi[idx(t)], v);
+        }
+      }
+  for (int z = 0; z < dims.z; ++z)
+    for (int y = 0; y < dims.y; ++y)
+      for (int x = 0; x < dims.x; ++x) {
+        glm::ivec3 t(x, y, z);
+        // Half-voxel units from the region's low corner 8t - 0.5: bound v +- r is 2(v - 8t) + 1 +- 2r.
+        for (int filter = 0; filter < 2; ++filter) {
+          const int reach = filter == 0 ? 1 : 2;  // 2r: nearest half a voxel, trilinear one voxel
+          glm::ivec3 a(INT32_MAX), b(INT32_MIN);
+          for (int dz = -1; dz <= 1; ++dz)
+            for (int dy = -1; dy <= 1; ++dy)
+              for (int dx = -1; dx <= 1; ++dx) {
+                glm::ivec3 n = t + glm::ivec3(dx, dy, dz);
+                if (glm::any(glm::lessThan(n, glm::ivec3(0))) || glm::any(glm::greaterThanEqual(n, dims))) continue;
+                if (lo[idx(n)].x > hi[idx(n)].x) continue;
+                a = glm::min(a, 2 * (lo[idx(n)] - 8 * t) + 1 - reach);
+                b = glm::max(b, 2 * (hi[idx(n)] - 8 * t) + 1 + reach);
+              }
+          a = glm::clamp(a, 0, 16);
+          b = glm::clamp(b, 0, 16);
+          bool empty = glm::any(glm::greaterThanEqual(a, b));
+          g.headers[idx(t)].active_box[filter] = empty ? gpu::brick_active_box_pack(glm::uvec3(16), glm::uvec3(0))
+                                                       : gpu::brick_active_box_pack(glm::uvec3(a), glm::uvec3(b));
+        }
+      }
+}
 
 }  // namespace
 
@@ -73,7 +122,7 @@ BrickGrid buildBrickGrid(const VolumeField& field, uint32_t storage, float major
                     glm::length(glm::vec3(field.worldFromIndex[2])));
   g.info.voxel_world_length = std::min(axisLen.x, std::min(axisLen.y, axisLen.z));
 
-  g.headers.assign(count, gpu::BrickHeader{EMBER_BRICK_NO_VOXELS, 0.0f, 0.0f, 0.0f, glm::vec4(0.0f), glm::vec4(0.0f)});
+  g.headers.assign(count, gpu::BrickHeader{EMBER_BRICK_NO_VOXELS, 0.0f, 0.0f, 0.0f, glm::vec4(0.0f), glm::vec4(0.0f), glm::uvec2(0u)});
   auto idx = [&](glm::ivec3 t) { return size_t(t.x) + size_t(dims.x) * (size_t(t.y) + size_t(dims.y) * size_t(t.z)); };
   std::vector<float> ownMaxSigma(count, 0.0f), ownMaxEmission(count, 0.0f), ownMeanLuminance(count, 0.0f);
   auto luminance = [](float r, float gr, float b) { return 0.2126f * r + 0.7152f * gr + 0.0722f * b; };
@@ -158,6 +207,8 @@ BrickGrid buildBrickGrid(const VolumeField& field, uint32_t storage, float major
         else if (empty) ++s.bricksEmpty;
         else ++s.bricksConstant;
       }
+  setActiveBoxes(g, dims);
+
   // Emission distribution over the brick table (table order).
   g.info.world_from_index = glm::inverse(g.info.index_from_world);
   g.brickWorldVolume = 512.0f * std::fabs(glm::determinant(glm::mat3(g.info.world_from_index)));

@@ -1,75 +1,330 @@
-// Hard cases (issue: hard cases stay numerically stable), first part: a volume
-// of one voxel and a camera 1e5 units away. Every case: no non-finite sample,
-// the exact integrator within 1e-5 of the closed form, and each stochastic
-// estimator's mean of 16 runs within 4 standard errors of it.
+// Hard cases (issue: hard cases stay numerically stable). Each case renders
+// through pixel centres (no jitter), so every pixel has an exact value: the
+// double-precision reference of tests/support/reference_ray.h along that ray
+// through the decoded voxels. Every case asserts:
+//  - no NaN or Inf: no sample was skipped as non-finite and every pixel is finite;
+//  - the exact integrator within 1e-5 of the reference in every pixel;
+//  - each stochastic estimator's image mean within 4 standard errors (from the
+//    pixels' own sample variances) of the reference's mean, plus float
+//    rounding: 16 roundings of 2^-24 per cell piece the ray crosses;
+//  - bounded time: each render below kRenderSecondsBound.
+// Scattering cases have no closed form: techniques are cross-checked against
+// each other, or against the furnace (albedo 1, constant environment: L = 1).
+#include <chrono>
 #include <cmath>
+#include <functional>
 #include <numeric>
+#include <string>
 #include <vector>
 
+#include <fmt/format.h>
 #include <glm/gtc/matrix_transform.hpp>
 
 #include "support/gpu_fixture.h"
+#include "support/reference_ray.h"
 #include "volume/brick_grid.h"
 
 using namespace ember;
 using ember::test::GpuTest;
+using ember::test::RayReference;
 
 namespace {
 
-// A box of n^3 voxels of world size h, sigma_t and k_e constant, centred on 0.
-BrickGrid box(int n, float h, float sigma, float ke) {
-  glm::mat4 m = glm::translate(glm::mat4(1.0f), glm::vec3(-0.5f * h * float(n - 1)));
-  return buildBrickGrid(makeVolumeField(glm::ivec3(n), [=](glm::ivec3) { return glm::vec4(sigma, ke, ke, ke); },
-                                        glm::scale(m, glm::vec3(h))),
-                        EMBER_STORAGE_FLOAT);
+// A render that takes longer has lost its bound (a runaway loop ends at max_steps only).
+constexpr double kRenderSecondsBound = 60.0;
+constexpr double kFloatRounding = 16.0 / (1 << 24);
+
+double hash01(glm::ivec3 v, uint32_t salt) {
+  uint32_t h = uint32_t(v.x) * 73856093u ^ uint32_t(v.y) * 19349663u ^ uint32_t(v.z) * 83492791u ^ salt * 2654435761u;
+  h ^= h >> 13;
+  h *= 0x5bd1e995u;
+  h ^= h >> 15;
+  return double(h & 0xFFFFFFu) / double(1u << 24);
 }
 
-RenderSettings ortho(float distance, float height, uint32_t estimator, uint32_t seed) {
+// n^3 voxels of world size h, voxel v's centre at world (v - c) * h.
+glm::mat4 worldFromIndex(float h, float c) {
+  return glm::translate(glm::scale(glm::mat4(1.0f), glm::vec3(h)), glm::vec3(-c));
+}
+
+template <class F>
+double timeIt(F&& f) {
+  auto t0 = std::chrono::steady_clock::now();
+  f();
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+void expectFinite(const Renderer& r, const std::string& what) {
+  EXPECT_EQ(r.totals().nonFinite, 0u) << what << ": non-finite samples";
+  Image img = r.readImage();
+  size_t bad = 0;
+  for (size_t i = 0; i < img.rgb.size(); ++i)
+    for (int c = 0; c < 3; ++c) bad += !std::isfinite(img.rgb[i][c]) || !std::isfinite(img.stdError[i][c]);
+  EXPECT_EQ(bad, 0u) << what << ": non-finite pixels";
+}
+
+struct ImageMean {
+  double mean = 0, standardError = 0;
+};
+
+// Mean over pixels of channel 0, and its standard error from the pixels' own variances.
+ImageMean imageMean(const Renderer& r) {
+  Image img = r.readImage();
+  ImageMean m;
+  double var = 0;
+  for (size_t i = 0; i < img.rgb.size(); ++i) {
+    m.mean += img.rgb[i][0];
+    var += double(img.stdError[i][0]) * img.stdError[i][0];
+  }
+  m.mean /= double(img.rgb.size());
+  m.standardError = std::sqrt(var) / double(img.rgb.size());
+  return m;
+}
+
+struct ReferenceMean {
+  double mean = 0, rounding = 0;
+};
+ReferenceMean referenceMean(const std::vector<RayReference>& ref) {
+  ReferenceMean m;
+  for (const RayReference& r : ref) {
+    m.mean += r.radiance;
+    m.rounding += kFloatRounding * r.pieces * r.radiance + r.floatSensitivity;
+  }
+  m.mean /= double(ref.size());
+  m.rounding /= double(ref.size());
+  return m;
+}
+
+const uint32_t kStochastic[] = {EMBER_ESTIMATOR_POINT, EMBER_ESTIMATOR_LINE, EMBER_ESTIMATOR_COMBINED};
+
+// The exact integrator in every pixel, then the stochastic estimators' image means.
+// `alternatives` (optional): other admissible references per pixel (one-sided limits
+// where a nearest-filtered ray runs exactly along a voxel face).
+void expectMatchesReference(const BrickGrid& grid, RenderSettings s, const std::string& what, uint32_t spp = 64,
+                            const std::vector<std::vector<RayReference>>& alternatives = {}) {
+  s.pixelJitter = false;
+  auto tr0 = std::chrono::steady_clock::now();
+  const std::vector<RayReference> ref = test::referenceImage(grid, s);
+  if (getenv("HC_DEBUG")) fprintf(stderr, "%s: reference %.2f s\n", what.c_str(), std::chrono::duration<double>(std::chrono::steady_clock::now() - tr0).count());
+  double maxRef = 0;
+  for (const RayReference& r : ref) maxRef = std::max(maxRef, r.radiance);
+  {
+    s.estimator = EMBER_ESTIMATOR_EXACT;
+    Renderer r(test::gpuContext(), grid, s);
+    double sec = timeIt([&] { r.renderSamples(0, 1); });
+    EXPECT_LT(sec, kRenderSecondsBound) << what << ", exact";
+    if (getenv("HC_DEBUG")) fprintf(stderr, "  exact %.2f s\n", sec);
+    expectFinite(r, what + ", exact");
+    Image img = r.readImage();
+    size_t bad = 0;
+    std::string first;
+    for (size_t i = 0; i < ref.size(); ++i) {
+      auto close = [&](const RayReference& want) {
+        return std::fabs(img.rgb[i][0] - want.radiance) <= 1e-5 * want.radiance + 1e-7 * maxRef + want.floatSensitivity;
+      };
+      bool ok = close(ref[i]);
+      for (const auto& alt : alternatives) ok = ok || close(alt[i]);
+      if (!ok && bad++ == 0)
+        first = fmt::format("pixel {}: {} against {} (optical depth {}, float sensitivity {})", i, img.rgb[i][0],
+                            ref[i].radiance, ref[i].opticalDepth, ref[i].floatSensitivity);
+    }
+    EXPECT_EQ(bad, 0u) << what << ", exact: " << first;
+  }
+  if (!alternatives.empty()) return;  // the image mean needs one reference per pixel
+  const ReferenceMean want = referenceMean(ref);
+  // The point estimator scores only at real collisions: in a medium this thin a
+  // run has too few of them for a normal standard error (it is unbiased, but
+  // nearly every sample is 0). Needs 100 expected collisions to be tested.
+  double collisions = 0;
+  for (const RayReference& r : ref) collisions += spp * -std::expm1(-r.opticalDepth);
+  for (uint32_t e : kStochastic) {
+    if (e == EMBER_ESTIMATOR_POINT && collisions < 100) continue;
+    s.estimator = e;
+    s.combinedWeight = EMBER_WEIGHT_RESIDUAL;
+    Renderer r(test::gpuContext(), grid, s);
+    double sec = timeIt([&] { r.renderSamples(0, spp); });
+    EXPECT_LT(sec, kRenderSecondsBound) << what << ", estimator " << e;
+    if (getenv("HC_DEBUG")) fprintf(stderr, "  estimator %u %.2f s, steps/sample %.1f\n", e, sec, r.totals().steps / double(r.totals().samples));
+    expectFinite(r, what + fmt::format(", estimator {}", e));
+    ImageMean m = imageMean(r);
+    EXPECT_NEAR(m.mean, want.mean, 4.0 * m.standardError + want.rounding)
+        << what << ", estimator " << e << ": standard error " << m.standardError;
+  }
+}
+
+RenderSettings orthoAlong(glm::vec3 lookFrom, uint32_t pixels, float height, uint32_t filter) {
   RenderSettings s;
-  s.width = s.height = 8;
-  s.camera.position = {0.0f, 0.0f, distance};
-  s.camera.lookAt = {0.0f, 0.0f, 0.0f};
+  s.width = s.height = pixels;
+  s.camera.position = lookFrom;
+  s.camera.lookAt = glm::vec3(0.0f);
+  if (lookFrom.x == 0.0f && lookFrom.z == 0.0f) s.camera.up = {0.0f, 0.0f, 1.0f};
   s.camera.projection = EMBER_PROJECTION_ORTHOGRAPHIC;
   s.camera.orthoHeight = height;
-  s.filter = EMBER_FILTER_NEAREST;
-  s.estimator = estimator;
-  s.combinedWeight = EMBER_WEIGHT_RESIDUAL;
-  s.seed = seed;
+  s.filter = filter;
+  s.seed = 7;
   return s;
 }
 
-void expectAllEstimators(const BrickGrid& grid, float distance, float height, double exact, const char* what) {
-  {
-    Renderer r(test::gpuContext(), grid, ortho(distance, height, EMBER_ESTIMATOR_EXACT, 1));
-    r.renderSamples(0, 2);
-    EXPECT_EQ(r.totals().nonFinite, 0u) << what;
-    EXPECT_NEAR(test::filmMean(r), exact, 1e-5 * exact) << what << ", exact";
+
+}  // namespace
+
+// Optical thickness per voxel from 1e-7 to 1e5 (up to 2.4e6 along a ray),
+// emission from 1e-8 to 1e8, in every storage, both filters. 16^3 voxels whose
+// sigma_t and k_e vary independently per voxel (x0.5..1.5 and x0.25..1.25).
+struct Extremes {
+  double tauVoxel, emission;
+  uint32_t storage;
+};
+
+class HardCaseExtremes : public GpuTest, public ::testing::WithParamInterface<Extremes> {};
+
+TEST_P(HardCaseExtremes, MatchReferenceInEveryEstimator) {
+  const Extremes& sc = GetParam();
+  const float h = 1.0f / 16;
+  VolumeField field = makeVolumeField(glm::ivec3(16), [&](glm::ivec3 v) {
+    double sigma = sc.tauVoxel / h * (0.5 + hash01(v, 1)), ke = sc.emission * (0.25 + hash01(v, 2));
+    return glm::vec4(float(sigma), float(ke), float(0.5 * ke), float(0.25 * ke));
+  }, worldFromIndex(h, 7.5f));
+  BrickGrid grid = buildBrickGrid(field, sc.storage);
+  for (uint32_t filter : {uint32_t(EMBER_FILTER_NEAREST), uint32_t(EMBER_FILTER_TRILINEAR)}) {
+    RenderSettings s = orthoAlong({0.0f, 0.0f, 2.0f}, 8, 0.8f, filter);
+    expectMatchesReference(grid, s, fmt::format("tau/voxel {:g}, emission {:g}, {}, {}", sc.tauVoxel, sc.emission,
+                                                storageName(sc.storage), filterName(filter)), 32);
   }
-  for (uint32_t e : {uint32_t(EMBER_ESTIMATOR_POINT), uint32_t(EMBER_ESTIMATOR_LINE), uint32_t(EMBER_ESTIMATOR_COMBINED)}) {
-    std::vector<double> means;
-    for (uint32_t run = 0; run < 16; ++run) {
-      Renderer r(test::gpuContext(), grid, ortho(distance, height, e, 100 + run));
-      r.renderSamples(0, 16);
-      EXPECT_EQ(r.totals().nonFinite, 0u) << what;
-      means.push_back(test::filmMean(r));
+}
+
+std::vector<Extremes> extremeCases() {
+  std::vector<Extremes> out;
+  const std::pair<double, double> scales[] = {{1e-7, 1.0}, {1e-3, 1.0}, {1.0, 1.0}, {1e3, 1.0}, {1e5, 1.0},
+                                              {1.0, 1e-8}, {1.0, 1e8}, {1e5, 1e8}, {1e-7, 1e-8}};
+  for (auto [tau, e] : scales)
+    for (uint32_t storage : {uint32_t(EMBER_STORAGE_FLOAT), uint32_t(EMBER_STORAGE_U16), uint32_t(EMBER_STORAGE_U8)})
+      out.push_back({tau, e, storage});
+  return out;
+}
+
+INSTANTIATE_TEST_SUITE_P(Cases, HardCaseExtremes, ::testing::ValuesIn(extremeCases()),
+                         [](const ::testing::TestParamInfo<Extremes>& i) {
+                           std::string n = fmt::format("tau{:g}_emission{:g}_{}", i.param.tauVoxel, i.param.emission,
+                                                       storageName(i.param.storage));
+                           for (char& c : n) if (c == '-' || c == '+' || c == '.') c = c == '-' ? 'm' : 'p';
+                           return n;
+                         });
+
+// A volume of one voxel, and a camera 1e5 units away from a 16^3 box (t is
+// measured from the grid entry, so float precision holds there).
+TEST_F(GpuTest, HardCaseVolumeOfOneVoxelAndFarCamera) {
+  VolumeField one = makeVolumeField(glm::ivec3(1), [](glm::ivec3) { return glm::vec4(1.0f, 1.0f, 1.0f, 1.0f); },
+                                    glm::scale(glm::mat4(1.0f), glm::vec3(0.5f)));
+  BrickGrid oneGrid = buildBrickGrid(one, EMBER_STORAGE_FLOAT);
+  for (uint32_t filter : {uint32_t(EMBER_FILTER_NEAREST), uint32_t(EMBER_FILTER_TRILINEAR)})
+    expectMatchesReference(oneGrid, orthoAlong({0.0f, 0.0f, 3.0f}, 8, 0.4f, filter), fmt::format("one voxel, {}", filterName(filter)));
+  VolumeField box = makeVolumeField(glm::ivec3(16), [](glm::ivec3 v) {
+    float s = float(3.0 * (0.5 + hash01(v, 8)));
+    return glm::vec4(s, 2.0f, 1.0f, 0.5f);
+  }, worldFromIndex(1.0f / 16, 7.5f));
+  BrickGrid boxGrid = buildBrickGrid(box, EMBER_STORAGE_FLOAT);
+  for (uint32_t filter : {uint32_t(EMBER_FILTER_NEAREST), uint32_t(EMBER_FILTER_TRILINEAR)})
+    expectMatchesReference(boxGrid, orthoAlong({0.0f, 0.0f, 1e5f}, 8, 0.5f, filter), fmt::format("camera at 1e5, {}", filterName(filter)));
+}
+
+namespace {
+
+// 32^3 voxels (4^3 bricks) centred so that the brick corner at index (15.5)^3 is
+// the world origin. Bricks are empty (majorant 0), constant tiles, or varying
+// voxels; brick (1,2,1) holds a single non-empty, strongly emitting voxel.
+BrickGrid structuredGrid(uint32_t storage) {
+  const float h = 1.0f / 32;
+  VolumeField field = makeVolumeField(glm::ivec3(32), [](glm::ivec3 v) {
+    glm::ivec3 b = v >> 3;
+    if (b == glm::ivec3(1, 2, 1)) return v == glm::ivec3(11, 19, 13) ? glm::vec4(40.0f, 300.0f, 150.0f, 75.0f) : glm::vec4(0.0f);
+    int kind = int(hash01(b, 3) * 3.0);
+    if (b == glm::ivec3(2, 2, 2)) kind = 0;
+    if (b == glm::ivec3(1, 1, 1)) kind = 1;
+    if (kind == 0) return glm::vec4(0.0f);
+    if (kind == 1) {
+      float s = float(4.0 + 30.0 * hash01(b, 4)), e = float(2.0 * hash01(b, 5));
+      return glm::vec4(s, e, 0.5f * e, 0.25f * e);
     }
-    double m = std::accumulate(means.begin(), means.end(), 0.0) / 16, var = 0;
-    for (double x : means) var += (x - m) * (x - m);
-    double se = std::sqrt(var / 15 / 16);
-    // + 16 float32 roundings of the value: a homogeneous box makes some estimators exact per sample.
-    EXPECT_NEAR(m, exact, 4 * se + 16.0 * std::ldexp(1.0, -24) * exact) << what << ", estimator " << e << ", standard error " << se;
-  }
+    float s = float(40.0 * hash01(v, 6)), e = float(3.0 * hash01(v, 7));
+    return glm::vec4(s, e, 0.5f * e, 0.25f * e);
+  }, worldFromIndex(h, 15.5f));
+  return buildBrickGrid(field, storage);
 }
 
 }  // namespace
 
-TEST_F(GpuTest, HardCaseVolumeOfOneVoxel) {
-  // One voxel of size 0.5, sigma_t 1, k_e 1: L = 1 - e^{-0.5} through its centre.
-  expectAllEstimators(box(1, 0.5f, 1.0f, 1.0f), 3.0f, 0.2f, -std::expm1(-0.5), "one voxel");
+TEST_F(GpuTest, HardCaseBrickStructureMatchesReference) {
+  BrickGrid grid = structuredGrid(EMBER_STORAGE_FLOAT);
+  EXPECT_GT(grid.stats.bricksEmpty, 0u);
+  EXPECT_GT(grid.stats.bricksConstant, 0u);
+  const float h = 1.0f / 32;
+  for (uint32_t filter : {uint32_t(EMBER_FILTER_NEAREST), uint32_t(EMBER_FILTER_TRILINEAR)}) {
+    // Rays along -z (direction components exactly 0) through voxel centres, including the single voxel.
+    expectMatchesReference(grid, orthoAlong({0.0f, 0.0f, 3.0f}, 34, 34 * h, filter),
+                           fmt::format("axis rays through voxel centres, {}", filterName(filter)));
+    // Along the diagonal through brick and voxel corners (the centre pixel's ray meets (15.5 + k)^3).
+    expectMatchesReference(grid, orthoAlong({2.0f, 2.0f, 2.0f}, 33, 40 * h, filter),
+                           fmt::format("diagonal rays through corners, {}", filterName(filter)));
+    // Camera inside the volume, generic position.
+    RenderSettings inside;
+    inside.width = inside.height = 16;
+    inside.camera.position = {0.11f, -0.07f, 0.13f};
+    inside.camera.lookAt = {-0.3f, 0.2f, -0.4f};
+    inside.camera.fovDeg = 100;
+    inside.filter = filter;
+    expectMatchesReference(grid, inside, fmt::format("camera inside, {}", filterName(filter)));
+    // Camera exactly on a brick corner, looking exactly along -z (the centre pixel's
+    // direction is (0, 0, -1)) and along a generic direction.
+    RenderSettings corner = inside;
+    corner.width = corner.height = 15;
+    corner.camera.position = {0.0f, 0.0f, 0.0f};
+    corner.camera.lookAt = {0.0f, 0.0f, -1.0f};
+    expectMatchesReference(grid, corner, fmt::format("camera on a brick corner, along -z, {}", filterName(filter)));
+    corner.camera.lookAt = {0.5f, -0.3f, 0.2f};
+    expectMatchesReference(grid, corner, fmt::format("camera on a brick corner, generic, {}", filterName(filter)));
+  }
+  // Rays along -z exactly on voxel faces, brick faces and edges, and the volume's
+  // faces (grazing the bounds). Trilinear: the field is continuous there.
+  expectMatchesReference(grid, orthoAlong({0.0f, 0.0f, 3.0f}, 35, 35 * h, EMBER_FILTER_TRILINEAR),
+                         "axis rays on faces and edges, trilinear");
+  // Nearest filtering is discontinuous across a face: a ray on it may see either side.
+  RenderSettings faces = orthoAlong({0.0f, 0.0f, 3.0f}, 35, 35 * h, EMBER_FILTER_NEAREST);
+  std::vector<std::vector<RayReference>> sides;
+  for (glm::vec2 o : {glm::vec2(1, 1), glm::vec2(1, -1), glm::vec2(-1, 1), glm::vec2(-1, -1)}) {
+    RenderSettings shifted = faces;
+    glm::vec3 shift(o * (1e-3f * h), 0.0f);
+    shifted.camera.position += shift;
+    shifted.camera.lookAt += shift;
+    sides.push_back(test::referenceImage(grid, shifted));
+  }
+  expectMatchesReference(grid, faces, "axis rays on faces and edges, nearest", 1, sides);
 }
 
-TEST_F(GpuTest, HardCaseCameraFarAway) {
-  // A unit box of 16^3 voxels seen from 1e5 units: t is measured from the grid
-  // entry, so float precision holds. L = (k/sigma)(1 - e^{-sigma}).
-  expectAllEstimators(box(16, 1.0f / 16, 3.0f, 2.0f), 1e5f, 0.5f, 2.0 / 3.0 * -std::expm1(-3.0), "camera at 1e5");
+TEST_F(GpuTest, HardCaseBrickStructureInQuantisedStorage) {
+  for (uint32_t storage : {uint32_t(EMBER_STORAGE_U16), uint32_t(EMBER_STORAGE_U8)}) {
+    BrickGrid grid = structuredGrid(storage);
+    for (uint32_t filter : {uint32_t(EMBER_FILTER_NEAREST), uint32_t(EMBER_FILTER_TRILINEAR)})
+      expectMatchesReference(grid, orthoAlong({2.0f, 2.0f, 2.0f}, 33, 40.0f / 32, filter),
+                             fmt::format("diagonal rays, {}, {}", storageName(storage), filterName(filter)));
+  }
+}
+
+// Emission spread thinly over a large volume: 128^3 voxels (4096 bricks with
+// voxels, 32 MiB), sigma_t about 1e-3 and k_e about 1e-6 per unit.
+TEST_F(GpuTest, HardCaseThinEmissionOverALargeVolume) {
+  const float h = 4.0f / 128;
+  VolumeField field = makeVolumeField(glm::ivec3(128), [](glm::ivec3 v) {
+    float s = 1e-3f * (1.0f + 0.5f * std::sin(0.1f * float(v.x + 2 * v.y))), e = 1e-6f * (1.0f + 0.5f * std::cos(0.07f * float(v.z - v.x)));
+    return glm::vec4(s, e, 0.5f * e, 0.25f * e);
+  }, worldFromIndex(h, 63.5f));
+  BrickGrid grid = buildBrickGrid(field, EMBER_STORAGE_FLOAT);
+  EXPECT_EQ(grid.stats.bricksWithVoxels, 4096u);
+  RenderSettings s;
+  s.width = s.height = 16;
+  s.camera.position = {1.0f, 3.0f, 9.0f};
+  s.camera.lookAt = {0.0f, 0.0f, 0.0f};
+  s.camera.fovDeg = 30;
+  s.filter = EMBER_FILTER_TRILINEAR;
+  expectMatchesReference(grid, s, "thin emission, 128^3");
 }

@@ -30,7 +30,8 @@ TEST(GpuTypes, LayoutsMatchScalarBlockLayout) {
   EXPECT_EQ(offsetof(FrameConstants, albedo), 256u);
   EXPECT_EQ(offsetof(FrameConstants, max_depth), 272u);
   EXPECT_EQ(sizeof(EmissionBrick), 8u);
-  EXPECT_EQ(sizeof(BrickHeader), 48u);
+  EXPECT_EQ(sizeof(BrickHeader), 56u);
+  EXPECT_EQ(offsetof(BrickHeader, active_box), 48u);
   EXPECT_EQ(offsetof(BrickHeader, value_min), 16u);
   EXPECT_EQ(sizeof(PathState), 80u);
   EXPECT_EQ(offsetof(PathState, depth), 64u);
