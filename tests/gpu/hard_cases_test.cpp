@@ -328,3 +328,129 @@ TEST_F(GpuTest, HardCaseThinEmissionOverALargeVolume) {
   s.filter = EMBER_FILTER_TRILINEAR;
   expectMatchesReference(grid, s, "thin emission, 128^3");
 }
+
+namespace {
+
+// Mean and standard error of the image mean over `runs` independent seeds (the
+// scattering cases are heavy-tailed: the spread of whole runs is the honest error).
+ImageMean runMeans(const BrickGrid& grid, RenderSettings s, uint32_t spp, uint32_t runs, const std::string& what) {
+  std::vector<double> means;
+  for (uint32_t k = 0; k < runs; ++k) {
+    s.seed = 1000 + k;
+    Renderer r(test::gpuContext(), grid, s);
+    double sec = timeIt([&] { r.renderSamples(0, spp); });
+    EXPECT_LT(sec, kRenderSecondsBound) << what;
+    expectFinite(r, what);
+    means.push_back(test::filmMean(r));
+  }
+  ImageMean m;
+  m.mean = std::accumulate(means.begin(), means.end(), 0.0) / runs;
+  double var = 0;
+  for (double x : means) var += (x - m.mean) * (x - m.mean);
+  m.standardError = std::sqrt(var / (runs - 1) / runs);
+  return m;
+}
+
+const uint32_t kTechniques[] = {EMBER_TECHNIQUE_PT, EMBER_TECHNIQUE_NEE, EMBER_TECHNIQUE_NEE_RR, EMBER_TECHNIQUE_FNEE,
+                                EMBER_TECHNIQUE_FNEE_CONNECTED};
+
+}  // namespace
+
+// Albedo 1 in a dense medium (optical depth 24 across) under a constant
+// environment of 1: without absorption the radiance is 1 everywhere, however
+// long the paths. Russian roulette must neither bias it nor let paths run unbounded.
+TEST_F(GpuTest, HardCaseAlbedoOneInADenseMedium) {
+  VolumeField field = makeVolumeField(glm::ivec3(16), [](glm::ivec3 v) {
+    return glm::vec4(float(24.0 * (0.5 + hash01(v, 9))), 0.0f, 0.0f, 0.0f);
+  }, worldFromIndex(1.0f / 16, 7.5f));
+  BrickGrid grid = buildBrickGrid(field, EMBER_STORAGE_FLOAT);
+  for (uint32_t technique : kTechniques) {
+    RenderSettings s;
+    s.width = s.height = 8;
+    s.camera.position = {0.3f, 0.4f, 2.5f};
+    s.camera.lookAt = {0.0f, 0.0f, 0.0f};
+    s.camera.fovDeg = 20;
+    s.estimator = EMBER_ESTIMATOR_LINE;
+    s.technique = technique;
+    s.albedo = glm::vec3(1.0f);
+    s.phaseG = 0.3f;
+    s.maxDepth = 1024;
+    s.environment = constantEnvironment(glm::vec3(1.0f));
+    std::string what = fmt::format("albedo 1, technique {}", technique);
+    ImageMean m = runMeans(grid, s, 16, 8, what);
+    // Paths longer than max_depth are cut: P(> 1024 events) is below e^-20 at this depth.
+    EXPECT_NEAR(m.mean, 1.0, 4.0 * m.standardError + 1024 * kFloatRounding) << what << ": standard error " << m.standardError;
+  }
+}
+
+// Emission concentrated in one voxel of a scattering medium: p_e is a spike,
+// MIS weights must stay finite, and every technique must agree (no closed form).
+TEST_F(GpuTest, HardCasePeakedEmissionInAScatteringMedium) {
+  VolumeField field = makeVolumeField(glm::ivec3(32), [](glm::ivec3 v) {
+    float e = v == glm::ivec3(20, 13, 17) ? 2e4f : 0.0f;
+    return glm::vec4(3.0f, e, 0.5f * e, 0.25f * e);
+  }, worldFromIndex(1.0f / 32, 15.5f));
+  BrickGrid grid = buildBrickGrid(field, EMBER_STORAGE_FLOAT);
+  std::vector<ImageMean> means;
+  for (uint32_t technique : kTechniques) {
+    RenderSettings s;
+    s.width = s.height = 16;
+    s.camera.position = {0.2f, 0.3f, 2.5f};
+    s.camera.lookAt = {0.0f, 0.0f, 0.0f};
+    s.camera.fovDeg = 30;
+    s.estimator = EMBER_ESTIMATOR_LINE;
+    s.technique = technique;
+    s.albedo = glm::vec3(0.9f);
+    s.phaseG = 0.3f;
+    s.maxDepth = 32;
+    means.push_back(runMeans(grid, s, 16, 8, fmt::format("peaked emission, technique {}", technique)));
+  }
+  for (size_t i = 1; i < means.size(); ++i) {
+    double se = std::hypot(means[i].standardError, means[0].standardError);
+    EXPECT_NEAR(means[i].mean, means[0].mean, 4.0 * se) << "technique " << kTechniques[i] << " against pt: standard error " << se;
+  }
+}
+
+// 1e6 samples per pixel: the film sums in double, so the mean does not drift.
+// The exact integrator through pixel centres gives every sample the same float
+// value v: in double, k * v is exact for every k <= 1e6 (24 + 20 bits), so the
+// mean must be v itself, a float; a float accumulator is off by far more
+// (shown below on the host).
+TEST_F(GpuTest, HardCaseMillionSamplesPerPixelDoNotDrift) {
+  VolumeField field = makeVolumeField(glm::ivec3(16), [](glm::ivec3) { return glm::vec4(3.0f, 2.0f, 1.0f, 0.5f); },
+                                      worldFromIndex(1.0f / 16, 7.5f));
+  BrickGrid grid = buildBrickGrid(field, EMBER_STORAGE_FLOAT);
+  RenderSettings s = orthoAlong({0.0f, 0.0f, 2.0f}, 2, 0.5f, EMBER_FILTER_NEAREST);
+  const uint32_t spp = 1000000;
+  for (uint32_t e : {uint32_t(EMBER_ESTIMATOR_EXACT), uint32_t(EMBER_ESTIMATOR_POINT)}) {
+    s.estimator = e;
+    s.pixelJitter = e != EMBER_ESTIMATOR_EXACT;
+    Renderer r(test::gpuContext(), grid, s);
+    double sec = timeIt([&] {
+      for (uint32_t done = 0; done < spp; done += 1u << 17) r.renderSamples(done, std::min(1u << 17, spp - done));
+    });
+    EXPECT_LT(sec, kRenderSecondsBound) << "1e6 spp, estimator " << e;
+    if (getenv("HC_DEBUG")) fprintf(stderr, "1e6 spp, estimator %u: %.2f s\n", e, sec);
+    expectFinite(r, "1e6 spp");
+    const gpu::FilmPixel* f = r.filmPixels();
+    const double exact = 2.0 / 3.0 * -std::expm1(-3.0);
+    for (int i = 0; i < 4; ++i) {
+      ASSERT_EQ(f[i].samples, double(spp));
+      double mean = f[i].sum[0] / spp;
+      if (e == EMBER_ESTIMATOR_EXACT) {
+        // Every sample is the same float v, so the mean is exactly v.
+        const double v = mean;
+        EXPECT_EQ(double(float(mean)), mean) << "pixel " << i << ": the mean is not one float sample value";
+        EXPECT_NEAR(mean, exact, 1e-5 * exact) << "pixel " << i;
+        // Negative control: summing the same samples in float drifts by more than 1e-5.
+        float acc = 0.0f;
+        for (uint32_t k = 0; k < spp; ++k) acc += float(v);
+        EXPECT_GT(std::fabs(double(acc) / spp - v), 1e-5 * v);
+      } else {
+        double var = (f[i].sum_sq[0] - spp * mean * mean) / (spp - 1.0);
+        EXPECT_GT(var, 0.0);
+        EXPECT_NEAR(mean, exact, 4.0 * std::sqrt(var / spp)) << "pixel " << i;
+      }
+    }
+  }
+}
