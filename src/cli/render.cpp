@@ -104,6 +104,7 @@ void run(const RenderArgs& a) {
   co.device = a.device;
   co.allowOldDriver = a.allowOldDriver;
   vkx::Context ctx(co);
+  checkGridFitsDevice(ctx, grid, fmt::format("{}: volume.file {}", scene.path.string(), scene.volume.file.string()));
   RenderSettings rs = settingsFromScene(scene, environment);
   if (!a.quiet) {
     std::cerr << fmt::format("ember: {} ({}), {}x{}, {} spp, estimator {}\n", ctx.deviceName(), ctx.driverInfo(),
@@ -142,6 +143,7 @@ void run(const RenderArgs& a) {
   po.writeEvery = a.writeEvery;
   po.stop = &gStop;
 
+  uint32_t writtenSpp = firstSample;  // spp of the image and film state on disk (a resumed one's until the first write)
   auto write = [&](const Progress& p) {
     if (p.samplesDone == 0) return;  // stopped before any sample: keep whatever OUT holds
     Image img = renderer.readImage();
@@ -166,6 +168,7 @@ void run(const RenderArgs& a) {
     const gpu::FilmPixel* f = renderer.filmPixels();
     state.pixels.assign(f, f + size_t(rs.width) * rs.height);
     writeFilmState(filmStatePath(out), state);
+    writtenSpp = p.samplesDone;
     if (!a.noPreview) writePreviewPng(std::filesystem::path(out.string() + ".png"), img, float(a.exposure));
   };
   auto progress = [&](const Progress& p) {
@@ -178,7 +181,16 @@ void run(const RenderArgs& a) {
                              p.samplesDone, p.samplesTarget, p.samplesPerSecond * 1e-6, formatDuration(eta))
               << std::flush;
   };
-  ProgressiveResult r = renderProgressive(renderer, po, progress, write);
+  ProgressiveResult r;
+  try {
+    r = renderProgressive(renderer, po, progress, write);
+  } catch (const vkx::DeviceLost& e) {
+    if (tty) std::cerr << "\n";
+    // Every write is atomic: what is on disk is a whole image of writtenSpp samples.
+    throw std::runtime_error(writtenSpp > 0 ? fmt::format("{}; {} keeps the last image written, {} spp: continue it with "
+                                                          "--resume {}", e.what(), out.string(), writtenSpp, out.string())
+                                            : fmt::format("{}; no image was written", e.what()));
+  }
   if (tty) std::cerr << "\n";
   FilmTotals t = renderer.totals();
   // Rates of this run only: a resumed film also holds the earlier run's samples and steps

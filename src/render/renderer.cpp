@@ -4,7 +4,10 @@
 #include <cstddef>
 #include <cstring>
 
+#include <fmt/format.h>
+
 #include "render/camera.h"
+#include "shared/brick_layout.h"
 
 namespace ember {
 
@@ -25,6 +28,19 @@ RenderSettings settingsFromScene(const Scene& scene, std::shared_ptr<const Envir
   rs.environment = std::move(environment);
   if (scene.integrator.exact && !rs.scatters()) rs.estimator = EMBER_ESTIMATOR_EXACT;
   return rs;
+}
+
+void checkGridFitsDevice(const vkx::Context& ctx, const BrickGrid& grid, const std::string& volumeFile) {
+  const uint64_t limit = ctx.maxStorageBufferBytes();
+  auto bytesIn = [&](uint32_t storage) { return grid.stats.bricksWithVoxels * 512ull * gpu::brick_words_per_voxel(storage) * 4ull; };
+  auto mib = [](uint64_t b) { return fmt::format("{:.1f} MiB", double(b) / (1 << 20)); };
+  const uint64_t need = uint64_t(grid.voxels.size()) * 4;
+  if (need <= limit) return;
+  // Volumes above one storage buffer are on the roadmap; until then say what would fit.
+  throw InputError(fmt::format("{}: the volume needs {} of brick voxels in {} storage ({} bricks with voxels), above {}'s "
+                               "storage buffer limit of {}; volume.storage \"u16\" needs {}, \"u8\" {}",
+                               volumeFile, mib(need), storageName(grid.storage), grid.stats.bricksWithVoxels, ctx.deviceName(),
+                               mib(limit), mib(bytesIn(EMBER_STORAGE_U16)), mib(bytesIn(EMBER_STORAGE_U8))));
 }
 
 Renderer::Renderer(const vkx::Context& ctx, const BrickGrid& grid, const RenderSettings& settings)

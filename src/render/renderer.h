@@ -41,6 +41,10 @@ struct RenderSettings {
 // environment); the caller may override fields after.
 RenderSettings settingsFromScene(const Scene& scene, std::shared_ptr<const EnvironmentLight> environment);
 
+// Throws InputError naming `volumeFile` when the grid's voxels exceed the largest
+// storage buffer the device binds, with the sizes in every storage.
+void checkGridFitsDevice(const vkx::Context& ctx, const BrickGrid& grid, const std::string& volumeFile);
+
 struct FilmTotals {
   uint64_t samples = 0;        // path samples accumulated over all pixels
   double steps = 0;            // voxel + tracking steps over all samples

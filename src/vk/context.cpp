@@ -23,6 +23,12 @@ VKAPI_ATTR VkBool32 VKAPI_CALL onValidationMessage(VkDebugUtilsMessageSeverityFl
   return VK_FALSE;
 }
 
+std::atomic<uint32_t> gSubmits{0};
+
+std::string formatBytes(double bytes) {
+  return bytes >= (1 << 20) ? fmt::format("{:.1f} MiB", bytes / (1 << 20)) : fmt::format("{:.1f} KiB", bytes / 1024);
+}
+
 bool envFlag(const char* name) {
   const char* v = std::getenv(name);
   return v && *v && std::strcmp(v, "0") != 0;
@@ -49,6 +55,20 @@ int mesaMajor(const std::string& driverInfo) {
 }
 
 }  // namespace
+
+const InjectedFault& injectedFault() {
+  static const InjectedFault fault = [] {
+    InjectedFault f;
+    if (const char* v = std::getenv("EMBER_TEST_FAULT")) {
+      std::string s(v);
+      size_t colon = s.find(':');
+      f.kind = s.substr(0, colon);
+      if (colon != std::string::npos) f.argument = s.substr(colon + 1);
+    }
+    return f;
+  }();
+  return fault;
+}
 
 uint32_t validationMessageCount() { return gValidationMessages.load(); }
 
@@ -154,6 +174,7 @@ Context::Context(const ContextOptions& options) {
   }
   if (best < 0) throw std::runtime_error(deviceName_ + ": no host-visible coherent memory type");
   memoryType_ = uint32_t(best);
+  heapMiB_ = uint64_t(mem.memoryHeaps[mem.memoryTypes[memoryType_].heapIndex].size >> 20);
 }
 
 void Context::setDebugName(vk::ObjectType type, uint64_t handle, const char* name) const {
@@ -178,10 +199,12 @@ Buffer Context::createStorageBuffer(vk::DeviceSize size, const char* debugName) 
   if (!(req.memoryTypeBits & (1u << memoryType_)))
     throw std::runtime_error(std::string(debugName) + ": buffer cannot use the host-visible memory type");
   try {
+    if (injectedFault().kind == "out-of-device-memory" && injectedFault().argument == debugName)
+      throw vk::OutOfDeviceMemoryError("vkAllocateMemory (EMBER_TEST_FAULT)");
     b.memory = vk::raii::DeviceMemory(device_, vk::MemoryAllocateInfo(req.size, memoryType_));
   } catch (const vk::SystemError& e) {
-    throw std::runtime_error(fmt::format("{}: cannot allocate {:.1f} MiB of device memory ({})", debugName,
-                                         double(req.size) / (1 << 20), e.what()));
+    throw std::runtime_error(fmt::format("out of device memory: cannot allocate {} for {} on {} ({} MiB in its heap; {})",
+                                         formatBytes(double(req.size)), debugName, deviceName_, heapMiB_, e.what()));
   }
   b.buffer.bindMemory(*b.memory, 0);
   b.mapped = b.memory.mapMemory(0, size);
@@ -198,10 +221,17 @@ void Context::submitAndWait(const std::function<void(vk::CommandBuffer)>& record
   cb.end();
   vk::raii::Fence fence(device_, vk::FenceCreateInfo());
   vk::SubmitInfo si({}, {}, cb);
-  queue_.submit(si, *fence);
-  auto r = device_.waitForFences(*fence, VK_TRUE, uint64_t(timeoutSeconds * 1e9));
-  if (r == vk::Result::eTimeout)
-    throw std::runtime_error(fmt::format("GPU work did not finish within {:.0f} s", timeoutSeconds));
+  const uint32_t submit = ++gSubmits;
+  try {
+    if (injectedFault().kind == "device-lost" && std::to_string(submit) == injectedFault().argument)
+      throw vk::DeviceLostError("vkQueueSubmit (EMBER_TEST_FAULT)");
+    queue_.submit(si, *fence);
+    auto r = device_.waitForFences(*fence, VK_TRUE, uint64_t(timeoutSeconds * 1e9));
+    if (r == vk::Result::eTimeout)
+      throw std::runtime_error(fmt::format("GPU work did not finish within {:.0f} s", timeoutSeconds));
+  } catch (const vk::DeviceLostError& e) {
+    throw DeviceLost(fmt::format("the Vulkan device {} was lost (driver crash, GPU reset or hang; {})", deviceName_, e.what()));
+  }
 }
 
 }  // namespace ember::vkx

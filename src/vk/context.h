@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <stdexcept>
 #include <string>
 #include <vulkan/vulkan_raii.hpp>
 
@@ -30,6 +31,20 @@ struct Buffer {
 // Validation messages (warnings and errors) seen by any context in this process.
 uint32_t validationMessageCount();
 
+// The device stopped working (driver crash, GPU reset or hang): nothing more can
+// be submitted; what was written to disk before stays valid.
+struct DeviceLost : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+// Test hook for the fault tests (tests/cli/faults_test.cpp), read once per process:
+// EMBER_TEST_FAULT=device-lost:N makes the N-th submit report a lost device;
+// EMBER_TEST_FAULT=out-of-device-memory:NAME makes allocating buffer NAME fail.
+struct InjectedFault {
+  std::string kind, argument;
+};
+const InjectedFault& injectedFault();
+
 class Context {
  public:
   explicit Context(const ContextOptions& options = {});
@@ -40,6 +55,8 @@ class Context {
   const vk::PhysicalDeviceProperties& properties() const { return properties_; }
   const std::string& deviceName() const { return deviceName_; }
   const std::string& driverInfo() const { return driverInfo_; }
+  // Largest storage buffer the device binds (lavapipe: 128 MiB).
+  uint64_t maxStorageBufferBytes() const { return properties_.limits.maxStorageBufferRange; }
   bool validationEnabled() const { return validation_; }
 
   // Host-visible, coherent storage buffer of at least `size` bytes, zero-filled.
@@ -66,6 +83,7 @@ class Context {
   std::string deviceName_, driverInfo_;
   uint32_t queueFamily_ = 0;
   uint32_t memoryType_ = 0;
+  uint64_t heapMiB_ = 0;         // size of memoryType_'s heap
   bool validation_ = false;
   bool debugUtils_ = false;
 };
