@@ -1,14 +1,10 @@
 // ember: parse arguments, run one subcommand, report errors. Nothing else.
-#include <csignal>
 #include <iostream>
 
 #include "cli/commands.h"
 #include "vk/context.h"
 
 int main(int argc, char** argv) {
-  // A write beyond the file size limit (ulimit -f) then fails with EFBIG, which the
-  // writers report, instead of killing the process mid-render.
-  std::signal(SIGXFSZ, SIG_IGN);
   CLI::App app{"ember: renderer for heterogeneous emissive volumes (Vulkan compute)"};
   app.require_subcommand(1);
   ember::cli::addRenderCommand(app);
