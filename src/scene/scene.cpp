@@ -277,6 +277,7 @@ Scene loadScene(const std::filesystem::path& path) {
     std::string f = v.string("file", "");
     if (f.empty()) v.fail("volume.file is empty");
     vol.file = std::filesystem::path(f).is_absolute() ? std::filesystem::path(f) : path.parent_path() / f;
+    vol.sceneFile = path;
     vol.densityGrid = v.string("density_grid", vol.densityGrid);
     vol.sigmaTScale = float(v.number("sigma_t_scale", vol.sigmaTScale, 0.0, 1e12));
     vol.albedo = v.vec3("albedo", vol.albedo, 0.0, 1.0);

@@ -41,6 +41,7 @@ struct EmissionSpec {
 
 struct VolumeSpec {
   std::filesystem::path file;       // absolute (resolved against the scene file's folder)
+  std::filesystem::path sceneFile;  // the scene that names it: loading errors start with it
   std::string densityGrid = "density";
   float sigmaTScale = 1.0f;         // sigma_t = density * sigmaTScale, 1/world unit
   glm::vec3 albedo{0, 0, 0};

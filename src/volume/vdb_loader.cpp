@@ -4,9 +4,14 @@
 #include <openvdb/openvdb.h>
 #include <openvdb/tools/Count.h>
 
+#include <sys/resource.h>
+
 #include <cmath>
+#include <fstream>
 #include <limits>
 #include <mutex>
+#include <new>
+#include <string>
 
 #include "volume/blackbody.h"
 
@@ -18,6 +23,46 @@ void initOpenVdb() {
   std::call_once(once, [] { openvdb::initialize(); });
 }
 
+// OpenVDB trusts the lengths and counts it reads: a truncated or corrupt file can
+// make it allocate gigabytes per string and loop for minutes (the fuzz test found
+// this: half of explosion.vdb grew to 8 GiB and did not finish in 60 s). While
+// OpenVDB reads, the address space is capped at what the process maps already plus
+// 64 times the file and 1 GiB, so such an allocation throws std::bad_alloc instead.
+class ReadMemoryCap {
+ public:
+  explicit ReadMemoryCap(const std::filesystem::path& file) {
+    std::error_code ec;
+    const uint64_t fileBytes = std::filesystem::file_size(file, ec);
+    if (ec || getrlimit(RLIMIT_AS, &saved_) != 0) return;
+    const uint64_t cap = mappedBytes() + 64 * fileBytes + (uint64_t(1) << 30);
+    if (saved_.rlim_cur != RLIM_INFINITY && saved_.rlim_cur <= cap) return;
+    rlimit l = saved_;
+    l.rlim_cur = cap;
+    active_ = setrlimit(RLIMIT_AS, &l) == 0;
+  }
+  ~ReadMemoryCap() {
+    if (active_) setrlimit(RLIMIT_AS, &saved_);
+  }
+  ReadMemoryCap(const ReadMemoryCap&) = delete;
+  ReadMemoryCap& operator=(const ReadMemoryCap&) = delete;
+
+ private:
+  static uint64_t mappedBytes() {  // VmSize of this process
+    std::ifstream status("/proc/self/status");
+    for (std::string line; std::getline(status, line);)
+      if (line.rfind("VmSize:", 0) == 0) return std::stoull(line.substr(7)) * 1024;
+    return uint64_t(1) << 32;
+  }
+  rlimit saved_{};
+  bool active_ = false;
+};
+
+// What a failed OpenVDB read says: a std::bad_alloc under the cap means a corrupt length.
+std::string readFailure(const std::exception& e) {
+  if (dynamic_cast<const std::bad_alloc*>(&e)) return "truncated or corrupt: reading it asked for more memory than the file can hold";
+  return e.what();
+}
+
 openvdb::io::File openFile(const std::filesystem::path& file) {
   std::error_code ec;
   if (!std::filesystem::exists(file, ec)) throw InputError(file.string() + ": VDB file not found");
@@ -25,9 +70,10 @@ openvdb::io::File openFile(const std::filesystem::path& file) {
   initOpenVdb();
   openvdb::io::File f(file.string());
   try {
+    ReadMemoryCap cap(file);
     f.open(false);
   } catch (const std::exception& e) {
-    throw InputError(fmt::format("{}: not a readable VDB file ({})", file.string(), e.what()));
+    throw InputError(fmt::format("{}: not a readable VDB file ({})", file.string(), readFailure(e)));
   }
   return f;
 }
@@ -60,9 +106,10 @@ Channel readFloatGrid(openvdb::io::File& f, const std::filesystem::path& file, c
   }
   openvdb::GridBase::Ptr base;
   try {
+    ReadMemoryCap cap(file);
     base = f.readGrid(name);
   } catch (const std::exception& e) {
-    throw InputError(fmt::format("{}: grid \"{}\" cannot be read ({})", file.string(), name, e.what()));
+    throw InputError(fmt::format("{}: grid \"{}\" cannot be read ({})", file.string(), name, readFailure(e)));
   }
   auto grid = openvdb::gridPtrCast<openvdb::FloatGrid>(base);
   if (!grid)
@@ -96,9 +143,10 @@ std::vector<GridSummary> listVdbGrids(const std::filesystem::path& file) {
   std::vector<GridSummary> out;
   openvdb::GridPtrVecPtr grids;
   try {
+    ReadMemoryCap cap(file);
     grids = f.getGrids();
   } catch (const std::exception& e) {
-    throw InputError(fmt::format("{}: grids cannot be read ({})", file.string(), e.what()));
+    throw InputError(fmt::format("{}: grids cannot be read ({})", file.string(), readFailure(e)));
   }
   for (auto& g : *grids) {
     GridSummary s;
@@ -114,7 +162,18 @@ std::vector<GridSummary> listVdbGrids(const std::filesystem::path& file) {
   return out;
 }
 
+static VolumeField loadVolumeFieldOf(const VolumeSpec& spec, const std::function<void(const std::string&)>& warn);
+
 VolumeField loadVolumeField(const VolumeSpec& spec, const std::function<void(const std::string&)>& warn) {
+  try {
+    return loadVolumeFieldOf(spec, warn);
+  } catch (const InputError& e) {
+    if (spec.sceneFile.empty()) throw;
+    throw InputError(fmt::format("{}: volume.file: {}", spec.sceneFile.string(), e.what()));
+  }
+}
+
+static VolumeField loadVolumeFieldOf(const VolumeSpec& spec, const std::function<void(const std::string&)>& warn) {
   const std::filesystem::path& file = spec.file;
   auto f = openFile(file);
   VolumeField field;
