@@ -310,6 +310,27 @@ TEST_F(GpuTest, HardCaseBrickStructureInQuantisedStorage) {
   }
 }
 
+// A volume whose bricks are all constant tiles (no voxel storage at all): the
+// filtered field between tiles and at their borders comes from headers only.
+TEST_F(GpuTest, HardCaseVolumeOfConstantTiles) {
+  VolumeField field = makeVolumeField(glm::ivec3(24), [](glm::ivec3 v) {
+    glm::ivec3 b = v >> 3;
+    float s = float(2.0 + 40.0 * hash01(b, 10)), e = float(3.0 * hash01(b, 11));
+    return glm::vec4(s, e, 0.5f * e, 0.25f * e);
+  }, worldFromIndex(1.0f / 24, 11.5f));
+  for (uint32_t storage : {uint32_t(EMBER_STORAGE_FLOAT), uint32_t(EMBER_STORAGE_U8)}) {
+    BrickGrid grid = buildBrickGrid(field, storage);
+    EXPECT_EQ(grid.stats.bricksWithVoxels, 0u);
+    EXPECT_EQ(grid.stats.bricksConstant, 27u);
+    for (uint32_t filter : {uint32_t(EMBER_FILTER_NEAREST), uint32_t(EMBER_FILTER_TRILINEAR)}) {
+      expectMatchesReference(grid, orthoAlong({2.0f, 2.0f, 2.0f}, 17, 1.6f, filter),
+                             fmt::format("constant tiles, diagonal, {}, {}", storageName(storage), filterName(filter)));
+      expectMatchesReference(grid, orthoAlong({0.0f, 0.0f, 3.0f}, 16, 1.2f, filter),
+                             fmt::format("constant tiles, axis, {}, {}", storageName(storage), filterName(filter)));
+    }
+  }
+}
+
 // Emission spread thinly over a large volume: 128^3 voxels (4096 bricks with
 // voxels, 32 MiB), sigma_t about 1e-3 and k_e about 1e-6 per unit.
 TEST_F(GpuTest, HardCaseThinEmissionOverALargeVolume) {
