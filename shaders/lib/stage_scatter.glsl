@@ -10,7 +10,11 @@ void scatter_path(inout PathState p) {
   p.throughput *= frame.albedo;  // collision estimator of in-scattering: sigma_s / sigma_t
   p.depth += 1u;
   if (p.depth >= frame.rr_depth) {
-    float survive = min(max_component(p.throughput), 0.95);
+    // Survival in proportion to the throughput, so a survivor's weight never
+    // exceeds 1. A cap below 1 (0.95 before) made weights grow as 0.95^-k with
+    // albedo 1: an infinite-variance estimate in dense media. Albedo 1 is then
+    // never cut by roulette; max_depth bounds such paths.
+    float survive = min(max_component(p.throughput), 1.0);
     if (rng_next(rng) >= survive) {
       p.alive = 0u;
     } else {

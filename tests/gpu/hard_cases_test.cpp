@@ -404,6 +404,40 @@ TEST_F(GpuTest, HardCaseAlbedoOneInADenseMedium) {
   }
 }
 
+// Russian roulette keeps every path's weight at most 1, so the estimate has
+// finite variance however dense the medium. At optical depth ~100 with albedo 1
+// a phase-sampled path returns the environment (1) or is cut at max_depth (0):
+// every sample lies in [0, 1]. A survival probability capped below 1 (0.95, the
+// old rule) grew weights as 0.95^-k: single samples above 2000 and an image
+// mean of 0.93 with a far too small standard error.
+TEST_F(GpuTest, HardCaseRouletteWeightsStayBoundedInAVeryDenseMedium) {
+  VolumeField field = makeVolumeField(glm::ivec3(16), [](glm::ivec3 v) {
+    return glm::vec4(float(100.0 * (0.5 + hash01(v, 12))), 0.0f, 0.0f, 0.0f);
+  }, worldFromIndex(1.0f / 16, 7.5f));
+  BrickGrid grid = buildBrickGrid(field, EMBER_STORAGE_FLOAT);
+  RenderSettings s;
+  s.width = s.height = 8;
+  s.camera.position = {0.3f, 0.4f, 2.5f};
+  s.camera.lookAt = {0.0f, 0.0f, 0.0f};
+  s.camera.fovDeg = 20;
+  s.estimator = EMBER_ESTIMATOR_LINE;
+  s.technique = EMBER_TECHNIQUE_PT;
+  s.albedo = glm::vec3(1.0f);
+  s.maxDepth = 1024;
+  s.environment = constantEnvironment(glm::vec3(1.0f));
+  Renderer r(test::gpuContext(), grid, s);
+  double sec = timeIt([&] { r.renderSamples(0, 16); });
+  EXPECT_LT(sec, kRenderSecondsBound);
+  expectFinite(r, "albedo 1, optical depth 100");
+  const gpu::FilmPixel* f = r.filmPixels();
+  double worst = 0;
+  for (uint32_t i = 0; i < s.width * s.height; ++i) worst = std::max(worst, f[i].sum_sq[0] / f[i].samples);
+  EXPECT_LE(worst, 1.0 + 1024 * kFloatRounding) << "a sample's weight exceeded 1";
+  ImageMean m = imageMean(r);
+  EXPECT_LE(m.mean, 1.0 + 4.0 * m.standardError);
+  EXPECT_GT(m.mean, 0.5);  // most paths escape before max_depth
+}
+
 // Emission concentrated in one voxel of a scattering medium: p_e is a spike,
 // MIS weights must stay finite, and every technique must agree (no closed form).
 TEST_F(GpuTest, HardCasePeakedEmissionInAScatteringMedium) {
