@@ -18,16 +18,7 @@ vec2 brick_active_span(BrickHeader h, ivec3 cell, vec3 o, vec3 d, float ta, floa
   vec3 base = vec3(cell * EMBER_BRICK_SIZE) - 0.5;
   vec3 lo = base + 0.5 * vec3(uvec3(b, b >> 5u, b >> 10u) & 31u);
   vec3 hi = base + 0.5 * vec3(uvec3(b >> 15u, b >> 20u, b >> 25u) & 31u);
-  for (int a = 0; a < 3; ++a) {
-    if (d[a] == 0.0) {
-      if (o[a] < lo[a] || o[a] > hi[a]) return vec2(1.0, 0.0);
-    } else {
-      float t0 = (lo[a] - o[a]) / d[a], t1 = (hi[a] - o[a]) / d[a];
-      ta = max(ta, min(t0, t1));
-      tb = min(tb, max(t0, t1));
-    }
-  }
-  return vec2(ta, tb);
+  return clip_to_box(o, d, lo, hi, ta, tb);
 }
 
 // Samples the first real collision on [0, t_end]; returns t_end without collision.

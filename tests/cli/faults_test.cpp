@@ -24,12 +24,7 @@ namespace {
 
 const fs::path kScenes = EMBER_TEST_SCENES;
 
-fs::path workDir(const char* name) {
-  fs::path d = fs::temp_directory_path() / "ember_faults_test" / name;
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+fs::path workDir(const std::string& name) { return freshWorkDir("ember_faults_test", name); }
 
 std::string defaultScene() { return fmt::format("'{}'", (kScenes / "explosion.json").string()); }
 
@@ -39,7 +34,6 @@ int sppOf(const fs::path& exr) {
   return std::stoi(attr["ember:spp"]);
 }
 
-std::string bytesOf(const fs::path& p) { return slurp(p); }
 
 // No temporary files left next to the output.
 size_t temporaries(const fs::path& dir) {
@@ -62,6 +56,15 @@ struct TmpfsMount {
   }
 };
 
+// `--resume out` of the default scene at `size`^2 up to `spp`: completes with that spp.
+void expectResumesTo(const fs::path& dir, const std::string& out, int size, int spp) {
+  CliResult r = runEmber(fmt::format("render {} --width {} --height {} --resume {} --spp {} --quiet --no-preview", defaultScene(),
+                                     size, size, out, spp),
+                         dir);
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_EQ(sppOf(dir / out), spp);
+}
+
 }  // namespace
 
 // SIGTERM (as sent by a batch scheduler) stops a render like Ctrl-C: the
@@ -75,10 +78,7 @@ TEST(Faults, SigtermWritesTheAccumulatedImageAndResumes) {
   EXPECT_EQ(std::stoi(slurp(dir / "code.txt")), 130) << slurp(dir / "err.txt");
   int spp = sppOf(dir / "t.exr");
   EXPECT_GT(spp, 0);
-  CliResult more = runEmber(fmt::format("render {} --width 24 --height 24 --resume t.exr --spp {} --quiet --no-preview",
-                                        defaultScene(), spp + 2), dir);
-  ASSERT_EQ(more.exitCode, 0) << more.err;
-  EXPECT_EQ(sppOf(dir / "t.exr"), spp + 2);
+  expectResumesTo(dir, "t.exr", 24, spp + 2);
 }
 
 // A volume whose bricks exceed the device's largest storage buffer (lavapipe:
@@ -130,10 +130,7 @@ TEST(Faults, LostDeviceKeepsTheLastImageWritten) {
   int spp = std::stoi(m[1]);
   EXPECT_EQ(sppOf(dir / "l.exr"), spp);
   EXPECT_EQ(temporaries(dir), 0u);
-  CliResult more = runEmber(fmt::format("render {} --width 16 --height 16 --resume l.exr --spp {} --quiet --no-preview",
-                                        defaultScene(), spp + 1), dir);
-  EXPECT_EQ(more.exitCode, 0) << more.err;
-  EXPECT_EQ(sppOf(dir / "l.exr"), spp + 1);
+  expectResumesTo(dir, "l.exr", 16, spp + 1);
 }
 
 TEST(Faults, FullDiskKeepsThePreviousImage) {
@@ -142,14 +139,14 @@ TEST(Faults, FullDiskKeepsThePreviousImage) {
   if (!mount.mounted) GTEST_SKIP() << "needs root with mount rights for a small tmpfs";
   const std::string args = fmt::format("render {} -o disk/f.exr --spp 2 --quiet", defaultScene());
   ASSERT_EQ(runEmber(args + " --width 16 --height 16", dir).exitCode, 0);
-  const std::string before = bytesOf(dir / "disk/f.exr");
+  const std::string before = slurp(dir / "disk/f.exr");
   // Fill the disk, then render a larger image over the previous one.
   (void)std::system(fmt::format("dd if=/dev/zero of='{}' bs=1k count=1024 2>/dev/null", (dir / "disk/fill").string()).c_str());
   CliResult r = runEmber(args + " --width 64 --height 64", dir);
   EXPECT_NE(r.exitCode, 0);
   ASSERT_EQ(r.errLines().size(), 1u) << r.err;
   EXPECT_NE(r.errLines()[0].find("disk/f.exr"), std::string::npos) << r.err;
-  EXPECT_EQ(bytesOf(dir / "disk/f.exr"), before);
+  EXPECT_EQ(slurp(dir / "disk/f.exr"), before);
   EXPECT_EQ(temporaries(dir / "disk"), 0u);
 }
 
@@ -159,11 +156,11 @@ TEST(Faults, ReadOnlyFolderKeepsThePreviousImage) {
   if (!mount.mounted) GTEST_SKIP() << "needs root with mount rights for a small tmpfs";
   const std::string args = fmt::format("render {} -o disk/r.exr --width 16 --height 16 --spp 2 --quiet", defaultScene());
   ASSERT_EQ(runEmber(args, dir).exitCode, 0);
-  const std::string before = bytesOf(dir / "disk/r.exr");
+  const std::string before = slurp(dir / "disk/r.exr");
   ASSERT_TRUE(mount.remountReadOnly());
   CliResult r = runEmber(args, dir);
   EXPECT_NE(r.exitCode, 0);
   ASSERT_EQ(r.errLines().size(), 1u) << r.err;
   EXPECT_NE(r.errLines()[0].find("disk/r.exr: output folder is not writable"), std::string::npos) << r.err;
-  EXPECT_EQ(bytesOf(dir / "disk/r.exr"), before);
+  EXPECT_EQ(slurp(dir / "disk/r.exr"), before);
 }

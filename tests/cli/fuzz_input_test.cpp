@@ -31,12 +31,7 @@ namespace {
 
 const fs::path kScenes = EMBER_TEST_SCENES;
 
-fs::path workDir(const char* name) {
-  fs::path d = fs::temp_directory_path() / "ember_fuzz_test" / name;
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+fs::path workDir(const std::string& name) { return freshWorkDir("ember_fuzz_test", name); }
 
 struct Tally {
   int tried = 0, accepted = 0, refused = 0;
@@ -112,7 +107,7 @@ class FuzzScenes : public ::testing::TestWithParam<int> {};
 
 TEST_P(FuzzScenes, MalformedValuesFailCleanly) {
   const int shard = GetParam(), shards = 4;
-  fs::path dir = workDir(fmt::format("scenes{}", shard).c_str());
+  fs::path dir = workDir(fmt::format("scenes{}", shard));
   const fs::path vdb = smallVdb(dir), sky = dir / "sky.exr";
   writeSky(sky);
   const json base = baseScene(vdb, sky);

@@ -21,12 +21,7 @@ namespace {
 const fs::path kScenes = EMBER_TEST_SCENES;
 const fs::path kData = EMBER_TEST_DATA;
 
-fs::path workDir(const char* name) {
-  fs::path d = fs::temp_directory_path() / "ember_render_test" / name;
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+fs::path workDir(const std::string& name) { return freshWorkDir("ember_render_test", name); }
 
 // `ember render` of the default scene (test copy) with extra arguments, run in `dir`.
 CliResult renderDefaultScene(const std::string& args, const fs::path& dir) {

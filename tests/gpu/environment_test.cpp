@@ -35,9 +35,7 @@ void expectMean(const BrickGrid& grid, RenderSettings s, double exact, const cha
     EXPECT_EQ(r.totals().nonFinite, 0u);
     means.push_back(test::filmMean(r));
   }
-  double mean = std::accumulate(means.begin(), means.end(), 0.0) / kRuns, var = 0;
-  for (double m : means) var += (m - mean) * (m - mean);
-  double se = std::sqrt(var / (kRuns - 1) / kRuns);
+  const auto [mean, se] = test::meanOfRuns(means);
   // float32: a path sums at most ~65 terms of relative rounding 2^-24, times a few.
   double floatTol = 16.0 * 65.0 * std::ldexp(1.0, -24) * exact;
   EXPECT_NEAR(mean, exact, 4.0 * se + floatTol) << what << ", standard error " << se;

@@ -66,9 +66,7 @@ TEST_F(GpuTest, EquilibriumRadianceAtEveryAlbedo) {
         s.seed = 500u + uint32_t(run);
         means.push_back(runMean(grid, s));
       }
-      double mean = std::accumulate(means.begin(), means.end(), 0.0) / kRuns, var = 0;
-      for (double m : means) var += (m - mean) * (m - mean);
-      double se = std::sqrt(var / (kRuns - 1) / kRuns);
+      const auto [mean, se] = test::meanOfRuns(means);
       // float32: a path sums at most ~D+1 segment terms of relative rounding 2^-24 each, times a few.
       double floatTol = 16.0 * (kDepth + 1) * std::ldexp(1.0, -24) * exact;
       EXPECT_NEAR(mean, exact, 4.0 * se + floatTol) << c.name << ", albedo " << albedo << ", standard error " << se;

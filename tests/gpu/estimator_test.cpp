@@ -92,9 +92,7 @@ RenderSettings orthoSettings(uint32_t estimator, uint32_t filter, uint32_t weigh
   return s;
 }
 
-struct RunStats {
-  double mean = 0, standardError = 0;
-};
+using RunStats = test::MeanAndError;
 
 RunStats runMany(const BrickGrid& grid, uint32_t estimator, uint32_t filter, uint32_t weight) {
   std::vector<double> means;
@@ -104,12 +102,7 @@ RunStats runMany(const BrickGrid& grid, uint32_t estimator, uint32_t filter, uin
     EXPECT_EQ(ren.totals().nonFinite, 0u);
     means.push_back(test::filmMean(ren));
   }
-  RunStats s;
-  s.mean = std::accumulate(means.begin(), means.end(), 0.0) / kRuns;
-  double var = 0;
-  for (double m : means) var += (m - s.mean) * (m - s.mean);
-  s.standardError = std::sqrt(var / (kRuns - 1) / kRuns);
-  return s;
+  return test::meanOfRuns(means);
 }
 
 // float32 evaluation: a sample sums at most ~3 kN pieces, each with a few

@@ -3,7 +3,8 @@
 // double-precision reference of tests/support/reference_ray.h along that ray
 // through the decoded voxels. Every case asserts:
 //  - no NaN or Inf: no sample was skipped as non-finite and every pixel is finite;
-//  - the exact integrator within 1e-5 of the reference in every pixel;
+//  - the exact integrator within 1e-5 of the reference in every pixel (plus two
+//    float roundings of the largest pixel, and the ray's float sensitivity);
 //  - each stochastic estimator's image mean within 4 standard errors (from the
 //    pixels' own sample variances) of the reference's mean, plus float
 //    rounding: 16 roundings of 2^-24 per cell piece the ray crosses;
@@ -12,6 +13,8 @@
 // each other, or against the furnace (albedo 1, constant environment: L = 1).
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
+#include <iostream>
 #include <functional>
 #include <numeric>
 #include <string>
@@ -54,6 +57,11 @@ double timeIt(F&& f) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
+// Timings and steps per render on stderr with HC_DEBUG=1 (docs/performance.md quotes them).
+void report(const std::string& line) {
+  if (std::getenv("HC_DEBUG")) std::cerr << line << "\n";
+}
+
 void expectFinite(const Renderer& r, const std::string& what) {
   EXPECT_EQ(r.totals().nonFinite, 0u) << what << ": non-finite samples";
   Image img = r.readImage();
@@ -63,9 +71,7 @@ void expectFinite(const Renderer& r, const std::string& what) {
   EXPECT_EQ(bad, 0u) << what << ": non-finite pixels";
 }
 
-struct ImageMean {
-  double mean = 0, standardError = 0;
-};
+using ImageMean = test::MeanAndError;
 
 // Mean over pixels of channel 0, and its standard error from the pixels' own variances.
 ImageMean imageMean(const Renderer& r) {
@@ -103,9 +109,8 @@ const uint32_t kStochastic[] = {EMBER_ESTIMATOR_POINT, EMBER_ESTIMATOR_LINE, EMB
 void expectMatchesReference(const BrickGrid& grid, RenderSettings s, const std::string& what, uint32_t spp = 64,
                             const std::vector<std::vector<RayReference>>& alternatives = {}) {
   s.pixelJitter = false;
-  auto tr0 = std::chrono::steady_clock::now();
-  const std::vector<RayReference> ref = test::referenceImage(grid, s);
-  if (getenv("HC_DEBUG")) fprintf(stderr, "%s: reference %.2f s\n", what.c_str(), std::chrono::duration<double>(std::chrono::steady_clock::now() - tr0).count());
+  std::vector<RayReference> ref;
+  report(fmt::format("{}: reference {:.2f} s", what, timeIt([&] { ref = test::referenceImage(grid, s); })));
   double maxRef = 0;
   for (const RayReference& r : ref) maxRef = std::max(maxRef, r.radiance);
   {
@@ -113,14 +118,17 @@ void expectMatchesReference(const BrickGrid& grid, RenderSettings s, const std::
     Renderer r(test::gpuContext(), grid, s);
     double sec = timeIt([&] { r.renderSamples(0, 1); });
     EXPECT_LT(sec, kRenderSecondsBound) << what << ", exact";
-    if (getenv("HC_DEBUG")) fprintf(stderr, "  exact %.2f s\n", sec);
+    report(fmt::format("  exact {:.2f} s", sec));
     expectFinite(r, what + ", exact");
     Image img = r.readImage();
     size_t bad = 0;
     std::string first;
     for (size_t i = 0; i < ref.size(); ++i) {
       auto close = [&](const RayReference& want) {
-        return std::fabs(img.rgb[i][0] - want.radiance) <= 1e-5 * want.radiance + 1e-7 * maxRef + want.floatSensitivity;
+        // 1e-5: the exact integrator's accuracy (estimator_test); a floor of two float
+        // roundings of the image's largest value for pixels near 0.
+        return std::fabs(img.rgb[i][0] - want.radiance) <=
+               1e-5 * want.radiance + std::ldexp(maxRef, -23) + want.floatSensitivity;
       };
       bool ok = close(ref[i]);
       for (const auto& alt : alternatives) ok = ok || close(alt[i]);
@@ -144,7 +152,7 @@ void expectMatchesReference(const BrickGrid& grid, RenderSettings s, const std::
     Renderer r(test::gpuContext(), grid, s);
     double sec = timeIt([&] { r.renderSamples(0, spp); });
     EXPECT_LT(sec, kRenderSecondsBound) << what << ", estimator " << e;
-    if (getenv("HC_DEBUG")) fprintf(stderr, "  estimator %u %.2f s, steps/sample %.1f\n", e, sec, r.totals().steps / double(r.totals().samples));
+    report(fmt::format("  estimator {} {:.2f} s, steps/sample {:.1f}", e, sec, r.totals().steps / double(r.totals().samples)));
     expectFinite(r, what + fmt::format(", estimator {}", e));
     ImageMean m = imageMean(r);
     EXPECT_NEAR(m.mean, want.mean, 4.0 * m.standardError + want.rounding)
@@ -364,16 +372,34 @@ ImageMean runMeans(const BrickGrid& grid, RenderSettings s, uint32_t spp, uint32
     expectFinite(r, what);
     means.push_back(test::filmMean(r));
   }
-  ImageMean m;
-  m.mean = std::accumulate(means.begin(), means.end(), 0.0) / runs;
-  double var = 0;
-  for (double x : means) var += (x - m.mean) * (x - m.mean);
-  m.standardError = std::sqrt(var / (runs - 1) / runs);
-  return m;
+  return test::meanOfRuns(means);
 }
 
 const uint32_t kTechniques[] = {EMBER_TECHNIQUE_PT, EMBER_TECHNIQUE_NEE, EMBER_TECHNIQUE_NEE_RR, EMBER_TECHNIQUE_FNEE,
                                 EMBER_TECHNIQUE_FNEE_CONNECTED};
+
+// A 16^3 unit box of sigma_t = `sigma` x (0.5..1.5) per voxel and no emission.
+BrickGrid scatteringBox(double sigma, uint32_t salt) {
+  VolumeField field = makeVolumeField(glm::ivec3(16), [=](glm::ivec3 v) {
+    return glm::vec4(float(sigma * (0.5 + hash01(v, salt))), 0.0f, 0.0f, 0.0f);
+  }, worldFromIndex(1.0f / 16, 7.5f));
+  return buildBrickGrid(field, EMBER_STORAGE_FLOAT);
+}
+
+// The white furnace around it: albedo 1, constant environment 1, so L = 1 everywhere.
+RenderSettings furnace(uint32_t technique) {
+  RenderSettings s;
+  s.width = s.height = 8;
+  s.camera.position = {0.3f, 0.4f, 2.5f};
+  s.camera.lookAt = {0.0f, 0.0f, 0.0f};
+  s.camera.fovDeg = 20;
+  s.estimator = EMBER_ESTIMATOR_LINE;
+  s.technique = technique;
+  s.albedo = glm::vec3(1.0f);
+  s.maxDepth = 1024;
+  s.environment = constantEnvironment(glm::vec3(1.0f));
+  return s;
+}
 
 }  // namespace
 
@@ -381,22 +407,10 @@ const uint32_t kTechniques[] = {EMBER_TECHNIQUE_PT, EMBER_TECHNIQUE_NEE, EMBER_T
 // environment of 1: without absorption the radiance is 1 everywhere, however
 // long the paths. Russian roulette must neither bias it nor let paths run unbounded.
 TEST_F(GpuTest, HardCaseAlbedoOneInADenseMedium) {
-  VolumeField field = makeVolumeField(glm::ivec3(16), [](glm::ivec3 v) {
-    return glm::vec4(float(24.0 * (0.5 + hash01(v, 9))), 0.0f, 0.0f, 0.0f);
-  }, worldFromIndex(1.0f / 16, 7.5f));
-  BrickGrid grid = buildBrickGrid(field, EMBER_STORAGE_FLOAT);
+  BrickGrid grid = scatteringBox(24.0, 9);
   for (uint32_t technique : kTechniques) {
-    RenderSettings s;
-    s.width = s.height = 8;
-    s.camera.position = {0.3f, 0.4f, 2.5f};
-    s.camera.lookAt = {0.0f, 0.0f, 0.0f};
-    s.camera.fovDeg = 20;
-    s.estimator = EMBER_ESTIMATOR_LINE;
-    s.technique = technique;
-    s.albedo = glm::vec3(1.0f);
+    RenderSettings s = furnace(technique);
     s.phaseG = 0.3f;
-    s.maxDepth = 1024;
-    s.environment = constantEnvironment(glm::vec3(1.0f));
     std::string what = fmt::format("albedo 1, technique {}", technique);
     ImageMean m = runMeans(grid, s, 16, 8, what);
     // Paths longer than max_depth are cut: P(> 1024 events) is below e^-20 at this depth.
@@ -411,20 +425,8 @@ TEST_F(GpuTest, HardCaseAlbedoOneInADenseMedium) {
 // old rule) grew weights as 0.95^-k: single samples above 2000 and an image
 // mean of 0.93 with a far too small standard error.
 TEST_F(GpuTest, HardCaseRouletteWeightsStayBoundedInAVeryDenseMedium) {
-  VolumeField field = makeVolumeField(glm::ivec3(16), [](glm::ivec3 v) {
-    return glm::vec4(float(100.0 * (0.5 + hash01(v, 12))), 0.0f, 0.0f, 0.0f);
-  }, worldFromIndex(1.0f / 16, 7.5f));
-  BrickGrid grid = buildBrickGrid(field, EMBER_STORAGE_FLOAT);
-  RenderSettings s;
-  s.width = s.height = 8;
-  s.camera.position = {0.3f, 0.4f, 2.5f};
-  s.camera.lookAt = {0.0f, 0.0f, 0.0f};
-  s.camera.fovDeg = 20;
-  s.estimator = EMBER_ESTIMATOR_LINE;
-  s.technique = EMBER_TECHNIQUE_PT;
-  s.albedo = glm::vec3(1.0f);
-  s.maxDepth = 1024;
-  s.environment = constantEnvironment(glm::vec3(1.0f));
+  BrickGrid grid = scatteringBox(100.0, 12);
+  RenderSettings s = furnace(EMBER_TECHNIQUE_PT);
   Renderer r(test::gpuContext(), grid, s);
   double sec = timeIt([&] { r.renderSamples(0, 16); });
   EXPECT_LT(sec, kRenderSecondsBound);
@@ -485,7 +487,7 @@ TEST_F(GpuTest, HardCaseMillionSamplesPerPixelDoNotDrift) {
       for (uint32_t done = 0; done < spp; done += 1u << 17) r.renderSamples(done, std::min(1u << 17, spp - done));
     });
     EXPECT_LT(sec, kRenderSecondsBound) << "1e6 spp, estimator " << e;
-    if (getenv("HC_DEBUG")) fprintf(stderr, "1e6 spp, estimator %u: %.2f s\n", e, sec);
+    report(fmt::format("1e6 spp, estimator {}: {:.2f} s", e, sec));
     expectFinite(r, "1e6 spp");
     const gpu::FilmPixel* f = r.filmPixels();
     const double exact = 2.0 / 3.0 * -std::expm1(-3.0);

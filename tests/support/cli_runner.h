@@ -45,6 +45,14 @@ inline CliResult runEmber(const std::string& args, const std::filesystem::path& 
   return r;
 }
 
+// An empty folder for one test's files: <tmp>/<suite>/<name>, cleared first.
+inline std::filesystem::path freshWorkDir(const std::string& suite, const std::string& name) {
+  std::filesystem::path d = std::filesystem::temp_directory_path() / suite / name;
+  std::filesystem::remove_all(d);
+  std::filesystem::create_directories(d);
+  return d;
+}
+
 inline void writeText(const std::filesystem::path& p, const std::string& text) { std::ofstream(p) << text; }
 
 }  // namespace ember::test

@@ -1,5 +1,7 @@
 #include "support/gpu_fixture.h"
 
+#include <cmath>
+
 namespace ember::test {
 
 const vkx::Context& gpuContext() {
@@ -16,6 +18,16 @@ double filmMean(const Renderer& r) {
     count += f[i].samples;
   }
   return sum / count;
+}
+
+MeanAndError meanOfRuns(const std::vector<double>& runs) {
+  MeanAndError m;
+  const double n = double(runs.size());
+  for (double x : runs) m.mean += x / n;
+  double var = 0;
+  for (double x : runs) var += (x - m.mean) * (x - m.mean);
+  m.standardError = std::sqrt(var / (n - 1) / n);
+  return m;
 }
 
 }  // namespace ember::test

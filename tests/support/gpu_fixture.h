@@ -3,6 +3,8 @@
 #pragma once
 #include <gtest/gtest.h>
 
+#include <vector>
+
 #include "render/renderer.h"
 #include "vk/context.h"
 
@@ -23,5 +25,11 @@ class GpuTest : public ::testing::Test {
 
 // Mean over all pixels and samples of channel 0 of a rendered film.
 double filmMean(const Renderer& r);
+
+// Mean of independent runs and its standard error (from their spread, >= 2 runs).
+struct MeanAndError {
+  double mean = 0, standardError = 0;
+};
+MeanAndError meanOfRuns(const std::vector<double>& runs);
 
 }  // namespace ember::test
