@@ -8,6 +8,7 @@ add_library(ember_core STATIC
   volume/blackbody.cpp
   volume/vdb_loader.cpp
   volume/brick_grid.cpp
+  volume/emission_distribution.cpp
   volume/procedural.cpp
   light/environment_light.cpp
   render/renderer.cpp

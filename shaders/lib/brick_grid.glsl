@@ -128,21 +128,6 @@ void dda_advance(inout Dda s) {
   s.t = t_end;
 }
 
-// The part of [t0, t1] of the ray o + t*d inside the box [lo, hi] (slab test);
-// empty if x >= y. A ray parallel to a slab is inside it when o lies within it.
-vec2 clip_to_box(vec3 o, vec3 d, vec3 lo, vec3 hi, float t0, float t1) {
-  for (int a = 0; a < 3; ++a) {
-    if (d[a] == 0.0) {
-      if (o[a] < lo[a] || o[a] > hi[a]) return vec2(1.0, 0.0);
-    } else {
-      float ta = (lo[a] - o[a]) / d[a], tb = (hi[a] - o[a]) / d[a];
-      t0 = max(t0, min(ta, tb));
-      t1 = min(t1, max(ta, tb));
-    }
-  }
-  return vec2(t0, t1);
-}
-
 // Ray against the brick table's box: [t_enter, t_exit] clipped to t >= 0; empty if t_enter >= t_exit.
 vec2 grid_clip(vec3 o, vec3 d) { return clip_to_box(o, d, frame.grid.bounds_min, frame.grid.bounds_max, 0.0, EMBER_FAR); }
 

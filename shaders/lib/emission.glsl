@@ -10,6 +10,19 @@
 // piece, evaluated at the midpoint of the *full* piece: it depends only on the
 // ray, never on the sampled t, so every choice is unbiased, and (1 - u) k_e and
 // k_e - sigma_t g stay polynomials per piece, integrated exactly.
+//
+// Emission where sigma_t = 0 (flames outside the smoke, a temperature offset,
+// quantisation rounding a small sigma_t to 0): no collision can happen there,
+// so a point term u k_e / sigma_t at collisions never sees it. Its expectation
+// is int u k_e T over {sigma_t > 0} only, and the estimator is unbiased exactly
+// when u = 0 wherever sigma_t = 0. The point estimator is therefore the
+// combined one with u = [sigma_t > 0] (a collision estimator where collisions
+// can happen, the track-length one where they cannot), and the majorant
+// weight is multiplied by [sigma_t > 0]. The indicator is per piece: on one
+// piece sigma_t is 0 or a polynomial that is 0 at isolated points only. Only
+// bricks flagged EMBER_BRICK_VACUUM_EMISSION can hold such pieces with k_e > 0.
+// The local weight 1 - exp(-sigma_t(mid) h) and the residual form already
+// satisfy this (the residual one for any g: k_e - sigma_t g = k_e there).
 #ifndef EMBER_EMISSION_GLSL
 #define EMBER_EMISSION_GLSL
 #include "lib/tracking.glsl"
@@ -66,16 +79,37 @@ float dda_cell_entry(Dda s) {
   return e;
 }
 
+bool brick_vacuum_emission(BrickHeader h) {
+  return ((SPEC_FILTER == EMBER_FILTER_NEAREST ? h.active_box.x : h.active_box.y) & EMBER_BRICK_VACUUM_EMISSION) != 0u;
+}
+
+// Whether filtered sigma_t is not identically 0 on the full piece [a, b]. Along a
+// ray in one cell sigma_t is a cubic >= 0, whose interior zeros are double, so
+// it vanishes at two interior points only if it vanishes on the whole piece.
+bool piece_has_density(CellValues c, vec3 o, vec3 d, float a, float b) {
+  if (SPEC_FILTER == EMBER_FILTER_NEAREST) return c.corner[0].x > 0.0;
+  float lo = c.corner[0].x, hi = c.corner[0].x;
+  for (uint k = 1u; k < 8u; ++k) lo = min(lo, c.corner[k].x), hi = max(hi, c.corner[k].x);
+  if (hi <= 0.0) return false;
+  if (lo > 0.0) return true;
+  float m = 0.5 * (a + b), h = (b - a) * EMBER_GAUSS_HALF;
+  return cell_eval(c, o + (m - h) * d).x > 0.0 || cell_eval(c, o + (m + h) * d).x > 0.0;
+}
+
 float combined_weight(float majorant_depth_to_exit, float sigma_t_mid, float voxel_length) {
   if (SPEC_COMBINED_WEIGHT == EMBER_WEIGHT_MAJORANT) return 1.0 - exp(-majorant_depth_to_exit);
   return 1.0 - exp(-sigma_t_mid * voxel_length);
 }
 
-// Returns int_0^{s_end} (1 - u(s)) k_e(s) ds (u = 0 for the line estimator) and,
-// in u_end, the weight of the piece that contains s_end.
+// Returns int_0^{s_end} (1 - u(s)) k_e(s) ds and, in u_end, the weight of the
+// piece that contains s_end. u = 0 for the line estimator; for the point
+// estimator u = [sigma_t > 0], so only flagged bricks are walked.
 vec3 line_integral(vec3 o, vec3 d, float s_end, float d_exit, float majorant_depth_total,
                    inout uint steps, out float u_end) {
   const bool weighted = SPEC_ESTIMATOR == EMBER_ESTIMATOR_COMBINED;
+  const bool point = SPEC_ESTIMATOR == EMBER_ESTIMATOR_POINT;
+  // Weights that must vanish where sigma_t does (the local and line ones do by themselves).
+  const bool density_gated = point || (weighted && SPEC_COMBINED_WEIGHT == EMBER_WEIGHT_MAJORANT);
   float voxel_length = 1.0 / length(d);  // world length of one index unit along the ray
   vec3 sum = vec3(0.0);
   u_end = 0.0;
@@ -84,7 +118,8 @@ vec3 line_integral(vec3 o, vec3 d, float s_end, float d_exit, float majorant_dep
   while (brick_inside(b.cell) && b.t < s_end) {
     float brick_end = min(dda_piece_end(b), d_exit);
     BrickHeader h = brick_headers[brick_index(b.cell)];
-    if (h.emission_bound > 0.0) {
+    bool gate = density_gated && brick_vacuum_emission(h);
+    if (h.emission_bound > 0.0 && (!point || gate)) {
       Dda v = cell_dda_begin(o, d, b.cell, b.t);
       while (v.t < s_end && v.t < brick_end) {
         float piece_end = min(dda_piece_end(v), brick_end);  // the full piece, independent of s_end
@@ -92,12 +127,13 @@ vec3 line_integral(vec3 o, vec3 d, float s_end, float d_exit, float majorant_dep
         ++steps;
         CellValues c = cell_fetch(v.cell);
         vec3 k_e_integral = cell_integral(c, o, d, v.t, min(piece_end, s_end)).yzw;
-        float u = 0.0;
+        float u = point ? 1.0 : 0.0;
         if (weighted) {
           float depth_to_exit = max(majorant_depth_total - depth_before - h.sigma_t_majorant * (mid - b.t), 0.0);
           float sigma_t_mid = SPEC_COMBINED_WEIGHT == EMBER_WEIGHT_LOCAL ? cell_eval(c, o + mid * d).x : 0.0;
           u = combined_weight(depth_to_exit, sigma_t_mid, voxel_length);
         }
+        if (gate && !piece_has_density(c, o, d, v.t, piece_end)) u = 0.0;
         sum += (1.0 - u) * k_e_integral;
         u_end = u;
         if (piece_end >= s_end) break;
@@ -163,9 +199,16 @@ vec3 residual_estimate(vec3 o, vec3 d, float t, bool collided, float d_exit, ino
 // `collided` says t is a real collision (t < d_exit).
 vec3 segment_emission(vec3 o, vec3 d, float t, bool collided, float d_exit, inout uint steps) {
   if (SPEC_ESTIMATOR == EMBER_ESTIMATOR_POINT) {
-    if (!collided) return vec3(0.0);
-    vec4 value = grid_all(o + t * d);
-    return value.yzw / value.x;  // sigma_t > 0 at an accepted collision
+    vec3 E = vec3(0.0);
+    if (collided) {
+      vec4 value = grid_all(o + t * d);
+      E = value.yzw / value.x;  // sigma_t > 0 at an accepted collision
+    }
+    if (frame.vacuum_emission != 0u) {  // the emission no collision can reach, by the line integral
+      float u_end;
+      E += line_integral(o, d, t, d_exit, 0.0, steps, u_end);
+    }
+    return E;
   }
   if (SPEC_ESTIMATOR == EMBER_ESTIMATOR_COMBINED && SPEC_COMBINED_WEIGHT == EMBER_WEIGHT_RESIDUAL)
     return residual_estimate(o, d, t, collided, d_exit, steps);

@@ -1,20 +1,17 @@
 // Next-event estimation toward volume emission (estimators.md, "Next-event
 // techniques as solid-angle techniques"): the emission distribution p_V
-// (brick power CDF, uniform inside a brick's region), its solid-angle
+// (alias table over brick power, uniform inside a brick's region), its solid-angle
 // marginal p_e(w) by an exact DDA over the bricks, and shadow transmittance by
 // ratio tracking (nee) or delta tracking (nee-rr).
 #ifndef EMBER_NEXT_EVENT_GLSL
 #define EMBER_NEXT_EVENT_GLSL
 #include "lib/tracking.glsl"
 
-// Brick table index drawn from the CDF (binary search), u in [0,1).
-uint emission_sample_brick(float u) {
-  uint lo = 0u, hi = frame.emission_brick_count - 1u;
-  while (lo < hi) {
-    uint mid = (lo + hi) >> 1u;
-    if (emission_bricks[mid].cdf <= u) lo = mid + 1u; else hi = mid;
-  }
-  return emission_bricks[lo].brick;
+// Brick table index drawn from the alias table with two 32-bit uniforms; its
+// probability is exactly what BrickHeader.emission_pdf holds (times the volume).
+uint emission_sample_brick(uvec2 bits) {
+  EmissionAliasSlot s = emission_bricks[alias_slot(frame.emission_brick_count, bits.x)];
+  return alias_choose(s.brick, s.alias, s.threshold, bits.y);
 }
 
 ivec3 brick_coord(uint index) {
@@ -24,7 +21,7 @@ ivec3 brick_coord(uint index) {
 
 // A point y ~ p_V in local index space; `brick` receives its brick table index.
 vec3 emission_sample_point(inout Rng rng, out uint brick) {
-  brick = emission_sample_brick(rng_next(rng));
+  brick = emission_sample_brick(rng_next_bits(rng));
   return vec3(brick_coord(brick) * EMBER_BRICK_SIZE) - 0.5 +
          float(EMBER_BRICK_SIZE) * vec3(rng_next(rng), rng_next(rng), rng_next(rng));
 }
@@ -67,13 +64,17 @@ float shadow_transmittance(vec3 o, vec3 d, float r, inout Rng rng, inout uint st
   float T = 1.0;
   Dda s = brick_dda_begin(entry, d, 0.0);
   uint budget = frame.max_steps;
-  while (brick_inside(s.cell) && s.t < t_end && budget > 0u && T > 0.0) {
+  while (brick_inside(s.cell) && s.t < t_end && T > 0.0) {
     BrickHeader h = brick_headers[brick_index(s.cell)];
     float m = h.sigma_t_majorant;
     vec2 piece = m > 0.0 ? brick_active_span(h, s.cell, entry, d, s.t, min(dda_piece_end(s), t_end)) : vec2(0.0);
     float ta = piece.x, tb = piece.y;
     if (ta >= tb) m = 0.0;
-    while (m > 0.0 && budget > 0u) {
+    while (m > 0.0) {
+      if (budget == 0u) {
+        tracking_count_cut();
+        return T;
+      }
       --budget;
       ta += sample_exponential(rng_next(rng)) / m;
       if (ta >= tb) break;

@@ -9,6 +9,7 @@
 #include "shared/bindings.h"
 #include "shared/gpu_types.h"
 #include "shared/sampling.h"
+#include "shared/ray_box.h"
 #include "shared/rng.h"
 #include "shared/brick_layout.h"
 #include "shared/environment_mapping.h"
@@ -29,7 +30,7 @@ layout(set = 0, binding = EMBER_BINDING_BRICK_VOXELS, scalar) readonly buffer Br
 layout(set = 0, binding = EMBER_BINDING_RAYS, scalar) buffer Paths { PathState paths[]; };
 layout(set = 0, binding = EMBER_BINDING_FILM, scalar) buffer Film { FilmPixel film[]; };
 layout(set = 0, binding = EMBER_BINDING_COUNTERS, scalar) buffer Counters { uint counters[]; };
-layout(set = 0, binding = EMBER_BINDING_EMISSION, scalar) readonly buffer EmissionCdf { EmissionBrick emission_bricks[]; };
+layout(set = 0, binding = EMBER_BINDING_EMISSION, scalar) readonly buffer EmissionAlias { EmissionAliasSlot emission_bricks[]; };
 layout(set = 0, binding = EMBER_BINDING_ENVIRONMENT_TEXELS, scalar) readonly buffer EnvironmentTexels { EnvironmentTexel environment_texels[]; };
 layout(set = 0, binding = EMBER_BINDING_ENVIRONMENT_ROWS, scalar) readonly buffer EnvironmentRows { float environment_row_cdf[]; };
 

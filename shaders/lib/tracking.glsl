@@ -21,20 +21,28 @@ vec2 brick_active_span(BrickHeader h, ivec3 cell, vec3 o, vec3 d, float ta, floa
   return clip_to_box(o, d, lo, hi, ta, tb);
 }
 
+// A walk stopped by max_steps returns as if nothing more were there (biased):
+// counted, so the render reports it (it never happens in valid scenes).
+void tracking_count_cut() { atomicAdd(counters[EMBER_COUNTER_CUT_SEGMENTS], 1u); }
+
 // Samples the first real collision on [0, t_end]; returns t_end without collision.
 float track_delta(vec3 o, vec3 d, float t_end, inout Rng rng, inout uint steps, out bool collided) {
   collided = false;
   Dda s = brick_dda_begin(o, d, 0.0);
   float tau = sample_exponential(rng_next(rng));  // optical depth left to the next tentative collision
   uint budget = frame.max_steps;
-  while (brick_inside(s.cell) && s.t < t_end && budget > 0u) {
+  while (brick_inside(s.cell) && s.t < t_end) {
     BrickHeader h = brick_headers[brick_index(s.cell)];
     float m = h.sigma_t_majorant;
     // sigma_t is 0 outside the active box: tentative collisions only inside it.
     vec2 piece = m > 0.0 ? brick_active_span(h, s.cell, o, d, s.t, min(dda_piece_end(s), t_end)) : vec2(0.0);
     float ta = piece.x, tb = piece.y;
     if (ta >= tb) m = 0.0;
-    while (m > 0.0 && budget > 0u) {
+    while (m > 0.0) {
+      if (budget == 0u) {
+        tracking_count_cut();
+        return t_end;
+      }
       --budget;
       float dt = tau / m;
       if (dt >= tb - ta) {

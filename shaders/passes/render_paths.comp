@@ -28,6 +28,8 @@ void main() {
     if (p.alive == 0u) break;
   }
   FilmPixel f = film[pixel];
-  accumulate_film_path(f, p);
+  float largest = 0.0;
+  accumulate_film_path(f, largest, p);
   film[pixel] = f;
+  atomicMax(counters[EMBER_COUNTER_MAX_SAMPLE], floatBitsToUint(largest));
 }

@@ -11,12 +11,18 @@
 #define EMBER_BINDING_BRICK_VOXELS 2  // uint[]: quantised voxel channel blocks
 #define EMBER_BINDING_RAYS 3          // PathState[ray_count]
 #define EMBER_BINDING_FILM 4          // FilmPixel[width*height]
-#define EMBER_BINDING_COUNTERS 5      // uint[] debug/test counters
-#define EMBER_BINDING_EMISSION 6      // EmissionBrick[emission_brick_count]: the brick power CDF
+#define EMBER_BINDING_COUNTERS 5      // uint[EMBER_COUNTER_COUNT]: what a render reports besides its image
+#define EMBER_BINDING_EMISSION 6      // EmissionAliasSlot[emission_brick_count]: alias table of the brick power distribution
 #define EMBER_BINDING_ENVIRONMENT_TEXELS 7 // EnvironmentTexel[width*height], rows top (y up) to bottom
 #define EMBER_BINDING_ENVIRONMENT_ROWS 8   // float[height]: inclusive CDF of row weights
 #define EMBER_BINDING_PATH_LIST 9          // PathListHeader, then uint[]: indices of the paths still alive
 #define EMBER_BINDING_COUNT 10
+
+// Counters (EMBER_BINDING_COUNTERS), cleared with the film.
+#define EMBER_COUNTER_NON_FINITE 0     // samples skipped because they were NaN or infinite
+#define EMBER_COUNTER_CUT_SEGMENTS 1   // tracking walks (segments, shadow rays) stopped by max_steps: biased
+#define EMBER_COUNTER_MAX_SAMPLE 2     // float bits of the largest |sample| in any channel (heavy tails show here)
+#define EMBER_COUNTER_COUNT 4
 
 // Specialisation constant ids.
 #define EMBER_SPEC_FILTER 0
@@ -67,6 +73,10 @@
 
 // BrickHeader.voxel_offset of a brick that has no voxel storage (empty or constant).
 #define EMBER_BRICK_NO_VOXELS 0xFFFFFFFFu
+// Bit of BrickHeader.active_box[filter]: the brick's region holds emission where
+// filtered sigma_t is 0 (no collision can happen there), so the point estimator
+// and the majorant-weighted combined one must collect it by the line integral.
+#define EMBER_BRICK_VACUUM_EMISSION (1u << 30u)
 #define EMBER_BRICK_SIZE 8
 #define EMBER_BRICK_VOXELS 512
 // Channels stored per brick: sigma_t, k_e.r, k_e.g, k_e.b.

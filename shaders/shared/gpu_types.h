@@ -61,13 +61,19 @@ struct FrameConstants {
   EnvironmentInfo environment;
   float emission_max;       // largest k_e of any channel in the grid: bounds what the rest of a ray can add
   uint pixel_jitter;        // 1: primary rays jittered over the pixel (box filter); 0: through pixel centres
+  uint vacuum_emission;     // 1: some brick has EMBER_BRICK_VACUUM_EMISSION for the filter in use
 };
 
-// One entry of the emission sampling distribution p_V: bricks in table order,
-// cdf inclusive (the last is 1). p_V is uniform inside a brick's region.
-struct EmissionBrick {
-  uint brick;               // brick table index
-  float cdf;
+// One slot of the alias table of the emission sampling distribution p_V over
+// bricks (uniform inside a brick's region). With two 32-bit uniforms (a, b) the
+// slot is floor(a * count / 2^32) and the brick is `brick` when b < threshold,
+// else `alias`: every probability is a ratio of integers, so the host computes
+// the one the sampler realises exactly and BrickHeader.emission_pdf holds that
+// one (volume/emission_distribution.h).
+struct EmissionAliasSlot {
+  uint brick;               // brick table index of the slot's own entry
+  uint alias;               // brick table index taken when b >= threshold (== brick: the slot is all its own)
+  uint threshold;
 };
 
 // Per brick-table cell. Voxel value = value_min + q * value_step (float storage:
@@ -83,7 +89,7 @@ struct BrickHeader {
   // nearest (x) and trilinear (y) filter: a box in half-voxel units from the
   // region's low corner 8b - 0.5, 5 bits per bound (lo.x, lo.y, lo.z, hi.x,
   // hi.y, hi.z). Tracking skips the rest of the region, so a dense face does not
-  // cost its majorant across the empty brick beside it.
+  // cost its majorant across the empty brick beside it. Bit 30: EMBER_BRICK_VACUUM_EMISSION.
   uvec2 active_box;
 };
 

@@ -32,5 +32,13 @@ EMBER_INLINE float rng_next(EMBER_INOUT(Rng) r) {
   return float(h.x >> 8u) * (1.0f / 16777216.0f);
 }
 
+// Two independent uniform 32-bit words; consumes one dimension. For discrete
+// sampling whose realised probabilities must be known exactly (alias tables).
+EMBER_INLINE uvec2 rng_next_bits(EMBER_INOUT(Rng) r) {
+  uvec4 h = rng_pcg4d(r.key);
+  r.key.w += 1u;
+  return uvec2(h.x, h.y);
+}
+
 EMBER_END_NAMESPACE
 #endif

@@ -31,11 +31,18 @@ EMBER_INLINE float hg_eval(float cos_theta, float g) {
   return (1.0f - g * g) / (4.0f * EMBER_PI * d * sqrt(d));
 }
 
-// Cosine sampled from hg_eval (inversion), u in [0,1).
+// Cosine sampled from hg_eval by inversion, u in [0,1), for every g, with no
+// isotropic shortcut (sampling isotropically for small g while evaluating
+// HG(g) biased the estimate by up to 3|g|). The usual form
+// (1 + g^2 - ((1 - g^2) / (1 + g s))^2) / (2g), s = 2u - 1, cancels
+// catastrophically as g -> 0; multiplied out over (1 + g s)^2 it is
+//   cos = (s + g (3 + s^2 - g^2 + 2 g s + g^2 s^2) / 2) / (1 + g s)^2,
+// which has no cancellation and is exactly s at g = 0.
 EMBER_INLINE float hg_sample_cos(float g, float u) {
-  if (abs(g) < 1e-3f) return 1.0f - 2.0f * u;
-  float s = (1.0f - g * g) / (1.0f - g + 2.0f * g * u);
-  return clamp((1.0f + g * g - s * s) / (2.0f * g), -1.0f, 1.0f);
+  float s = 2.0f * u - 1.0f;
+  float a = 1.0f + g * s;
+  float c = (s + 0.5f * g * (3.0f + s * s - g * g + 2.0f * g * s + g * g * s * s)) / (a * a);
+  return clamp(c, -1.0f, 1.0f);
 }
 
 // A unit direction at cosine `cos_theta` from unit `w` and azimuth 2 pi u
@@ -50,6 +57,17 @@ EMBER_INLINE vec3 direction_around(vec3 w, float cos_theta, float u) {
   float phi = 2.0f * EMBER_PI * u;
   return normalize(sin_theta * (cos(phi) * t + sin(phi) * bt) + cos_theta * w);
 }
+
+// Alias-table sampling from 32-bit uniforms: the slot is floor(a * count / 2^32)
+// (exact, from the 64-bit product), and the slot keeps its own entry when
+// b < threshold. Slot s is drawn by ceil((s+1) 2^32 / count) - ceil(s 2^32 / count)
+// of the 2^32 values of a, so realised probabilities are exact ratios.
+EMBER_INLINE uint alias_slot(uint count, uint a) {
+  uint msb, lsb;
+  umulExtended(a, count, msb, lsb);
+  return msb;
+}
+EMBER_INLINE uint alias_choose(uint own, uint alias, uint threshold, uint b) { return b < threshold ? own : alias; }
 
 // Per-channel maximum of an RGB value.
 EMBER_INLINE float max_component(vec3 v) { return max(v.x, max(v.y, v.z)); }

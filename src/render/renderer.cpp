@@ -69,7 +69,7 @@ Renderer::Renderer(const vkx::Context& ctx, const BrickGrid& grid, const RenderS
   fc.grid = grid.info;
   fc.film_size = glm::uvec2(settings.width, settings.height);
   fc.seed = settings.seed;
-  fc.max_steps = 1u << 26;
+  fc.max_steps = settings.maxSteps;
   fc.albedo = settings.albedo;
   fc.phase_g = settings.phaseG;
   fc.max_depth = settings.maxDepth;
@@ -79,6 +79,7 @@ Renderer::Renderer(const vkx::Context& ctx, const BrickGrid& grid, const RenderS
   if (settings.environment) fc.environment = settings.environment->gpuInfo();
   fc.emission_max = std::max(grid.stats.maxValue[1], std::max(grid.stats.maxValue[2], grid.stats.maxValue[3]));
   fc.pixel_jitter = settings.pixelJitter ? 1u : 0u;
+  fc.vacuum_emission = grid.vacuumEmission[settings.filter == EMBER_FILTER_NEAREST ? 0 : 1] ? 1u : 0u;
 
   frame_ = ctx.createStorageBuffer(sizeof(fc), "frameConstants");
   std::memcpy(frame_.mapped, &fc, sizeof(fc));
@@ -90,8 +91,8 @@ Renderer::Renderer(const vkx::Context& ctx, const BrickGrid& grid, const RenderS
   paths_ = ctx.createStorageBuffer(pathSlots * sizeof(gpu::PathState), "paths");
   film_ = ctx.createStorageBuffer(size_t(pixelCount_) * sizeof(gpu::FilmPixel), "film");
   counters_ = ctx.createStorageBuffer(64, "counters");
-  emission_ = ctx.createStorageBuffer(grid.emission.size() * sizeof(gpu::EmissionBrick), "emissionCdf");
-  if (!grid.emission.empty()) std::memcpy(emission_.mapped, grid.emission.data(), grid.emission.size() * sizeof(gpu::EmissionBrick));
+  emission_ = ctx.createStorageBuffer(std::max<size_t>(1, grid.emission.size()) * sizeof(gpu::EmissionAliasSlot), "emissionAlias");
+  if (!grid.emission.empty()) std::memcpy(emission_.mapped, grid.emission.data(), grid.emission.size() * sizeof(gpu::EmissionAliasSlot));
 
   // A constant or absent environment binds one-entry tables (never read).
   const EnvironmentLight* env = settings.environment && settings.environment->isMap() ? settings.environment.get() : nullptr;
@@ -220,7 +221,10 @@ FilmTotals Renderer::totals() const {
     t.samples += uint64_t(f[i].samples);
     t.steps += f[i].steps;
   }
-  t.nonFinite = counters_.as<uint32_t>()[0];
+  const uint32_t* c = counters_.as<uint32_t>();
+  t.nonFinite = c[EMBER_COUNTER_NON_FINITE];
+  t.cutWalks = c[EMBER_COUNTER_CUT_SEGMENTS];
+  std::memcpy(&t.largestSample, &c[EMBER_COUNTER_MAX_SAMPLE], sizeof(float));
   return t;
 }
 

@@ -34,6 +34,9 @@ struct RenderSettings {
   // Path slots a wave aims for: a film with fewer pixels renders several samples
   // per pixel in one wave, so small films keep the device as busy as large ones.
   uint32_t wavePaths = 1u << 16;
+  // Tentative collisions per tracking walk before it is cut (counted, reported): a
+  // safety net against runaway loops, never reached in valid scenes (tests lower it).
+  uint32_t maxSteps = 1u << 26;
   bool scatters() const { return albedo.x > 0.0f || albedo.y > 0.0f || albedo.z > 0.0f; }
 };
 
@@ -49,6 +52,8 @@ struct FilmTotals {
   uint64_t samples = 0;        // path samples accumulated over all pixels
   double steps = 0;            // voxel + tracking steps over all samples
   uint32_t nonFinite = 0;      // samples skipped because they were NaN or infinite
+  uint32_t cutWalks = 0;       // tracking walks stopped by max_steps (each biases its sample)
+  float largestSample = 0.0f;  // largest |sample| in any channel: far above the mean says heavy tails
 };
 
 class Renderer {

@@ -9,6 +9,7 @@
 #include "shared/bindings.h"
 #include "shared/brick_layout.h"
 #include "shared/sampling.h"
+#include "volume/emission_distribution.h"
 
 namespace ember {
 namespace {
@@ -23,10 +24,18 @@ constexpr float kMajorantRounding = 1.0f + 1e-5f;
 // one voxel of a voxel with sigma_t > 0 (trilinear support) or half a voxel
 // (nearest), so the box is the union of the 27 neighbours' non-zero voxel boxes,
 // grown by that much and clipped to the brick's region [8b-0.5, 8b+7.5].
+//
+// Also EMBER_BRICK_VACUUM_EMISSION: a voxel (decoded, as the shaders read it)
+// with sigma_t = 0 and k_e > 0. Filtered sigma_t vanishes on a ray piece only
+// where every voxel it interpolates has sigma_t = 0, so emission there comes
+// from such a voxel: nearest reads the brick's own voxels, trilinear also its
+// neighbours' (the flag is ORed over the 27, a superset).
 void setActiveBoxes(BrickGrid& g, glm::ivec3 dims) {
   auto idx = [&](glm::ivec3 t) { return size_t(t.x) + size_t(dims.x) * (size_t(t.y) + size_t(dims.y) * size_t(t.z)); };
   const size_t count = size_t(dims.x) * dims.y * dims.z;
   std::vector<glm::ivec3> lo(count, glm::ivec3(INT32_MAX)), hi(count, glm::ivec3(INT32_MIN));
+  std::vector<uint8_t> vacuum(count, 0);
+  auto emitsInVacuum = [](glm::vec4 v) { return v.x == 0.0f && (v.y > 0.0f || v.z > 0.0f || v.w > 0.0f); };
   for (int z = 0; z < dims.z; ++z)
     for (int y = 0; y < dims.y; ++y)
       for (int x = 0; x < dims.x; ++x) {
@@ -34,11 +43,14 @@ void setActiveBoxes(BrickGrid& g, glm::ivec3 dims) {
         const gpu::BrickHeader& h = g.headers[idx(t)];
         if (h.voxel_offset == EMBER_BRICK_NO_VOXELS) {
           if (h.value_min.x > 0.0f) lo[idx(t)] = 8 * t, hi[idx(t)] = 8 * t + 7;
+          vacuum[idx(t)] = emitsInVacuum(h.value_min);
           continue;
         }
         for (int k = 0; k < 512; ++k) {
           glm::ivec3 v = 8 * t + glm::ivec3(k & 7, (k >> 3) & 7, k >> 6);
-          if (g.voxel(v).x > 0.0f) lo[idx(t)] = glm::min(lo[idx(t)], v), hi[idx(t)] = glm::max(hi[idx(t)], v);
+          glm::vec4 value = g.voxel(v);
+          if (value.x > 0.0f) lo[idx(t)] = glm::min(lo[idx(t)], v), hi[idx(t)] = glm::max(hi[idx(t)], v);
+          if (emitsInVacuum(value)) vacuum[idx(t)] = 1;
         }
       }
   for (int z = 0; z < dims.z; ++z)
@@ -49,11 +61,13 @@ void setActiveBoxes(BrickGrid& g, glm::ivec3 dims) {
         for (int filter = 0; filter < 2; ++filter) {
           const int reach = filter == 0 ? 1 : 2;  // 2r: nearest half a voxel, trilinear one voxel
           glm::ivec3 a(INT32_MAX), b(INT32_MIN);
+          bool vacuumEmission = filter == EMBER_FILTER_NEAREST && vacuum[idx(t)];
           for (int dz = -1; dz <= 1; ++dz)
             for (int dy = -1; dy <= 1; ++dy)
               for (int dx = -1; dx <= 1; ++dx) {
                 glm::ivec3 n = t + glm::ivec3(dx, dy, dz);
                 if (glm::any(glm::lessThan(n, glm::ivec3(0))) || glm::any(glm::greaterThanEqual(n, dims))) continue;
+                if (filter == EMBER_FILTER_TRILINEAR && vacuum[idx(n)]) vacuumEmission = true;
                 if (lo[idx(n)].x > hi[idx(n)].x) continue;
                 a = glm::min(a, 2 * (lo[idx(n)] - 8 * t) + 1 - reach);
                 b = glm::max(b, 2 * (hi[idx(n)] - 8 * t) + 1 + reach);
@@ -61,8 +75,14 @@ void setActiveBoxes(BrickGrid& g, glm::ivec3 dims) {
           a = glm::clamp(a, 0, 16);
           b = glm::clamp(b, 0, 16);
           bool empty = glm::any(glm::greaterThanEqual(a, b));
-          g.headers[idx(t)].active_box[filter] = empty ? gpu::brick_active_box_pack(glm::uvec3(16), glm::uvec3(0))
-                                                       : gpu::brick_active_box_pack(glm::uvec3(a), glm::uvec3(b));
+          uint32_t& box = g.headers[idx(t)].active_box[filter];
+          box = empty ? gpu::brick_active_box_pack(glm::uvec3(16), glm::uvec3(0))
+                      : gpu::brick_active_box_pack(glm::uvec3(a), glm::uvec3(b));
+          if (vacuumEmission) {
+            box |= EMBER_BRICK_VACUUM_EMISSION;
+            g.vacuumEmission[filter] = true;
+            ++g.stats.bricksVacuumEmission[filter];
+          }
         }
       }
 }
@@ -209,26 +229,18 @@ BrickGrid buildBrickGrid(const VolumeField& field, uint32_t storage, float major
       }
   setActiveBoxes(g, dims);
 
-  // Emission distribution over the brick table (table order).
+  // Emission distribution over the brick table: p_V per brick is the
+  // probability the alias table realises, per world volume.
   g.info.world_from_index = glm::inverse(g.info.index_from_world);
   g.brickWorldVolume = 512.0f * std::fabs(glm::determinant(glm::mat3(g.info.world_from_index)));
-  double total = 0.0;
-  std::vector<double> weight(count, 0.0);
+  std::vector<EmissionEntry> entries;
   for (size_t i = 0; i < count; ++i)
-    if (g.headers[i].emission_bound > 0.0f) {
-      weight[i] = double(ownMeanLuminance[i]) + 0.05 * double(g.headers[i].emission_bound);
-      total += weight[i];
-    }
-  if (total > 0.0) {
-    double cdf = 0.0;
-    for (size_t i = 0; i < count; ++i) {
-      if (weight[i] <= 0.0) continue;
-      cdf += weight[i] / total;
-      g.emission.push_back({uint32_t(i), float(cdf)});
-      g.headers[i].emission_pdf = float(weight[i] / total / double(g.brickWorldVolume));
-    }
-    g.emission.back().cdf = 1.0f;
-  }
+    if (g.headers[i].emission_bound > 0.0f)
+      entries.push_back({uint32_t(i), double(ownMeanLuminance[i]) + 0.05 * double(g.headers[i].emission_bound)});
+  EmissionDistribution dist = buildEmissionDistribution(entries);
+  g.emission = std::move(dist.slots);
+  for (size_t k = 0; k < entries.size(); ++k)
+    g.headers[entries[k].brick].emission_pdf = float(dist.probability[k] / double(g.brickWorldVolume));
   s.bricksTotal = count;
   s.headerBytes = count * sizeof(gpu::BrickHeader);
   s.voxelBytes = g.voxels.size() * 4;

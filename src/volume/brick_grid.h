@@ -18,6 +18,7 @@ struct BrickGridStats {
   std::array<float, 4> maxValue{};
   uint64_t headerBytes = 0, voxelBytes = 0;
   uint64_t denseFloatBytes = 0;   // density + 3 emission channels as dense float over the active bbox
+  uint64_t bricksVacuumEmission[2] = {0, 0};  // per filter: bricks flagged EMBER_BRICK_VACUUM_EMISSION
 };
 
 struct BrickGrid {
@@ -27,10 +28,13 @@ struct BrickGrid {
   glm::ivec3 originVoxel{0};                // VDB index of local index (0,0,0)
   uint32_t storage = 0;
   BrickGridStats stats;
-  // Emission sampling p_V: CDF over bricks whose filtered k_e can be non-zero,
-  // each weighted by the mean luminance of its voxels plus 5% of its bound (so
-  // every brick that can emit has p_V > 0, which unbiased MIS needs).
-  std::vector<gpu::EmissionBrick> emission;
+  // Emission sampling p_V: alias table over bricks whose filtered k_e can be
+  // non-zero, each weighted by the mean luminance of its voxels plus 5% of its
+  // bound (so every brick that can emit has p_V > 0, which unbiased MIS needs);
+  // headers hold the probability it realises (volume/emission_distribution.h).
+  std::vector<gpu::EmissionAliasSlot> emission;
+  // Per filter (EMBER_FILTER_*): some brick has EMBER_BRICK_VACUUM_EMISSION.
+  bool vacuumEmission[2] = {false, false};
   float brickWorldVolume = 0.0f;
 
   // Decoded value of one voxel (local index), as the shader reads it; 0 outside.

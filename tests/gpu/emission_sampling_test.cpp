@@ -1,6 +1,6 @@
 // The emission distribution on the GPU: p_e(w) integrates to 1 over the sphere
 // (from a point inside and one outside the volume), and bricks drawn from the
-// CDF follow their weights (chi-square).
+// alias table follow the pdf the estimators divide by (chi-square).
 #include <cmath>
 #include <map>
 #include <random>
@@ -33,14 +33,15 @@ struct Probe {
   std::vector<uint32_t> bricks;
 };
 
-// Runs emission_probe over (origin, direction, u) triples.
+// Runs emission_probe over (origin, direction, uniform bits) triples.
 Probe runProbe(const BrickGrid& grid, const std::vector<glm::vec3>& origins, const std::vector<glm::vec3>& dirs,
-               const std::vector<float>& us) {
+               const std::vector<glm::uvec2>& bits) {
   std::vector<gpu::PathState> paths(dirs.size());
   for (size_t i = 0; i < paths.size(); ++i) {
     paths[i].origin = origins[i % origins.size()];
     paths[i].direction = dirs[i];
-    paths[i].radiance = glm::vec3(0.0f, us[i], 0.0f);
+    paths[i].pixel = bits[i].x;
+    paths[i].sample_index = bits[i].y;
   }
   test::runProbe("emission_probe", gpu::FrameConstants{}, &grid, nullptr, paths);
   Probe p;
@@ -62,7 +63,7 @@ TEST_F(GpuTest, EmissionPdfIntegratesToOneOverTheSphere) {
     std::mt19937 rng(3);
     std::uniform_real_distribution<float> u(0.0f, 1.0f);
     std::vector<glm::vec3> dirs(n);
-    std::vector<float> us(n, 0.5f);
+    std::vector<glm::uvec2> us(n, glm::uvec2(0u));
     for (auto& d : dirs) {
       float z = 1.0f - 2.0f * u(rng), phi = 2.0f * float(M_PI) * u(rng), s = std::sqrt(std::max(0.0f, 1.0f - z * z));
       d = {s * std::cos(phi), s * std::sin(phi), z};
@@ -79,22 +80,24 @@ TEST_F(GpuTest, EmissionPdfIntegratesToOneOverTheSphere) {
   }
 }
 
-// Chi-square of bricks drawn by the GPU's CDF search against the host's weights.
-TEST_F(GpuTest, EmissionBricksFollowTheirWeights) {
+// Chi-square of bricks drawn by the GPU's alias table against the probabilities
+// the estimators divide by (BrickHeader.emission_pdf times the brick volume).
+TEST_F(GpuTest, EmissionBricksFollowTheirPdf) {
   BrickGrid grid = emitter();
   const uint32_t n = 1 << 18;
   std::mt19937 rng(11);
-  std::uniform_real_distribution<float> u(0.0f, 1.0f);
   std::vector<glm::vec3> dirs(n, glm::vec3(0, 0, 1));
-  std::vector<float> us(n);
-  for (auto& v : us) v = u(rng);
-  Probe p = runProbe(grid, {glm::vec3(0.0f)}, dirs, us);
+  std::vector<glm::uvec2> bits(n);
+  for (auto& v : bits) v = glm::uvec2(rng(), rng());
+  Probe p = runProbe(grid, {glm::vec3(0.0f)}, dirs, bits);
   std::map<uint32_t, double> expected, observed;
-  float prev = 0.0f;
+  double total = 0;
   for (auto& e : grid.emission) {
-    expected[e.brick] = double(e.cdf - prev) * n;
-    prev = e.cdf;
+    double prob = double(grid.headers[e.brick].emission_pdf) * grid.brickWorldVolume;
+    expected[e.brick] = prob * n;
+    total += prob;
   }
+  EXPECT_NEAR(total, 1.0, 1e-5);
   for (uint32_t b : p.bricks) {
     ASSERT_TRUE(expected.count(b)) << "drew brick " << b << " outside the distribution";
     observed[b] += 1;

@@ -38,7 +38,7 @@ void runProbe(const char* shader, gpu::FrameConstants fc, const BrickGrid* grid,
   b[EMBER_BINDING_FILM] = ctx.createStorageBuffer(64, "film");
   b[EMBER_BINDING_COUNTERS] = ctx.createStorageBuffer(64, "counters");
   b[EMBER_BINDING_PATH_LIST] = ctx.createStorageBuffer(64, "pathList");
-  b[EMBER_BINDING_EMISSION] = upload(ctx, grid ? grid->emission : std::vector<gpu::EmissionBrick>{}, "emission");
+  b[EMBER_BINDING_EMISSION] = upload(ctx, grid ? grid->emission : std::vector<gpu::EmissionAliasSlot>{}, "emission");
   bool map = environment && environment->isMap();
   b[EMBER_BINDING_ENVIRONMENT_TEXELS] =
       upload(ctx, map ? environment->texels : std::vector<gpu::EnvironmentTexel>{}, "environmentTexels");
