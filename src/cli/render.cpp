@@ -200,10 +200,16 @@ void run(const RenderArgs& a) {
   t.steps *= share;
   double sps = r.seconds > 0 ? double(t.samples) / r.seconds : 0.0;
   if (!a.quiet || !tty)
-    std::cerr << fmt::format("ember: {} spp in {:.2f}s ({:.3g} Msamples/s, {:.3g} Gsteps/s){} -> {}\n", r.spp, r.seconds,
+    std::cerr << fmt::format("ember: {} spp in {:.2f}s ({:.3g} Msamples/s, {:.3g} Gsteps/s){}{} -> {}\n", r.spp, r.seconds,
                              sps * 1e-6, r.seconds > 0 ? t.steps / r.seconds * 1e-9 : 0.0,
+                             t.nonFinite ? fmt::format(", {} non-finite samples skipped", t.nonFinite) : "",
                              r.stopped ? " (interrupted)" : "", out.string());
+  // Both are biases the image cannot show: say them even with --quiet.
   if (t.nonFinite) std::cerr << fmt::format("ember: warning: {} non-finite samples were skipped\n", t.nonFinite);
+  if (t.cutWalks)
+    std::cerr << fmt::format("ember: warning: {} tracking walks reached the step limit ({} tentative collisions) and were cut "
+                             "short, biasing their samples (an extreme majorant? see docs/design.md)\n",
+                             t.cutWalks, rs.maxSteps);
   if (!a.statsJson.empty()) {
     nlohmann::json j = {{"spp", r.spp},
                         {"seconds", r.seconds},
@@ -211,6 +217,8 @@ void run(const RenderArgs& a) {
                         {"steps_per_second", r.seconds > 0 ? t.steps / r.seconds : 0.0},
                         {"steps_per_sample", t.samples ? t.steps / double(t.samples) : 0.0},
                         {"non_finite_samples", t.nonFinite},
+                        {"cut_walks", t.cutWalks},
+                        {"largest_sample", t.largestSample},
                         {"width", rs.width},
                         {"height", rs.height},
                         {"estimator", estimatorName(rs.estimator)},

@@ -15,12 +15,25 @@ std::vector<Effect> sceneEffects(const Scene& scene, const BrickGridStats& stats
                  fmt::format("{} grid \"{}\", max k_e {:.4g}",
                              v.emission.mode == EmissionMode::Grid ? "emission" : "blackbody of temperature",
                              v.emission.grid, maxKe)});
+  const uint64_t vacuum = stats.bricksVacuumEmission[v.filter == EMBER_FILTER_NEAREST ? 0 : 1];
+  if (maxKe > 0.0f && vacuum > 0)
+    e.push_back({"emission where sigma_t = 0", true,
+                 fmt::format("{} bricks: no collision can happen there, so the point and majorant-combined estimators "
+                             "collect it by the line integral",
+                             vacuum)});
   float maxAlbedo = std::max(v.albedo.x, std::max(v.albedo.y, v.albedo.z));
+  const uint32_t technique = scene.integrator.technique;
   if (maxAlbedo <= 0.0f) e.push_back({"scattering", false, "albedo is 0"});
   else
     e.push_back({"scattering", true,
-                 fmt::format("albedo up to {:.3g}, Henyey-Greenstein g = {:.3g}, max depth {} technique {}",
-                             maxAlbedo, v.phaseG, scene.integrator.maxDepth, techniqueName(scene.integrator.technique))});
+                 fmt::format("albedo up to {:.3g}, Henyey-Greenstein g = {:.3g}, max depth {} technique {}{}",
+                             maxAlbedo, v.phaseG, scene.integrator.maxDepth, techniqueName(technique),
+                             (technique == EMBER_TECHNIQUE_NEE || technique == EMBER_TECHNIQUE_NEE_RR) &&
+                                     stats.voxelsEmittingInMedium > 0 && maxKe > 0.0f
+                                 ? " (warning: the medium scatters inside its emitters, where point-sampled nee has "
+                                   "infinite variance (1/r^2 of the sampled point): images read low with a small-looking "
+                                   "error; use fnee)"
+                                 : "")});
   if (maxAlbedo > 0.0f && (v.albedo.x != v.albedo.y || v.albedo.y != v.albedo.z))
     e.push_back({"chromatic albedo", true, fmt::format("({:.3g}, {:.3g}, {:.3g})", v.albedo.x, v.albedo.y, v.albedo.z)});
   else

@@ -189,10 +189,17 @@ const char* storageName(uint32_t s) {
 // volume.sigma_t_scale number sigma_t = density * this, 1/world unit, [0, 1e12], default 1
 // volume.albedo   [3]|number in [0,1] per channel, default 0: sigma_s = albedo * sigma_t; > 0 turns scattering on
 // volume.phase_g  number     Henyey-Greenstein asymmetry in [-0.99, 0.99], default 0 (isotropic)
-// volume.emission object     {"grid", "scale" >= 0 (default 1), "color" [3] >= 0 (default 1)}: k_e = grid*scale*color;
+// volume.emission object     {"grid", "scale" >= 0 (default 1), "color" [3] >= 0 (default 1)}: Le = grid*scale*color;
 //                            or {"temperature_grid", "temperature_scale" (1), "temperature_offset" (0),
-//                            "reference_kelvin" (1500), "scale" (1)}: blackbody, k_e = scale * B_rgb(T) / Y(B(reference_kelvin)),
-//                            i.e. a voxel at reference_kelvin emits luminance `scale` per unit length
+//                            "temperature_mapping" "scale_then_offset" (default: kelvin = grid * temperature_scale +
+//                            temperature_offset) | "offset_then_scale" (kelvin = (grid - temperature_offset) *
+//                            temperature_scale, pbrt-v4's), "temperature_cutoff" Kelvin >= 0 (default 0; pbrt-v4 uses
+//                            100): colder voxels emit nothing, "reference_kelvin" (1500), "scale" (1)}: blackbody,
+//                            Le = scale * B_rgb(T) / Y(B(reference_kelvin)), i.e. a voxel at reference_kelvin emits
+//                            luminance `scale` per unit length;
+//                            both with "weighting" "none" (default: k_e = Le, Cycles' Principled Volume) |
+//                            "absorption" (k_e = sigma_a Le with sigma_a = sigma_t (1 - albedo), pbrt-v4's media):
+//                            docs/design.md, "Emission conventions", says which tool does which
 // volume.filter   string     "trilinear" (default) | "nearest"
 // volume.storage  string     "float" (default) | "u16" | "u8": per-brick quantisation of voxel values
 // volume.transform object    {"scale" number|[3] > 0, "rotate_deg" [3] (x, then y, then z), "translate" [3]},
@@ -288,6 +295,10 @@ Scene loadScene(const std::filesystem::path& path) {
       bool grid = e.has("grid"), temp = e.has("temperature_grid");
       if (grid == temp) e.fail("volume.emission needs exactly one of grid, temperature_grid");
       em.scale = float(e.number("scale", em.scale, 0.0, 1e30));
+      std::string weighting = e.string("weighting", "none");
+      if (weighting == "none") em.weighting = EmissionWeighting::None;
+      else if (weighting == "absorption") em.weighting = EmissionWeighting::Absorption;
+      else e.fail(fmt::format("volume.emission.weighting = \"{}\", must be one of none, absorption", weighting));
       if (grid) {
         em.mode = EmissionMode::Grid;
         em.grid = e.string("grid", "");
@@ -298,6 +309,13 @@ Scene loadScene(const std::filesystem::path& path) {
         em.temperatureScale = float(e.number("temperature_scale", em.temperatureScale, 0.0, 1e9));
         em.temperatureOffset = float(e.number("temperature_offset", em.temperatureOffset, -1e9, 1e9));
         em.referenceKelvin = float(e.number("reference_kelvin", em.referenceKelvin, 100.0, 1e6));
+        em.temperatureCutoff = float(e.number("temperature_cutoff", em.temperatureCutoff, 0.0, 1e6));
+        std::string mapping = e.string("temperature_mapping", "scale_then_offset");
+        if (mapping == "scale_then_offset") em.temperatureMapping = TemperatureMapping::ScaleThenOffset;
+        else if (mapping == "offset_then_scale") em.temperatureMapping = TemperatureMapping::OffsetThenScale;
+        else
+          e.fail(fmt::format("volume.emission.temperature_mapping = \"{}\", must be one of scale_then_offset, offset_then_scale",
+                             mapping));
       }
       if (em.grid.empty()) e.fail("volume.emission grid name is empty");
     }

@@ -29,13 +29,28 @@ struct CameraSpec {
 
 enum class EmissionMode { None, Grid, Blackbody };
 
+// How the emission grid's value becomes k_e (docs/design.md, "Emission conventions").
+enum class EmissionWeighting {
+  None,        // k_e = emission (Cycles' Principled Volume, Arnold's default, ember's default)
+  Absorption,  // k_e = sigma_a * emission, sigma_a = sigma_t (1 - albedo) (pbrt-v4's media, Arnold's option)
+};
+
+// How temperature grid values map to Kelvin.
+enum class TemperatureMapping {
+  ScaleThenOffset,  // kelvin = grid * scale + offset (a relative grid mapped to Kelvin)
+  OffsetThenScale,  // kelvin = (grid - offset) * scale (pbrt-v4's temperatureoffset / temperaturescale)
+};
+
 struct EmissionSpec {
   EmissionMode mode = EmissionMode::None;
   std::string grid;                 // Grid: emission grid; Blackbody: temperature grid
   float scale = 1.0f;
   glm::vec3 color{1, 1, 1};         // Grid only
-  float temperatureScale = 1.0f;    // Blackbody: kelvin = grid * scale + offset
+  float temperatureScale = 1.0f;    // Blackbody: kelvin from the grid by `temperatureMapping`
   float temperatureOffset = 0.0f;
+  TemperatureMapping temperatureMapping = TemperatureMapping::ScaleThenOffset;
+  float temperatureCutoff = 0.0f;   // Blackbody: voxels below this many Kelvin emit nothing (pbrt-v4: 100)
+  EmissionWeighting weighting = EmissionWeighting::None;
   float referenceKelvin = 1500.0f;  // Blackbody: this temperature emits luminance `scale` per unit length
 };
 

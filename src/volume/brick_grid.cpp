@@ -35,7 +35,8 @@ void setActiveBoxes(BrickGrid& g, glm::ivec3 dims) {
   const size_t count = size_t(dims.x) * dims.y * dims.z;
   std::vector<glm::ivec3> lo(count, glm::ivec3(INT32_MAX)), hi(count, glm::ivec3(INT32_MIN));
   std::vector<uint8_t> vacuum(count, 0);
-  auto emitsInVacuum = [](glm::vec4 v) { return v.x == 0.0f && (v.y > 0.0f || v.z > 0.0f || v.w > 0.0f); };
+  auto emits = [](glm::vec4 v) { return v.y > 0.0f || v.z > 0.0f || v.w > 0.0f; };
+  auto emitsInVacuum = [&](glm::vec4 v) { return v.x == 0.0f && emits(v); };
   for (int z = 0; z < dims.z; ++z)
     for (int y = 0; y < dims.y; ++y)
       for (int x = 0; x < dims.x; ++x) {
@@ -44,6 +45,7 @@ void setActiveBoxes(BrickGrid& g, glm::ivec3 dims) {
         if (h.voxel_offset == EMBER_BRICK_NO_VOXELS) {
           if (h.value_min.x > 0.0f) lo[idx(t)] = 8 * t, hi[idx(t)] = 8 * t + 7;
           vacuum[idx(t)] = emitsInVacuum(h.value_min);
+          if (h.value_min.x > 0.0f && emits(h.value_min)) g.stats.voxelsEmittingInMedium += 512;
           continue;
         }
         for (int k = 0; k < 512; ++k) {
@@ -51,6 +53,7 @@ void setActiveBoxes(BrickGrid& g, glm::ivec3 dims) {
           glm::vec4 value = g.voxel(v);
           if (value.x > 0.0f) lo[idx(t)] = glm::min(lo[idx(t)], v), hi[idx(t)] = glm::max(hi[idx(t)], v);
           if (emitsInVacuum(value)) vacuum[idx(t)] = 1;
+          if (value.x > 0.0f && emits(value)) ++g.stats.voxelsEmittingInMedium;
         }
       }
   for (int z = 0; z < dims.z; ++z)

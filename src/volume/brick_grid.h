@@ -19,6 +19,7 @@ struct BrickGridStats {
   uint64_t headerBytes = 0, voxelBytes = 0;
   uint64_t denseFloatBytes = 0;   // density + 3 emission channels as dense float over the active bbox
   uint64_t bricksVacuumEmission[2] = {0, 0};  // per filter: bricks flagged EMBER_BRICK_VACUUM_EMISSION
+  uint64_t voxelsEmittingInMedium = 0;         // voxels with sigma_t > 0 and k_e > 0 (decoded)
 };
 
 struct BrickGrid {

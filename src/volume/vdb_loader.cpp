@@ -173,6 +173,11 @@ VolumeField loadVolumeField(const VolumeSpec& spec, const std::function<void(con
   }
 }
 
+float temperatureKelvin(const EmissionSpec& em, float grid) {
+  return em.temperatureMapping == TemperatureMapping::OffsetThenScale ? (grid - em.temperatureOffset) * em.temperatureScale
+                                                                       : grid * em.temperatureScale + em.temperatureOffset;
+}
+
 static VolumeField loadVolumeFieldOf(const VolumeSpec& spec, const std::function<void(const std::string&)>& warn) {
   const std::filesystem::path& file = spec.file;
   auto f = openFile(file);
@@ -211,7 +216,7 @@ static VolumeField loadVolumeFieldOf(const VolumeSpec& spec, const std::function
     float lo = range.min(), hi = range.max();
     if (!std::isfinite(hi) || !std::isfinite(lo))
       throw InputError(fmt::format("{}: grid \"{}\" holds NaN or infinite values", file.string(), emission.name));
-    kelvinMax = std::max(0.0f, hi * em.temperatureScale + em.temperatureOffset);
+    kelvinMax = std::max(0.0f, temperatureKelvin(em, hi));  // both mappings increase with the grid value
     if (kelvinMax > 1e6f)
       throw InputError(fmt::format("{}: grid \"{}\" reaches {} K (volume.emission.temperature_scale too large?)",
                                    file.string(), emission.name, kelvinMax));
@@ -222,7 +227,8 @@ static VolumeField loadVolumeFieldOf(const VolumeSpec& spec, const std::function
   auto kE = [&](float g) -> glm::vec3 {
     if (em.mode == EmissionMode::Grid) return std::max(g, 0.0f) * em.scale * em.color;
     if (em.mode == EmissionMode::Blackbody) {
-      float k = std::clamp(g * em.temperatureScale + em.temperatureOffset, 0.0f, kelvinMax);
+      float k = std::clamp(temperatureKelvin(em, g), 0.0f, kelvinMax);
+      if (k < em.temperatureCutoff) return glm::vec3(0.0f);
       size_t i = size_t(k);
       float fr = k - float(i);
       return em.scale * ((1.0f - fr) * bbTable[i] + fr * bbTable[std::min(i + 1, bbTable.size() - 1)]);
@@ -258,7 +264,10 @@ static VolumeField loadVolumeFieldOf(const VolumeSpec& spec, const std::function
             d = 0.0f;
           }
           if (em.mode == EmissionMode::Grid && e < 0.0f) ++negativeEmission;
-          return glm::vec4(d * spec.sigmaTScale, kE(e));
+          float sigmaT = d * spec.sigmaTScale;
+          glm::vec3 ke = kE(e);
+          if (em.weighting == EmissionWeighting::Absorption) ke *= sigmaT * (1.0f - spec.albedo);  // k_e = sigma_a Le
+          return glm::vec4(sigmaT, ke);
         };
         SourceBrick b;
         if (!dLeaf && !eLeaf) {

@@ -20,6 +20,9 @@ struct GridSummary {
 // Grids of a VDB file (name, value type, active bounding box).
 std::vector<GridSummary> listVdbGrids(const std::filesystem::path& file);
 
+// Kelvin of a temperature grid value under the scene's mapping (before the cutoff).
+float temperatureKelvin(const EmissionSpec& em, float grid);
+
 // `warn` receives warnings (one line each, e.g. clamped negative densities).
 VolumeField loadVolumeField(const VolumeSpec& spec, const std::function<void(const std::string&)>& warn);
 

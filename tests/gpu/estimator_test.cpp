@@ -140,12 +140,56 @@ void expectUnbiased(const Profile& p, uint32_t filter, const std::function<doubl
   }
 }
 
+// Removes the vacuum-emission flags, as if the build had not found emission where
+// sigma_t = 0: the point and majorant-weighted estimators then score that
+// emission only at collisions, which cannot happen there (the negative control).
+void dropVacuumFlags(BrickGrid& g) {
+  for (auto& h : g.headers) h.active_box &= glm::uvec2(~EMBER_BRICK_VACUUM_EMISSION);
+  g.vacuumEmission[0] = g.vacuumEmission[1] = false;
+}
+
 const Profile kHomogeneous{[](int) { return 2.0; }, [](int) { return 1.0; }};
 const Profile kDenseHomogeneous{[](int) { return 40.0; }, [](int) { return 3.0; }};
 const Profile kOneAxis{[](int k) { return 0.5 + 3.0 * (1.0 + std::sin(0.7 * k)); },
                        [](int k) { return k % 4 == 0 ? 4.0 : 0.5 + 0.1 * k; }};
 
+// Emission beyond density: an emitting vacuum half (nearest the camera), then sigma_t = 8.
+const Profile kEmittingVacuum{[](int k) { return k >= kN / 2 ? 0.0 : 8.0; }, [](int k) { return 1.0 + 0.05 * k; }};
+// A small sigma_t in bricks that also hold sigma_t = 0 (dark, so the range starts
+// at 0) and 30: u8 rounds it to 0 while its k_e stays positive.
+const Profile kQuantisedToVacuum{[](int k) { return k % 8 == 3 ? 2e-3 : (k % 8 == 5 ? 0.0 : 30.0); },
+                                 [](int k) { return k % 8 == 5 ? 0.0 : 2.0; }};
+
 }  // namespace
+
+TEST_F(GpuTest, EmissionWhereSigmaTIsZeroNearest) {
+  expectUnbiased(kEmittingVacuum, EMBER_FILTER_NEAREST, exactNearest,
+                 {EMBER_STORAGE_FLOAT, EMBER_STORAGE_U16, EMBER_STORAGE_U8});
+}
+
+TEST_F(GpuTest, EmissionWhereSigmaTIsZeroTrilinear) {
+  expectUnbiased(kEmittingVacuum, EMBER_FILTER_TRILINEAR, exactTrilinear, {EMBER_STORAGE_FLOAT});
+}
+
+TEST_F(GpuTest, EmissionWhereQuantisationZeroesSigmaT) {
+  BrickGrid u8 = buildBrickGrid(profileField(kQuantisedToVacuum), EMBER_STORAGE_U8);
+  ASSERT_EQ(decodedProfile(u8, kQuantisedToVacuum).sigmaT(3), 0.0) << "the case needs u8 to round sigma_t to 0";
+  ASSERT_TRUE(u8.vacuumEmission[EMBER_FILTER_NEAREST]);
+  expectUnbiased(kQuantisedToVacuum, EMBER_FILTER_NEAREST, exactNearest, {EMBER_STORAGE_U8});
+}
+
+// Negative control: without the vacuum flags the point and majorant-weighted
+// estimators read the emitting vacuum only through collisions (issue 11: -80%),
+// and the test above must see it.
+TEST_F(GpuTest, PointTermInEmittingVacuumIsDetected) {
+  BrickGrid grid = buildBrickGrid(profileField(kEmittingVacuum), EMBER_STORAGE_FLOAT);
+  dropVacuumFlags(grid);
+  double exact = exactNearest(decodedProfile(grid, kEmittingVacuum));
+  for (const Config& c : {kConfigs[0], kConfigs[2]}) {
+    RunStats s = runMany(grid, c.estimator, EMBER_FILTER_NEAREST, c.weight);
+    EXPECT_GT(std::fabs(s.mean - exact), 4.0 * s.standardError + floatTolerance(exact)) << c.name;
+  }
+}
 
 TEST_F(GpuTest, HomogeneousBoxMatchesClosedForm) {
   // L = (k_e / sigma_t)(1 - exp(-sigma_t d)) with d = 1.
