@@ -25,6 +25,7 @@ add_executable(ember_gpu_tests
   gpu/environment_sampling_test.cpp
   gpu/study_1d_test.cpp
   gpu/hard_cases_test.cpp
+  gpu/emission_beyond_density_test.cpp
   support/gpu_fixture.cpp
   support/probe.cpp
   support/sky_map.cpp

@@ -140,14 +140,6 @@ void expectUnbiased(const Profile& p, uint32_t filter, const std::function<doubl
   }
 }
 
-// Removes the vacuum-emission flags, as if the build had not found emission where
-// sigma_t = 0: the point and majorant-weighted estimators then score that
-// emission only at collisions, which cannot happen there (the negative control).
-void dropVacuumFlags(BrickGrid& g) {
-  for (auto& h : g.headers) h.active_box &= glm::uvec2(~EMBER_BRICK_VACUUM_EMISSION);
-  g.vacuumEmission[0] = g.vacuumEmission[1] = false;
-}
-
 const Profile kHomogeneous{[](int) { return 2.0; }, [](int) { return 1.0; }};
 const Profile kDenseHomogeneous{[](int) { return 40.0; }, [](int) { return 3.0; }};
 const Profile kOneAxis{[](int k) { return 0.5 + 3.0 * (1.0 + std::sin(0.7 * k)); },
@@ -183,7 +175,7 @@ TEST_F(GpuTest, EmissionWhereQuantisationZeroesSigmaT) {
 // and the test above must see it.
 TEST_F(GpuTest, PointTermInEmittingVacuumIsDetected) {
   BrickGrid grid = buildBrickGrid(profileField(kEmittingVacuum), EMBER_STORAGE_FLOAT);
-  dropVacuumFlags(grid);
+  test::dropVacuumEmissionFlags(grid);
   double exact = exactNearest(decodedProfile(grid, kEmittingVacuum));
   for (const Config& c : {kConfigs[0], kConfigs[2]}) {
     RunStats s = runMany(grid, c.estimator, EMBER_FILTER_NEAREST, c.weight);

@@ -35,7 +35,7 @@ namespace {
 
 // A render that takes longer has lost its bound (a runaway loop ends at max_steps only).
 constexpr double kRenderSecondsBound = 60.0;
-constexpr double kFloatRounding = 16.0 / (1 << 24);
+using test::kFloatRounding;
 
 double hash01(glm::ivec3 v, uint32_t salt) {
   uint32_t h = uint32_t(v.x) * 73856093u ^ uint32_t(v.y) * 19349663u ^ uint32_t(v.z) * 83492791u ^ salt * 2654435761u;
@@ -72,34 +72,9 @@ void expectFinite(const Renderer& r, const std::string& what) {
 }
 
 using ImageMean = test::MeanAndError;
-
-// Mean over pixels of channel 0, and its standard error from the pixels' own variances.
-ImageMean imageMean(const Renderer& r) {
-  Image img = r.readImage();
-  ImageMean m;
-  double var = 0;
-  for (size_t i = 0; i < img.rgb.size(); ++i) {
-    m.mean += img.rgb[i][0];
-    var += double(img.stdError[i][0]) * img.stdError[i][0];
-  }
-  m.mean /= double(img.rgb.size());
-  m.standardError = std::sqrt(var) / double(img.rgb.size());
-  return m;
-}
-
-struct ReferenceMean {
-  double mean = 0, rounding = 0;
-};
-ReferenceMean referenceMean(const std::vector<RayReference>& ref) {
-  ReferenceMean m;
-  for (const RayReference& r : ref) {
-    m.mean += r.radiance;
-    m.rounding += kFloatRounding * r.pieces * r.radiance + r.floatSensitivity;
-  }
-  m.mean /= double(ref.size());
-  m.rounding /= double(ref.size());
-  return m;
-}
+using test::imageMean;
+using test::referenceMean;
+using test::ReferenceMean;
 
 const uint32_t kStochastic[] = {EMBER_ESTIMATOR_POINT, EMBER_ESTIMATOR_LINE, EMBER_ESTIMATOR_COMBINED};
 

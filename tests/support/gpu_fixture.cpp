@@ -30,4 +30,9 @@ MeanAndError meanOfRuns(const std::vector<double>& runs) {
   return m;
 }
 
+void dropVacuumEmissionFlags(BrickGrid& grid) {
+  for (auto& h : grid.headers) h.active_box &= glm::uvec2(~EMBER_BRICK_VACUUM_EMISSION);
+  grid.vacuumEmission[0] = grid.vacuumEmission[1] = false;
+}
+
 }  // namespace ember::test

@@ -23,6 +23,11 @@ class GpuTest : public ::testing::Test {
   uint32_t messagesBefore_ = 0;
 };
 
+// Removes the EMBER_BRICK_VACUUM_EMISSION flags, as if the build had not found
+// emission where sigma_t = 0: the point and majorant-weighted estimators then
+// score it only at collisions, which cannot happen there (negative controls).
+void dropVacuumEmissionFlags(BrickGrid& grid);
+
 // Mean over all pixels and samples of channel 0 of a rendered film.
 double filmMean(const Renderer& r);
 

@@ -163,4 +163,28 @@ std::vector<RayReference> referenceImage(const BrickGrid& grid, const RenderSett
   return out;
 }
 
+MeanAndError imageMean(const Renderer& r) {
+  Image img = r.readImage();
+  MeanAndError m;
+  double var = 0;
+  for (size_t i = 0; i < img.rgb.size(); ++i) {
+    m.mean += img.rgb[i][0];
+    var += double(img.stdError[i][0]) * img.stdError[i][0];
+  }
+  m.mean /= double(img.rgb.size());
+  m.standardError = std::sqrt(var) / double(img.rgb.size());
+  return m;
+}
+
+ReferenceMean referenceMean(const std::vector<RayReference>& ref) {
+  ReferenceMean m;
+  for (const RayReference& r : ref) {
+    m.mean += r.radiance;
+    m.rounding += kFloatRounding * r.pieces * r.radiance + r.floatSensitivity;
+  }
+  m.mean /= double(ref.size());
+  m.rounding /= double(ref.size());
+  return m;
+}
+
 }  // namespace ember::test

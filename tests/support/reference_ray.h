@@ -12,6 +12,7 @@
 #include <glm/glm.hpp>
 
 #include "render/renderer.h"
+#include "support/gpu_fixture.h"
 #include "volume/brick_grid.h"
 
 namespace ember::test {
@@ -36,5 +37,17 @@ void pixelCentreRay(const RenderSettings& s, uint32_t x, uint32_t y, glm::dvec3&
 
 // referenceRadiance for the centre of every pixel (row-major), settings.filter, with floatSensitivity.
 std::vector<RayReference> referenceImage(const BrickGrid& grid, const RenderSettings& s, double background = 0.0);
+
+// Float rounding of one sample: 16 roundings of 2^-24 per cell piece the ray crosses.
+constexpr double kFloatRounding = 16.0 / (1 << 24);
+
+// Mean over pixels of channel 0, and its standard error from the pixels' own variances.
+MeanAndError imageMean(const Renderer& r);
+
+// Mean of a reference image and the float rounding a render of it may differ by.
+struct ReferenceMean {
+  double mean = 0, rounding = 0;
+};
+ReferenceMean referenceMean(const std::vector<RayReference>& ref);
 
 }  // namespace ember::test
