@@ -22,8 +22,9 @@ BrickGrid scatteringBlob(float emission = 40.0f) {
   // A hot, non-scattering emitter (sigma_t = 0) inside a scattering shell with
   // a vacuum gap: scattering vertices stay away from the emission, so the 1/r^2
   // of point-sampled NEE keeps a finite variance (inside emitting, scattering
-  // medium it is infinite and 4-sigma tests on it are unreliable). The point
-  // estimator cannot see emission where sigma_t = 0, so it is not used here.
+  // medium it is infinite and 4-sigma tests on it are unreliable). All the
+  // emission lies where sigma_t = 0: the point and majorant-weighted
+  // estimators see it only through their line integral over such pieces.
   return buildBrickGrid(makeVolumeField(glm::ivec3(24), [=](glm::ivec3 v) {
     glm::vec3 p = glm::vec3(v) - 11.5f;
     float r = glm::length(p);
@@ -35,7 +36,8 @@ BrickGrid scatteringBlob(float emission = 40.0f) {
 
 // Per run: the mean of each region (channel 0).
 std::vector<std::vector<double>> regionMeans(const BrickGrid& grid, uint32_t technique, uint32_t estimator,
-                                             std::shared_ptr<const EnvironmentLight> environment = nullptr, uint32_t spp = 64) {
+                                             std::shared_ptr<const EnvironmentLight> environment = nullptr, uint32_t spp = 64,
+                                             uint32_t weight = EMBER_WEIGHT_RESIDUAL) {
   std::vector<std::vector<double>> runs;
   for (int run = 0; run < kRuns; ++run) {
     RenderSettings s;
@@ -45,7 +47,7 @@ std::vector<std::vector<double>> regionMeans(const BrickGrid& grid, uint32_t tec
     s.camera.fovDeg = 40;
     s.technique = technique;
     s.estimator = estimator;
-    s.combinedWeight = EMBER_WEIGHT_RESIDUAL;
+    s.combinedWeight = weight;
     s.albedo = glm::vec3(0.8f);
     s.phaseG = 0.4f;
     s.maxDepth = 8;
@@ -80,6 +82,7 @@ void meanAndError(const std::vector<std::vector<double>>& runs, int region, doub
 struct Config {
   uint32_t technique, estimator;
   const char* name;
+  uint32_t weight = EMBER_WEIGHT_RESIDUAL;
 };
 
 // Every configuration against pt/line, region by region.
@@ -87,7 +90,7 @@ void expectAgreement(const BrickGrid& grid, const std::vector<Config>& configs,
                      std::shared_ptr<const EnvironmentLight> environment = nullptr, uint32_t spp = 64) {
   auto base = regionMeans(grid, EMBER_TECHNIQUE_PT, EMBER_ESTIMATOR_LINE, environment, spp);
   for (const Config& c : configs) {
-    auto other = regionMeans(grid, c.technique, c.estimator, environment, spp);
+    auto other = regionMeans(grid, c.technique, c.estimator, environment, spp, c.weight);
     // Sidak: 17 regions per comparison at 4 sigma each.
     for (int region = 0; region <= kRegions; ++region) {
       double ma, sa, mb, sb;
@@ -108,6 +111,30 @@ TEST_F(GpuTest, TechniquesAgreeOnScatteringVolume) {
                                      {EMBER_TECHNIQUE_FNEE, EMBER_ESTIMATOR_LINE, "fnee/line"},
                                      {EMBER_TECHNIQUE_FNEE, EMBER_ESTIMATOR_COMBINED, "fnee/combined"},
                                      {EMBER_TECHNIQUE_FNEE_CONNECTED, EMBER_ESTIMATOR_COMBINED, "fnee-connected/combined"}});
+}
+
+// The estimators whose point term cannot reach the emitter (sigma_t = 0 there)
+// under every technique that collects emission on segments.
+TEST_F(GpuTest, PointTermsAgreeWhereEmissionHasNoDensity) {
+  expectAgreement(scatteringBlob(), {{EMBER_TECHNIQUE_PT, EMBER_ESTIMATOR_POINT, "pt/point"},
+                                     {EMBER_TECHNIQUE_FNEE, EMBER_ESTIMATOR_POINT, "fnee/point"},
+                                     {EMBER_TECHNIQUE_NEE, EMBER_ESTIMATOR_POINT, "nee/point"},
+                                     {EMBER_TECHNIQUE_FNEE_CONNECTED, EMBER_ESTIMATOR_POINT, "fnee-connected/point"},
+                                     {EMBER_TECHNIQUE_FNEE, EMBER_ESTIMATOR_COMBINED, "fnee/combined majorant", EMBER_WEIGHT_MAJORANT},
+                                     {EMBER_TECHNIQUE_NEE_RR, EMBER_ESTIMATOR_COMBINED, "nee-rr/combined majorant", EMBER_WEIGHT_MAJORANT}});
+}
+
+// Negative control: without the vacuum-emission flags pt/point sees only the
+// light scattered into the shell, and the whole-image comparison must fail.
+TEST_F(GpuTest, AgreementDetectsAPointTermBlindToTheEmitter) {
+  BrickGrid grid = scatteringBlob();
+  auto base = regionMeans(grid, EMBER_TECHNIQUE_PT, EMBER_ESTIMATOR_LINE);
+  test::dropVacuumEmissionFlags(grid);
+  auto blind = regionMeans(grid, EMBER_TECHNIQUE_PT, EMBER_ESTIMATOR_POINT);
+  double ma, sa, mb, sb;
+  meanAndError(base, kRegions, ma, sa);
+  meanAndError(blind, kRegions, mb, sb);
+  EXPECT_GT(std::fabs(mb - ma), 4.0 * std::hypot(sa, sb)) << "pt/point without flags: " << mb << " against " << ma;
 }
 
 // The same volume, dimmer, lit also by an environment map with a small hot sun:
