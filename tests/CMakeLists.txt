@@ -7,7 +7,11 @@ add_executable(ember_unit_tests
   unit/scene_test.cpp
   unit/rng_test.cpp
   unit/phase_test.cpp
-  unit/environment_light_test.cpp)
+  unit/environment_light_test.cpp
+  unit/emission_distribution_test.cpp
+  unit/emission_conventions_test.cpp
+  unit/ray_box_test.cpp)
+target_include_directories(ember_unit_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(ember_unit_tests PRIVATE ember_core GTest::gtest_main)
 gtest_discover_tests(ember_unit_tests DISCOVERY_MODE PRE_TEST PROPERTIES LABELS unit TIMEOUT 120)
 

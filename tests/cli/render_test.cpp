@@ -72,6 +72,9 @@ TEST(DefaultScene, MatchesStoredReference) {
   EXPECT_EQ(stats["spp"], 256);
   EXPECT_GT(stats["samples_per_second"].get<double>(), 0.0);
   EXPECT_FALSE(stats["device"].get<std::string>().empty());
+  EXPECT_EQ(stats["cut_walks"], 0);
+  EXPECT_EQ(stats["non_finite_samples"], 0);
+  EXPECT_GT(stats["largest_sample"].get<double>(), 0.0);
 }
 
 // The default estimator (combined, residual form) against the line-estimator

@@ -183,6 +183,25 @@ TEST_F(GpuTest, PointTermInEmittingVacuumIsDetected) {
   }
 }
 
+// A walk cut by max_steps is counted (a silent cut biased the sample before),
+// and the largest sample is reported.
+TEST_F(GpuTest, WalksCutByTheStepLimitAreCounted) {
+  BrickGrid grid = buildBrickGrid(profileField(kDenseHomogeneous), EMBER_STORAGE_FLOAT);
+  for (uint32_t maxSteps : {4u, 1u << 26}) {
+    RenderSettings s = orthoSettings(EMBER_ESTIMATOR_LINE, EMBER_FILTER_NEAREST, 0, 3);
+    s.maxSteps = maxSteps;
+    Renderer r(test::gpuContext(), grid, s);
+    r.renderSamples(0, 4);
+    FilmTotals t = r.totals();
+    if (maxSteps == 4u) EXPECT_GT(t.cutWalks, 0u);
+    else EXPECT_EQ(t.cutWalks, 0u);
+    Image img = r.readImage();
+    float brightest = 0;
+    for (auto& p : img.rgb) brightest = std::max(brightest, p[0]);
+    EXPECT_GE(t.largestSample, brightest);
+  }
+}
+
 TEST_F(GpuTest, HomogeneousBoxMatchesClosedForm) {
   // L = (k_e / sigma_t)(1 - exp(-sigma_t d)) with d = 1.
   double exact = 1.0 / 2.0 * -std::expm1(-2.0);

@@ -12,7 +12,7 @@ namespace {
 
 // Probability of cos(theta) <= x under HG, in closed form.
 double hgCdf(double x, double g) {
-  if (std::fabs(g) < 1e-3) return 0.5 * (x + 1.0);
+  if (g == 0.0) return 0.5 * (x + 1.0);
   return (1.0 - g * g) / (2.0 * g) * (1.0 / std::sqrt(1.0 + g * g - 2.0 * g * x) - 1.0 / (1.0 + g));
 }
 
@@ -71,6 +71,30 @@ TEST(HenyeyGreenstein, SamplingMatchesDensity) {
     double limit = k * std::pow(1.0 - 2.0 / (9.0 * k) + zq * std::sqrt(2.0 / (9.0 * k)), 3.0);
     EXPECT_LT(chi2, limit) << "g = " << g << ", dof " << dof;
   }
+}
+
+// Small |g| (issue 11): sampled isotropically below 1e-3 but evaluated as HG(g),
+// the estimate was biased by up to 3|g|. The sampler must invert the HG CDF for
+// every g: its stratified mean cosine is g (error O(1/n^2) plus float rounding),
+// and the CDF at each sampled cosine returns the uniform it came from.
+TEST(HenyeyGreenstein, SmallAsymmetryIsSampledAsHenyeyGreenstein) {
+  const int n = 1 << 20;
+  for (float g : {1e-6f, -1e-5f, 2e-4f, 5e-4f, -9e-4f, 1e-3f, 0.02f}) {
+    double mean = 0, worst = 0;
+    for (int i = 0; i < n; ++i) {
+      float u = (float(i) + 0.5f) / float(n);
+      float c = hg_sample_cos(g, u);
+      mean += c;
+      worst = std::max(worst, std::fabs(hgCdf(c, g) - double(u)));
+    }
+    mean /= n;
+    EXPECT_NEAR(mean, g, 2e-7) << "mean cosine at g = " << g;
+    EXPECT_LT(worst, 4e-7) << "inverse CDF at g = " << g;
+  }
+  // Negative control: the isotropic shortcut misses the mean cosine g = 5e-4.
+  double mean = 0;
+  for (int i = 0; i < n; ++i) mean += 1.0 - 2.0 * (i + 0.5) / n;
+  EXPECT_GT(std::fabs(mean / n - 5e-4), 2e-7);
 }
 
 TEST(HenyeyGreenstein, DirectionAroundKeepsTheCosine) {

@@ -1,0 +1,106 @@
+// The emission sampling distribution over bricks (volume/emission_distribution.h)
+// on 1M bricks of log-normal power, with the shaders' own sampling code
+// (shared/sampling.h, shared/rng.h): every brick can be drawn, and the realised
+// frequencies follow the probabilities the estimators divide by (chi-square).
+// Negative control: the previous float CDF searched with a 24-bit uniform,
+// whose realised probabilities differ from the nominal p_V it divided by.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <vector>
+
+#include "shared/rng.h"
+#include "shared/sampling.h"
+#include "support/chi_square.h"
+#include "volume/emission_distribution.h"
+
+using namespace ember;
+
+namespace {
+
+constexpr size_t kBricks = 1u << 20;
+constexpr uint32_t kDraws = 1u << 25;
+
+std::vector<EmissionEntry> logNormalBricks() {
+  std::mt19937_64 rng(5);
+  std::lognormal_distribution<double> power(0.0, 3.0);
+  std::vector<EmissionEntry> e(kBricks);
+  for (size_t i = 0; i < kBricks; ++i) e[i] = {uint32_t(3 * i + 1), power(rng)};  // sparse brick indices
+  return e;
+}
+
+// Counts per entry of kDraws draws of the shaders' sampler.
+std::vector<double> drawAlias(const std::vector<gpu::EmissionAliasSlot>& slots, const std::vector<EmissionEntry>& entries) {
+  std::vector<double> counts(entries.size(), 0.0);
+  const uint32_t n = uint32_t(slots.size());
+  for (uint32_t i = 0; i < kDraws; ++i) {
+    gpu::Rng r = gpu::rng_make(i, 0u, 9u, 0u);
+    glm::uvec2 bits = gpu::rng_next_bits(r);
+    const gpu::EmissionAliasSlot& s = slots[gpu::alias_slot(n, bits.x)];
+    uint32_t brick = gpu::alias_choose(s.brick, s.alias, s.threshold, bits.y);
+    counts[(brick - 1) / 3] += 1;
+  }
+  return counts;
+}
+
+}  // namespace
+
+TEST(EmissionDistribution, EveryBrickHasTheProbabilityItIsDrawnWith) {
+  const std::vector<EmissionEntry> entries = logNormalBricks();
+  EmissionDistribution d = buildEmissionDistribution(entries);
+  ASSERT_EQ(d.slots.size(), kBricks);
+  double total = 0, weights = 0, worst = 0;
+  for (const EmissionEntry& e : entries) weights += e.weight;
+  for (size_t i = 0; i < kBricks; ++i) {
+    ASSERT_GT(d.probability[i], 0.0) << "brick " << i << " can never be drawn";
+    total += d.probability[i];
+    // The realised probability stays within the slot rounding of the nominal one
+    // (a few 2^-32 per slot): sampling follows the weights.
+    double nominal = entries[i].weight / weights;
+    worst = std::max(worst, std::fabs(d.probability[i] - nominal) / (nominal + 1.0 / kBricks));
+  }
+  EXPECT_NEAR(total, 1.0, 1e-12);
+  EXPECT_LT(worst, 1e-3);
+  std::vector<double> observed = drawAlias(d.slots, entries), expected(kBricks);
+  for (size_t i = 0; i < kBricks; ++i) expected[i] = d.probability[i] * kDraws;
+  test::ChiSquare c = test::chiSquare(observed, expected);
+  EXPECT_TRUE(c.passes()) << c.statistic << " against " << c.limit << " at " << c.degreesOfFreedom << " dof";
+}
+
+TEST(EmissionDistribution, TheFloatCdfWithA24BitUniformIsDetected) {
+  const std::vector<EmissionEntry> entries = logNormalBricks();
+  double weights = 0;
+  for (const EmissionEntry& e : entries) weights += e.weight;
+  std::vector<float> cdf(kBricks);
+  double acc = 0;
+  for (size_t i = 0; i < kBricks; ++i) cdf[i] = float(acc += entries[i].weight / weights);
+  cdf.back() = 1.0f;
+  // Realised: brick i is drawn by the 24-bit u in [cdf[i-1], cdf[i]).
+  size_t never = 0;
+  std::vector<double> realised(kBricks), nominal(kBricks);
+  for (size_t i = 0; i < kBricks; ++i) {
+    double lo = i ? std::ceil(double(cdf[i - 1]) * 16777216.0) : 0.0, hi = std::ceil(double(cdf[i]) * 16777216.0);
+    realised[i] = std::max(0.0, hi - lo) / 16777216.0;
+    nominal[i] = entries[i].weight / weights;
+    never += realised[i] == 0.0;
+  }
+  EXPECT_GT(never, kBricks / 10) << "bricks that the old sampler could never draw";
+  // Its draws against the nominal p_V it divided by: the chi-square must fail.
+  // Brick i takes the 24-bit values k in [lo_i, hi_i), so counting draws per k
+  // and summing over those ranges equals the binary search, without its cost.
+  std::vector<uint32_t> perValue(1u << 24, 0u);
+  for (uint32_t k = 0; k < kDraws; ++k) {
+    gpu::Rng r = gpu::rng_make(k, 0u, 9u, 0u);
+    perValue[uint32_t(gpu::rng_next(r) * 16777216.0f)] += 1;
+  }
+  std::vector<double> observed(kBricks, 0.0), expected(kBricks);
+  for (size_t i = 0; i < kBricks; ++i) {
+    size_t lo = i ? size_t(std::ceil(double(cdf[i - 1]) * 16777216.0)) : 0, hi = size_t(std::ceil(double(cdf[i]) * 16777216.0));
+    for (size_t k = lo; k < hi && k < perValue.size(); ++k) observed[i] += perValue[k];
+    expected[i] = nominal[i] * kDraws;
+  }
+  test::ChiSquare c = test::chiSquare(observed, expected);
+  EXPECT_FALSE(c.passes()) << c.statistic << " against " << c.limit << "; never drawable: " << never;
+}
