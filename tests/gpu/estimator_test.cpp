@@ -186,7 +186,9 @@ TEST_F(GpuTest, PointTermInEmittingVacuumIsDetected) {
 // A walk cut by max_steps is counted (a silent cut biased the sample before),
 // and the largest sample is reported.
 TEST_F(GpuTest, WalksCutByTheStepLimitAreCounted) {
-  BrickGrid grid = buildBrickGrid(profileField(kDenseHomogeneous), EMBER_STORAGE_FLOAT);
+  // A majorant of 1000 over sigma_t = 0.01: hundreds of null collisions per walk.
+  const Profile spiky{[](int k) { return k % 8 == 0 ? 1000.0 : 0.01; }, [](int) { return 1.0; }};
+  BrickGrid grid = buildBrickGrid(profileField(spiky), EMBER_STORAGE_FLOAT);
   for (uint32_t maxSteps : {4u, 1u << 26}) {
     RenderSettings s = orthoSettings(EMBER_ESTIMATOR_LINE, EMBER_FILTER_NEAREST, 0, 3);
     s.maxSteps = maxSteps;
