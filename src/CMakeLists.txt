@@ -8,7 +8,7 @@ add_library(ember_core STATIC
   volume/blackbody.cpp
   volume/vdb_loader.cpp
   volume/brick_grid.cpp
-  volume/emission_distribution.cpp
+  sampling/alias_table.cpp
   volume/procedural.cpp
   light/environment_light.cpp
   render/renderer.cpp

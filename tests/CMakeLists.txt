@@ -8,7 +8,7 @@ add_executable(ember_unit_tests
   unit/rng_test.cpp
   unit/phase_test.cpp
   unit/environment_light_test.cpp
-  unit/emission_distribution_test.cpp
+  unit/alias_table_test.cpp
   unit/emission_conventions_test.cpp
   unit/ray_box_test.cpp)
 target_include_directories(ember_unit_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

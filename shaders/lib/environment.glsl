@@ -1,7 +1,7 @@
 // The environment light: radiance seen in a direction, its sampling density
 // over solid angle, and importance sampling of it (a constant radiance is
-// sampled uniformly; a lat-long map by texel weight times solid angle, rows by
-// the marginal CDF, then texels by each row's conditional CDF).
+// sampled uniformly; a lat-long map by texel weight times solid angle from an
+// alias table, with the density it realises stored per texel).
 #ifndef EMBER_ENVIRONMENT_GLSL
 #define EMBER_ENVIRONMENT_GLSL
 #include "lib/resources.glsl"
@@ -24,29 +24,7 @@ vec3 environment_radiance(vec3 w_world) {
 float environment_pdf(vec3 w_world) {
   if (!environment_is_map()) return 1.0 / (4.0 * EMBER_PI);
   uvec2 t = environment_texel_of(w_world);
-  vec3 radiance = environment_texels[t.y * frame.environment.size.x + t.x].radiance;
-  return environment_texel_weight(radiance) * frame.environment.inv_total_weight;
-}
-
-// Binary searches for the first entry whose inclusive CDF value exceeds u (a
-// zero-probability entry repeats the previous value and is never chosen).
-uint environment_search_rows(float u) {
-  uint lo = 0u, hi = frame.environment.size.y - 1u;
-  while (lo < hi) {
-    uint mid = (lo + hi) / 2u;
-    if (environment_row_cdf[mid] > u) hi = mid; else lo = mid + 1u;
-  }
-  return lo;
-}
-
-uint environment_search_row(uint row, float u) {
-  uint base = row * frame.environment.size.x;
-  uint lo = 0u, hi = frame.environment.size.x - 1u;
-  while (lo < hi) {
-    uint mid = (lo + hi) / 2u;
-    if (environment_texels[base + mid].row_cdf > u) hi = mid; else lo = mid + 1u;
-  }
-  return lo;
+  return environment_texels[t.y * frame.environment.size.x + t.x].pdf;
 }
 
 // A world direction drawn from the environment's distribution; pdf is its
@@ -59,12 +37,13 @@ vec3 environment_sample(inout Rng rng, out float pdf) {
     pdf = 1.0 / (4.0 * EMBER_PI);
     return vec3(s * cos(phi), s * sin(phi), z);
   }
-  uint row = environment_search_rows(rng_next(rng));
-  uint column = environment_search_row(row, rng_next(rng));
+  uvec2 bits = rng_next_bits(rng);
+  AliasSlot s = environment_alias[alias_slot(frame.environment.alias_count, bits.x)];
+  uint texel = alias_choose(s.own, s.alias, s.threshold, bits.y);
+  uint row = texel / frame.environment.size.x, column = texel - row * frame.environment.size.x;
   float u1 = rng_next(rng), u2 = rng_next(rng);
   vec3 w = latlong_direction_in_texel(uvec2(column, row), frame.environment.size, u1, u2);
-  vec3 radiance = environment_texels[row * frame.environment.size.x + column].radiance;
-  pdf = environment_texel_weight(radiance) * frame.environment.inv_total_weight;
+  pdf = environment_texels[texel].pdf;
   // env_from_world is a rotation: its transpose maps back to the world.
   return normalize((transpose(frame.environment.env_from_world) * vec4(w, 0.0)).xyz);
 }

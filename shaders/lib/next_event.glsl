@@ -10,8 +10,8 @@
 // Brick table index drawn from the alias table with two 32-bit uniforms; its
 // probability is exactly what BrickHeader.emission_pdf holds (times the volume).
 uint emission_sample_brick(uvec2 bits) {
-  EmissionAliasSlot s = emission_bricks[alias_slot(frame.emission_brick_count, bits.x)];
-  return alias_choose(s.brick, s.alias, s.threshold, bits.y);
+  AliasSlot s = emission_bricks[alias_slot(frame.emission_brick_count, bits.x)];
+  return alias_choose(s.own, s.alias, s.threshold, bits.y);
 }
 
 ivec3 brick_coord(uint index) {

@@ -30,9 +30,9 @@ layout(set = 0, binding = EMBER_BINDING_BRICK_VOXELS, scalar) readonly buffer Br
 layout(set = 0, binding = EMBER_BINDING_RAYS, scalar) buffer Paths { PathState paths[]; };
 layout(set = 0, binding = EMBER_BINDING_FILM, scalar) buffer Film { FilmPixel film[]; };
 layout(set = 0, binding = EMBER_BINDING_COUNTERS, scalar) buffer Counters { uint counters[]; };
-layout(set = 0, binding = EMBER_BINDING_EMISSION, scalar) readonly buffer EmissionAlias { EmissionAliasSlot emission_bricks[]; };
+layout(set = 0, binding = EMBER_BINDING_EMISSION, scalar) readonly buffer EmissionAlias { AliasSlot emission_bricks[]; };
 layout(set = 0, binding = EMBER_BINDING_ENVIRONMENT_TEXELS, scalar) readonly buffer EnvironmentTexels { EnvironmentTexel environment_texels[]; };
-layout(set = 0, binding = EMBER_BINDING_ENVIRONMENT_ROWS, scalar) readonly buffer EnvironmentRows { float environment_row_cdf[]; };
+layout(set = 0, binding = EMBER_BINDING_ENVIRONMENT_ALIAS, scalar) readonly buffer EnvironmentAlias { AliasSlot environment_alias[]; };
 
 layout(set = 0, binding = EMBER_BINDING_PATH_LIST, scalar) buffer PathList { PathListHeader path_list_header; uint path_list[]; };
 

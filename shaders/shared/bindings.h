@@ -12,9 +12,9 @@
 #define EMBER_BINDING_RAYS 3          // PathState[ray_count]
 #define EMBER_BINDING_FILM 4          // FilmPixel[width*height]
 #define EMBER_BINDING_COUNTERS 5      // uint[EMBER_COUNTER_COUNT]: what a render reports besides its image
-#define EMBER_BINDING_EMISSION 6      // EmissionAliasSlot[emission_brick_count]: alias table of the brick power distribution
+#define EMBER_BINDING_EMISSION 6      // AliasSlot[emission_brick_count]: alias table of the brick power distribution
 #define EMBER_BINDING_ENVIRONMENT_TEXELS 7 // EnvironmentTexel[width*height], rows top (y up) to bottom
-#define EMBER_BINDING_ENVIRONMENT_ROWS 8   // float[height]: inclusive CDF of row weights
+#define EMBER_BINDING_ENVIRONMENT_ALIAS 8  // AliasSlot[alias_count]: alias table over texels (weight x solid angle)
 #define EMBER_BINDING_PATH_LIST 9          // PathListHeader, then uint[]: indices of the paths still alive
 #define EMBER_BINDING_COUNT 10
 

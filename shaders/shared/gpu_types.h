@@ -36,14 +36,15 @@ struct EnvironmentInfo {
   vec3 scale;               // constant: the radiance; map: multiplies every texel
   uint present;             // 0: no environment light
   uvec2 size;               // map texels (width, height); (0, 0): constant radiance
-  float inv_total_weight;   // 1 / sum over texels of mean(rgb) * solid angle: p(w) = mean(rgb of w's texel) * this
+  uint alias_count;         // slots of the texel alias table (texels with weight > 0)
   uint pad;
 };
 
-// One lat-long texel: radiance and the inclusive CDF of texel weights within its row.
+// One lat-long texel: radiance and the density over solid angle with which
+// environment_sample draws a direction in it (realised alias probability / solid angle).
 struct EnvironmentTexel {
   vec3 radiance;
-  float row_cdf;
+  float pdf;                // 1/sr
 };
 
 struct FrameConstants {
@@ -64,15 +65,16 @@ struct FrameConstants {
   uint vacuum_emission;     // 1: some brick has EMBER_BRICK_VACUUM_EMISSION for the filter in use
 };
 
-// One slot of the alias table of the emission sampling distribution p_V over
-// bricks (uniform inside a brick's region). With two 32-bit uniforms (a, b) the
-// slot is floor(a * count / 2^32) and the brick is `brick` when b < threshold,
-// else `alias`: every probability is a ratio of integers, so the host computes
-// the one the sampler realises exactly and BrickHeader.emission_pdf holds that
-// one (volume/emission_distribution.h).
-struct EmissionAliasSlot {
-  uint brick;               // brick table index of the slot's own entry
-  uint alias;               // brick table index taken when b >= threshold (== brick: the slot is all its own)
+// One slot of an alias table: of the emission sampling distribution p_V over
+// bricks (uniform inside a brick's region), or of the environment map's texels.
+// With two 32-bit uniforms (a, b) the slot is floor(a * count / 2^32) and the
+// draw is `own` when b < threshold, else `alias`: every probability is a ratio
+// of integers, so the host computes the one the sampler realises exactly, and
+// BrickHeader.emission_pdf / EnvironmentTexel.pdf hold that one
+// (src/sampling/alias_table.h).
+struct AliasSlot {
+  uint own;                 // the slot's own entry (brick table index, texel index)
+  uint alias;               // taken when b >= threshold (== own: the slot is all its own)
   uint threshold;
 };
 

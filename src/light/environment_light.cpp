@@ -6,6 +6,7 @@
 #include <glm/gtc/matrix_transform.hpp>
 
 #include "io/exr.h"
+#include "sampling/alias_table.h"
 #include "scene/scene.h"
 #include "shared/environment_mapping.h"
 
@@ -17,7 +18,7 @@ gpu::EnvironmentInfo EnvironmentLight::gpuInfo() const {
   e.scale = scale;
   e.present = 1u;
   e.size = glm::uvec2(width, height);
-  e.inv_total_weight = isMap() ? float(1.0 / totalWeight) : 0.0f;
+  e.alias_count = uint32_t(alias.size());
   return e;
 }
 
@@ -30,12 +31,11 @@ glm::vec3 EnvironmentLight::radiance(glm::vec3 worldDir) const {
 double EnvironmentLight::pdf(glm::vec3 worldDir) const {
   if (!isMap()) return 1.0 / (4.0 * M_PI);
   glm::uvec2 t = gpu::latlong_texel(glm::transpose(worldFromEnv) * worldDir, glm::uvec2(width, height));
-  return double(gpu::environment_texel_weight(texels[size_t(t.y) * width + t.x].radiance)) / totalWeight;
+  return double(texels[size_t(t.y) * width + t.x].pdf);
 }
 
 double EnvironmentLight::texelProbability(uint32_t column, uint32_t row) const {
-  double w = gpu::environment_texel_weight(texels[size_t(row) * width + column].radiance);
-  return w * double(gpu::latlong_texel_solid_angle(row, glm::uvec2(width, height))) / totalWeight;
+  return double(texels[size_t(row) * width + column].pdf) * double(gpu::latlong_texel_solid_angle(row, glm::uvec2(width, height)));
 }
 
 std::shared_ptr<const EnvironmentLight> constantEnvironment(glm::vec3 radiance) {
@@ -89,39 +89,24 @@ std::shared_ptr<EnvironmentLight> environmentFromImage(const std::string& where,
   e->width = image.width;
   e->height = image.height;
   e->texels.resize(image.rgb.size());
-  e->rowCdf.resize(image.height);
   const glm::uvec2 size(image.width, image.height);
-  std::vector<double> rowWeight(image.height, 0.0);
-  for (uint32_t y = 0; y < image.height; ++y) {
-    double sum = 0;
-    for (uint32_t x = 0; x < image.width; ++x) sum += gpu::environment_texel_weight(image.at(x, y));
-    double acc = 0;
+  // Texels drawn with probability weight x solid angle; black texels are not in
+  // the table, so no rounding can draw one.
+  std::vector<AliasEntry> entries;
+  for (uint32_t y = 0; y < image.height; ++y)
     for (uint32_t x = 0; x < image.width; ++x) {
-      gpu::EnvironmentTexel& t = e->texels[size_t(y) * image.width + x];
-      t.radiance = image.at(x, y);
-      acc += gpu::environment_texel_weight(t.radiance);
-      // A black row is never chosen; its CDF is uniform so the search stays defined.
-      t.row_cdf = sum > 0 ? float(acc / sum) : float(x + 1) / float(image.width);
+      const uint32_t i = y * image.width + x;
+      e->texels[i].radiance = image.at(x, y);
+      e->texels[i].pdf = 0.0f;
+      double w = double(gpu::environment_texel_weight(image.at(x, y))) * double(gpu::latlong_texel_solid_angle(y, size));
+      if (w > 0) entries.push_back({i, w}), e->totalWeight += w;
     }
-    // From the last non-black texel on the CDF is exactly 1, so rounding never
-    // lets a search land on a trailing black texel.
-    for (uint32_t x = image.width; x-- > 0;) {
-      gpu::EnvironmentTexel& t = e->texels[size_t(y) * image.width + x];
-      t.row_cdf = 1.0f;
-      if (sum <= 0 || gpu::environment_texel_weight(t.radiance) > 0) break;
-    }
-    rowWeight[y] = sum * double(gpu::latlong_texel_solid_angle(y, size));
-    e->totalWeight += rowWeight[y];
-  }
   if (!(e->totalWeight > 0)) throw InputError(where + ": the environment map is black everywhere");
-  double acc = 0;
-  for (uint32_t y = 0; y < image.height; ++y) {
-    acc += rowWeight[y];
-    e->rowCdf[y] = float(acc / e->totalWeight);
-  }
-  for (uint32_t y = image.height; y-- > 0;) {  // as for texels: exactly 1 from the last non-black row on
-    e->rowCdf[y] = 1.0f;
-    if (rowWeight[y] > 0) break;
+  AliasTable table = buildAliasTable(entries);
+  e->alias = std::move(table.slots);
+  for (size_t k = 0; k < entries.size(); ++k) {
+    const uint32_t i = entries[k].index;
+    e->texels[i].pdf = float(table.probability[k] / double(gpu::latlong_texel_solid_angle(i / image.width, size)));
   }
   e->description = fmt::format("map {}x{}, scale ({:.3g}, {:.3g}, {:.3g})", e->width, e->height, scale.x, scale.y, scale.z);
   return e;

@@ -1,7 +1,7 @@
 // The environment light on the host: a constant radiance or a lat-long map
-// (mapping in shaders/shared/environment_mapping.h), with the tables the
-// shaders sample it by: per-row conditional CDFs of texel weight and a marginal
-// CDF over rows of weight times solid angle.
+// (mapping in shaders/shared/environment_mapping.h), with the table the shaders
+// sample it by: an alias table over texels weighted by mean(rgb) x solid angle,
+// whose realised probabilities the texels' pdf holds (sampling/alias_table.h).
 #pragma once
 #include <cstdint>
 #include <filesystem>
@@ -21,8 +21,8 @@ struct EnvironmentLight {
   glm::vec3 scale{1.0f};            // constant: the radiance; map: multiplies every texel
   glm::mat3 worldFromEnv{1.0f};     // rotation of the map frame into the world
   uint32_t width = 0, height = 0;   // 0: constant radiance
-  std::vector<gpu::EnvironmentTexel> texels;  // row-major, row 0 at the top
-  std::vector<float> rowCdf;        // inclusive, last = 1
+  std::vector<gpu::EnvironmentTexel> texels;  // row-major, row 0 at the top; pdf = realised density (1/sr)
+  std::vector<gpu::AliasSlot> alias;          // over texel indices with weight > 0
   double totalWeight = 0;           // sum of texel weight * solid angle
   std::string description;          // for `ember info` / render's effect lines
 
@@ -30,8 +30,8 @@ struct EnvironmentLight {
   gpu::EnvironmentInfo gpuInfo() const;
   // Host mirrors of the shader functions (tests check the GPU against these).
   glm::vec3 radiance(glm::vec3 worldDir) const;
-  double pdf(glm::vec3 worldDir) const;  // density over solid angle
-  // Probability of drawing texel (column, row).
+  double pdf(glm::vec3 worldDir) const;  // density over solid angle, as realised by the sampler
+  // Probability of drawing texel (column, row), as realised by the sampler.
   double texelProbability(uint32_t column, uint32_t row) const;
 };
 

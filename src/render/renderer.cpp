@@ -91,17 +91,18 @@ Renderer::Renderer(const vkx::Context& ctx, const BrickGrid& grid, const RenderS
   paths_ = ctx.createStorageBuffer(pathSlots * sizeof(gpu::PathState), "paths");
   film_ = ctx.createStorageBuffer(size_t(pixelCount_) * sizeof(gpu::FilmPixel), "film");
   counters_ = ctx.createStorageBuffer(64, "counters");
-  emission_ = ctx.createStorageBuffer(std::max<size_t>(1, grid.emission.size()) * sizeof(gpu::EmissionAliasSlot), "emissionAlias");
-  if (!grid.emission.empty()) std::memcpy(emission_.mapped, grid.emission.data(), grid.emission.size() * sizeof(gpu::EmissionAliasSlot));
+  emission_ = ctx.createStorageBuffer(std::max<size_t>(1, grid.emission.size()) * sizeof(gpu::AliasSlot), "emissionAlias");
+  if (!grid.emission.empty()) std::memcpy(emission_.mapped, grid.emission.data(), grid.emission.size() * sizeof(gpu::AliasSlot));
 
   // A constant or absent environment binds one-entry tables (never read).
   const EnvironmentLight* env = settings.environment && settings.environment->isMap() ? settings.environment.get() : nullptr;
   environmentTexels_ = ctx.createStorageBuffer(env ? env->texels.size() * sizeof(gpu::EnvironmentTexel) : sizeof(gpu::EnvironmentTexel),
                                                "environmentTexels");
-  environmentRows_ = ctx.createStorageBuffer(env ? env->rowCdf.size() * sizeof(float) : sizeof(float), "environmentRows");
+  environmentAlias_ = ctx.createStorageBuffer(env ? env->alias.size() * sizeof(gpu::AliasSlot) : sizeof(gpu::AliasSlot),
+                                              "environmentAlias");
   if (env) {
     std::memcpy(environmentTexels_.mapped, env->texels.data(), env->texels.size() * sizeof(gpu::EnvironmentTexel));
-    std::memcpy(environmentRows_.mapped, env->rowCdf.data(), env->rowCdf.size() * sizeof(float));
+    std::memcpy(environmentAlias_.mapped, env->alias.data(), env->alias.size() * sizeof(gpu::AliasSlot));
   }
 
   pathList_ = ctx.createStorageBuffer(sizeof(gpu::PathListHeader) + pathSlots * 4, "pathList");
@@ -115,7 +116,7 @@ Renderer::Renderer(const vkx::Context& ctx, const BrickGrid& grid, const RenderS
   b[EMBER_BINDING_COUNTERS] = &counters_;
   b[EMBER_BINDING_EMISSION] = &emission_;
   b[EMBER_BINDING_ENVIRONMENT_TEXELS] = &environmentTexels_;
-  b[EMBER_BINDING_ENVIRONMENT_ROWS] = &environmentRows_;
+  b[EMBER_BINDING_ENVIRONMENT_ALIAS] = &environmentAlias_;
   b[EMBER_BINDING_PATH_LIST] = &pathList_;
   passes_ = std::make_unique<vkx::ComputePasses>(ctx, b);
 }

@@ -98,7 +98,7 @@ class Renderer {
   vkx::SpecConstants spec_;
   uint32_t pixelCount_;
   uint32_t samplesPerWave_;   // samples of every pixel in one wave (1 for the megakernel)
-  vkx::Buffer frame_, headers_, voxels_, paths_, film_, counters_, emission_, environmentTexels_, environmentRows_, pathList_;
+  vkx::Buffer frame_, headers_, voxels_, paths_, film_, counters_, emission_, environmentTexels_, environmentAlias_, pathList_;
   std::unique_ptr<vkx::ComputePasses> passes_;
 };
 

@@ -9,7 +9,7 @@
 #include "shared/bindings.h"
 #include "shared/brick_layout.h"
 #include "shared/sampling.h"
-#include "volume/emission_distribution.h"
+#include "sampling/alias_table.h"
 
 namespace ember {
 namespace {
@@ -236,14 +236,14 @@ BrickGrid buildBrickGrid(const VolumeField& field, uint32_t storage, float major
   // probability the alias table realises, per world volume.
   g.info.world_from_index = glm::inverse(g.info.index_from_world);
   g.brickWorldVolume = 512.0f * std::fabs(glm::determinant(glm::mat3(g.info.world_from_index)));
-  std::vector<EmissionEntry> entries;
+  std::vector<AliasEntry> entries;
   for (size_t i = 0; i < count; ++i)
     if (g.headers[i].emission_bound > 0.0f)
       entries.push_back({uint32_t(i), double(ownMeanLuminance[i]) + 0.05 * double(g.headers[i].emission_bound)});
-  EmissionDistribution dist = buildEmissionDistribution(entries);
+  AliasTable dist = buildAliasTable(entries);
   g.emission = std::move(dist.slots);
   for (size_t k = 0; k < entries.size(); ++k)
-    g.headers[entries[k].brick].emission_pdf = float(dist.probability[k] / double(g.brickWorldVolume));
+    g.headers[entries[k].index].emission_pdf = float(dist.probability[k] / double(g.brickWorldVolume));
   s.bricksTotal = count;
   s.headerBytes = count * sizeof(gpu::BrickHeader);
   s.voxelBytes = g.voxels.size() * 4;

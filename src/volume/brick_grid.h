@@ -32,8 +32,8 @@ struct BrickGrid {
   // Emission sampling p_V: alias table over bricks whose filtered k_e can be
   // non-zero, each weighted by the mean luminance of its voxels plus 5% of its
   // bound (so every brick that can emit has p_V > 0, which unbiased MIS needs);
-  // headers hold the probability it realises (volume/emission_distribution.h).
-  std::vector<gpu::EmissionAliasSlot> emission;
+  // headers hold the probability it realises (sampling/alias_table.h).
+  std::vector<gpu::AliasSlot> emission;
   // Per filter (EMBER_FILTER_*): some brick has EMBER_BRICK_VACUUM_EMISSION.
   bool vacuumEmission[2] = {false, false};
   float brickWorldVolume = 0.0f;

@@ -137,6 +137,20 @@ TEST(Info, DescribesGridsBricksAndEffects) {
     EXPECT_NE(r.out.find(s), std::string::npos) << "missing '" << s << "' in:\n" << r.out;
 }
 
+// A scattering scene with nee is told that nee has infinite variance inside
+// emitting medium; emission where sigma_t = 0 is listed.
+TEST(Info, WarnsAboutNeeInsideEmittersAndListsVacuumEmission) {
+  fs::path dir = workDir("info-nee");
+  writeText(dir / "nee.json", "{\"volume\": {\"file\": \"" + (kScenes / "explosion.vdb").string() +
+                                  "\", \"albedo\": 0.8, \"emission\": {\"temperature_grid\": \"temperature\", "
+                                  "\"temperature_offset\": 300, \"scale\": 0.01, \"weighting\": \"none\"}},"
+                                  " \"integrator\": {\"technique\": \"nee\"}}");
+  CliResult r = runEmber("info nee.json", dir);
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  for (const char* s : {"infinite variance", "use fnee", "emission where sigma_t = 0: on"})
+    EXPECT_NE(r.out.find(s), std::string::npos) << "missing '" << s << "' in:\n" << r.out;
+}
+
 TEST(Render, KeepsThePreviousImageWhenItCannotStart) {
   fs::path dir = workDir("keep");
   CliResult ok = renderDefaultScene("-o img.exr --width 16 --height 16 --spp 2 --quiet", dir);

@@ -93,8 +93,8 @@ TEST_F(GpuTest, EmissionBricksFollowTheirPdf) {
   std::map<uint32_t, double> expected, observed;
   double total = 0;
   for (auto& e : grid.emission) {
-    double prob = double(grid.headers[e.brick].emission_pdf) * grid.brickWorldVolume;
-    expected[e.brick] = prob * n;
+    double prob = double(grid.headers[e.own].emission_pdf) * grid.brickWorldVolume;
+    expected[e.own] = prob * n;
     total += prob;
   }
   EXPECT_NEAR(total, 1.0, 1e-5);

@@ -12,6 +12,8 @@
 
 #include "support/gpu_fixture.h"
 #include "volume/brick_grid.h"
+#include "volume/procedural.h"
+#include "volume/vdb_loader.h"
 
 using namespace ember;
 using ember::test::GpuTest;
@@ -287,5 +289,41 @@ TEST_F(GpuTest, ExactIntegratorMatchesClosedFormsAndQuadrature) {
     double exact = c.exact(decodedProfile(grid, c.p));
     double got = exactRender(grid, c.filter);
     EXPECT_NEAR(got, exact, 1e-5 * std::fabs(exact)) << c.name << ", sigma_t(0) = " << c.p.sigmaT(0);
+  }
+}
+
+// Emission conventions (docs/design.md) on an emission-absorption slab read from
+// a VDB: k_e = Le gives L = (Le / sigma_t)(1 - e^{-sigma_t d}); k_e = sigma_a Le
+// (albedo 0) gives L = Le (1 - e^{-sigma_t d}). d = 1 (16 voxels of 1/16).
+TEST_F(GpuTest, EmissionConventionsOnASlabMatchClosedForms) {
+  auto dir = std::filesystem::temp_directory_path() / "ember_gpu_conventions";
+  std::filesystem::create_directories(dir);
+  BoxParams p;
+  p.size = 16;
+  p.voxelSize = 1.0f / 16;
+  p.density = 0.75f;
+  p.emission = 2.0f;
+  writeBoxVdb(dir / "slab.vdb", p);
+  for (EmissionWeighting w : {EmissionWeighting::None, EmissionWeighting::Absorption}) {
+    VolumeSpec spec;
+    spec.file = dir / "slab.vdb";
+    spec.sigmaTScale = 4.0f;  // sigma_t = 3
+    spec.emission.mode = EmissionMode::Grid;
+    spec.emission.grid = "emission";
+    spec.emission.weighting = w;
+    BrickGrid grid = buildBrickGrid(loadVolumeField(spec, [](const std::string&) {}), EMBER_STORAGE_FLOAT);
+    RenderSettings s;
+    s.width = s.height = 8;
+    s.camera.position = {0.47f, 0.47f, 3.0f};
+    s.camera.lookAt = {0.47f, 0.47f, 0.0f};
+    s.camera.projection = EMBER_PROJECTION_ORTHOGRAPHIC;
+    s.camera.orthoHeight = 0.5f;
+    s.filter = EMBER_FILTER_NEAREST;
+    s.estimator = EMBER_ESTIMATOR_EXACT;
+    Renderer r(test::gpuContext(), grid, s);
+    r.renderSamples(0, 1);
+    const double sigma = 3.0, le = 2.0, opacity = -std::expm1(-sigma * 1.0);
+    const double exact = w == EmissionWeighting::None ? le / sigma * opacity : le * opacity;
+    EXPECT_NEAR(test::filmMean(r), exact, 1e-5 * exact) << (w == EmissionWeighting::None ? "none" : "absorption");
   }
 }

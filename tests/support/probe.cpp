@@ -38,11 +38,11 @@ void runProbe(const char* shader, gpu::FrameConstants fc, const BrickGrid* grid,
   b[EMBER_BINDING_FILM] = ctx.createStorageBuffer(64, "film");
   b[EMBER_BINDING_COUNTERS] = ctx.createStorageBuffer(64, "counters");
   b[EMBER_BINDING_PATH_LIST] = ctx.createStorageBuffer(64, "pathList");
-  b[EMBER_BINDING_EMISSION] = upload(ctx, grid ? grid->emission : std::vector<gpu::EmissionAliasSlot>{}, "emission");
+  b[EMBER_BINDING_EMISSION] = upload(ctx, grid ? grid->emission : std::vector<gpu::AliasSlot>{}, "emission");
   bool map = environment && environment->isMap();
   b[EMBER_BINDING_ENVIRONMENT_TEXELS] =
       upload(ctx, map ? environment->texels : std::vector<gpu::EnvironmentTexel>{}, "environmentTexels");
-  b[EMBER_BINDING_ENVIRONMENT_ROWS] = upload(ctx, map ? environment->rowCdf : std::vector<float>{}, "environmentRows");
+  b[EMBER_BINDING_ENVIRONMENT_ALIAS] = upload(ctx, map ? environment->alias : std::vector<gpu::AliasSlot>{}, "environmentAlias");
   std::array<const vkx::Buffer*, EMBER_BINDING_COUNT> bound{};
   for (uint32_t k = 0; k < EMBER_BINDING_COUNT; ++k) bound[k] = &b[k];
   vkx::ComputePasses passes(ctx, bound);

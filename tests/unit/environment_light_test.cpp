@@ -65,13 +65,16 @@ TEST(EnvironmentLight, TexelProbabilitiesSumToOneAndMatchThePdf) {
     for (uint32_t x = 0; x < 8; ++x) {
       double p = env->texelProbability(x, y);
       sum += p;
+      // The realised probability (alias table) is the nominal weight share to a few 2^-32.
+      double nominal = double(gpu::environment_texel_weight(gradientMap(8, 4).at(x, y))) *
+                       gpu::latlong_texel_solid_angle(y, glm::uvec2(8, 4)) / env->totalWeight;
+      EXPECT_NEAR(p, nominal, 1e-6 * nominal);
       glm::vec3 w = gpu::latlong_direction_in_texel(glm::uvec2(x, y), glm::uvec2(8, 4), 0.5f, 0.5f);
       EXPECT_NEAR(env->pdf(w) * gpu::latlong_texel_solid_angle(y, glm::uvec2(8, 4)), p, 1e-6 * std::max(p, 1e-3));
       EXPECT_EQ(env->radiance(w), 2.0f * gradientMap(8, 4).at(x, y));
     }
-  EXPECT_NEAR(sum, 1.0, 1e-9);
-  EXPECT_EQ(env->rowCdf.back(), 1.0f);
-  EXPECT_EQ(env->texels[7].row_cdf, 1.0f);
+  EXPECT_NEAR(sum, 1.0, 32 * std::ldexp(1.0, -23));  // the texels' pdf is stored in float
+  EXPECT_EQ(env->alias.size(), 32u);  // every texel of the gradient has weight > 0
 }
 
 TEST(EnvironmentLight, RotationTurnsTheMapIntoTheWorld) {

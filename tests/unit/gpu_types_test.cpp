@@ -18,7 +18,7 @@ TEST(GpuTypes, LayoutsMatchScalarBlockLayout) {
   EXPECT_EQ(offsetof(BrickGridInfo, voxel_world_length), 172u);
   EXPECT_EQ(sizeof(EnvironmentInfo), 96u);
   EXPECT_EQ(offsetof(EnvironmentInfo, present), 76u);
-  EXPECT_EQ(offsetof(EnvironmentInfo, inv_total_weight), 88u);
+  EXPECT_EQ(offsetof(EnvironmentInfo, alias_count), 88u);
   EXPECT_EQ(sizeof(EnvironmentTexel), 16u);
   EXPECT_EQ(sizeof(FrameConstants), 396u);
   EXPECT_EQ(offsetof(FrameConstants, emission_max), 384u);
@@ -30,7 +30,7 @@ TEST(GpuTypes, LayoutsMatchScalarBlockLayout) {
   EXPECT_EQ(offsetof(FrameConstants, max_steps), 252u);
   EXPECT_EQ(offsetof(FrameConstants, albedo), 256u);
   EXPECT_EQ(offsetof(FrameConstants, max_depth), 272u);
-  EXPECT_EQ(sizeof(EmissionAliasSlot), 12u);
+  EXPECT_EQ(sizeof(AliasSlot), 12u);
   EXPECT_EQ(sizeof(BrickHeader), 56u);
   EXPECT_EQ(offsetof(BrickHeader, active_box), 48u);
   EXPECT_EQ(offsetof(BrickHeader, value_min), 16u);

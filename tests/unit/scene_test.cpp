@@ -62,6 +62,19 @@ TEST(Scene, ParsesEnvironmentMapKeys) {
   EXPECT_EQ(c.environment.radiance, glm::vec3(0.5f));
 }
 
+TEST(Scene, ParsesEmissionConventions) {
+  auto dir = std::filesystem::temp_directory_path() / "ember_scene_conventions";
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir / "s.json") << R"({"volume": {"file": "v.vdb", "emission": {"temperature_grid": "t",
+      "temperature_mapping": "offset_then_scale", "temperature_cutoff": 100, "weighting": "absorption"}}})";
+  Scene s = loadScene(dir / "s.json");
+  EXPECT_EQ(s.volume.emission.weighting, EmissionWeighting::Absorption);
+  EXPECT_EQ(s.volume.emission.temperatureMapping, TemperatureMapping::OffsetThenScale);
+  EXPECT_EQ(s.volume.emission.temperatureCutoff, 100.0f);
+  std::ofstream(dir / "d.json") << R"({"volume": {"file": "v.vdb", "emission": {"grid": "e"}}})";
+  EXPECT_EQ(loadScene(dir / "d.json").volume.emission.weighting, EmissionWeighting::None);  // the default stays
+}
+
 TEST(Scene, ErrorsNameTheFileAndTheField) {
   struct Case { const char* json; const char* field; };
   const Case cases[] = {
@@ -74,6 +87,11 @@ TEST(Scene, ErrorsNameTheFileAndTheField) {
       {R"({"volume": {"file": "v.vdb", "sigma_t_scale": -1}})", "volume.sigma_t_scale"},
       {R"({"volume": {"file": "v.vdb", "albedo": [1, 2]}})", "volume.albedo"},
       {R"({"volume": {"file": "v.vdb", "emission": {"grid": "e", "scale": "x"}}})", "volume.emission.scale"},
+      {R"({"volume": {"file": "v.vdb", "emission": {"grid": "e", "weighting": "density"}}})", "volume.emission.weighting"},
+      {R"({"volume": {"file": "v.vdb", "emission": {"temperature_grid": "t", "temperature_mapping": "pbrt"}}})",
+       "volume.emission.temperature_mapping"},
+      {R"({"volume": {"file": "v.vdb", "emission": {"temperature_grid": "t", "temperature_cutoff": -1}}})",
+       "volume.emission.temperature_cutoff"},
       {R"({"volume": {"file": "v.vdb"}, "camera": {"fov_deg": 0}})", "camera.fov_deg"},
       {R"({"volume": {"file": "v.vdb"}, "camera": {"position": [0,0,0], "look_at": [0,0,0]}})", "camera.look_at"},
       {R"({"volume": {"file": "v.vdb"}, "cmaera": {}})", "cmaera"},

@@ -1,4 +1,4 @@
-// The emission sampling distribution over bricks (volume/emission_distribution.h)
+// The emission sampling distribution over bricks (sampling/alias_table.h)
 // on 1M bricks of log-normal power, with the shaders' own sampling code
 // (shared/sampling.h, shared/rng.h): every brick can be drawn, and the realised
 // frequencies follow the probabilities the estimators divide by (chi-square).
@@ -14,7 +14,7 @@
 #include "shared/rng.h"
 #include "shared/sampling.h"
 #include "support/chi_square.h"
-#include "volume/emission_distribution.h"
+#include "sampling/alias_table.h"
 
 using namespace ember;
 
@@ -23,23 +23,23 @@ namespace {
 constexpr size_t kBricks = 1u << 20;
 constexpr uint32_t kDraws = 1u << 25;
 
-std::vector<EmissionEntry> logNormalBricks() {
+std::vector<AliasEntry> logNormalBricks() {
   std::mt19937_64 rng(5);
   std::lognormal_distribution<double> power(0.0, 3.0);
-  std::vector<EmissionEntry> e(kBricks);
+  std::vector<AliasEntry> e(kBricks);
   for (size_t i = 0; i < kBricks; ++i) e[i] = {uint32_t(3 * i + 1), power(rng)};  // sparse brick indices
   return e;
 }
 
 // Counts per entry of kDraws draws of the shaders' sampler.
-std::vector<double> drawAlias(const std::vector<gpu::EmissionAliasSlot>& slots, const std::vector<EmissionEntry>& entries) {
+std::vector<double> drawAlias(const std::vector<gpu::AliasSlot>& slots, const std::vector<AliasEntry>& entries) {
   std::vector<double> counts(entries.size(), 0.0);
   const uint32_t n = uint32_t(slots.size());
   for (uint32_t i = 0; i < kDraws; ++i) {
     gpu::Rng r = gpu::rng_make(i, 0u, 9u, 0u);
     glm::uvec2 bits = gpu::rng_next_bits(r);
-    const gpu::EmissionAliasSlot& s = slots[gpu::alias_slot(n, bits.x)];
-    uint32_t brick = gpu::alias_choose(s.brick, s.alias, s.threshold, bits.y);
+    const gpu::AliasSlot& s = slots[gpu::alias_slot(n, bits.x)];
+    uint32_t brick = gpu::alias_choose(s.own, s.alias, s.threshold, bits.y);
     counts[(brick - 1) / 3] += 1;
   }
   return counts;
@@ -47,12 +47,12 @@ std::vector<double> drawAlias(const std::vector<gpu::EmissionAliasSlot>& slots, 
 
 }  // namespace
 
-TEST(EmissionDistribution, EveryBrickHasTheProbabilityItIsDrawnWith) {
-  const std::vector<EmissionEntry> entries = logNormalBricks();
-  EmissionDistribution d = buildEmissionDistribution(entries);
+TEST(AliasTable, EveryBrickHasTheProbabilityItIsDrawnWith) {
+  const std::vector<AliasEntry> entries = logNormalBricks();
+  AliasTable d = buildAliasTable(entries);
   ASSERT_EQ(d.slots.size(), kBricks);
   double total = 0, weights = 0, worst = 0;
-  for (const EmissionEntry& e : entries) weights += e.weight;
+  for (const AliasEntry& e : entries) weights += e.weight;
   for (size_t i = 0; i < kBricks; ++i) {
     ASSERT_GT(d.probability[i], 0.0) << "brick " << i << " can never be drawn";
     total += d.probability[i];
@@ -69,10 +69,10 @@ TEST(EmissionDistribution, EveryBrickHasTheProbabilityItIsDrawnWith) {
   EXPECT_TRUE(c.passes()) << c.statistic << " against " << c.limit << " at " << c.degreesOfFreedom << " dof";
 }
 
-TEST(EmissionDistribution, TheFloatCdfWithA24BitUniformIsDetected) {
-  const std::vector<EmissionEntry> entries = logNormalBricks();
+TEST(AliasTable, TheFloatCdfWithA24BitUniformIsDetected) {
+  const std::vector<AliasEntry> entries = logNormalBricks();
   double weights = 0;
-  for (const EmissionEntry& e : entries) weights += e.weight;
+  for (const AliasEntry& e : entries) weights += e.weight;
   std::vector<float> cdf(kBricks);
   double acc = 0;
   for (size_t i = 0; i < kBricks; ++i) cdf[i] = float(acc += entries[i].weight / weights);
