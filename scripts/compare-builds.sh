@@ -1,7 +1,7 @@
 #!/bin/bash
 # Interleaved timing of two ember builds on the same scenes (medians of
 # REPEATS runs; these VMs vary up to 2x between single runs).
-# Usage: scripts/compare-builds.sh OLD_EMBER NEW_EMBER [REPEATS]
+# Usage: [COMPARE_CASES="ARGS;ARGS"] scripts/compare-builds.sh OLD_EMBER NEW_EMBER [REPEATS]
 # An old build: git worktree add /tmp/old COMMIT && cmake -S /tmp/old -B /tmp/old/build -G Ninja
 #   -DCMAKE_BUILD_TYPE=Release && cmake --build /tmp/old/build --target ember
 set -euo pipefail
@@ -10,6 +10,8 @@ cd "$(dirname "$0")/.."
 out=$(mktemp -d)
 cases=("scenes/explosion.json --exact off --estimator combined --width 256 --height 256 --spp 16"
        "scenes/explosion-scatter-thin.json --width 256 --height 256 --spp 8")
+# COMPARE_CASES="case 1;case 2" replaces them (render arguments after `ember render`).
+if [ -n "${COMPARE_CASES:-}" ]; then IFS=';' read -r -a cases <<< "$COMPARE_CASES"; fi
 for rep in $(seq "$repeats"); do
   for c in "${!cases[@]}"; do
     for which in old new; do

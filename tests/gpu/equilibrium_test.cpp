@@ -73,3 +73,47 @@ TEST_F(GpuTest, EquilibriumRadianceAtEveryAlbedo) {
     }
   }
 }
+
+// The equilibrium holds in a heterogeneous medium too: with a constant albedo and
+// k_e = sigma_a Le everywhere, L = Le solves the transport equation whatever
+// sigma_t does, and the k-th scattering generation contributes exactly
+// albedo^k (1 - albedo) Le. Trilinear filtering (k_e stays proportional to
+// sigma_t after filtering), every weight of the combined estimator.
+TEST_F(GpuTest, EquilibriumInAHeterogeneousTrilinearMedium) {
+  const double Le = 1.0, size = 1000.0, albedo = 0.5;
+  BrickGrid grid = buildBrickGrid(
+      makeVolumeField(glm::ivec3(64), [&](glm::ivec3 v) {
+        float sigma = 1.0f + 0.9f * std::sin(0.7f * float(v.x)) * std::cos(0.45f * float(v.y) + 0.3f * float(v.z));
+        float ke = float((1.0 - albedo) * Le) * sigma;
+        return glm::vec4(sigma, ke, ke, ke);
+      }, glm::scale(glm::mat4(1.0f), glm::vec3(float(size / 64)))),
+      EMBER_STORAGE_FLOAT);
+  const double exact = Le * (1.0 - std::pow(albedo, double(kDepth + 1)));
+  struct Config { uint32_t technique, estimator, weight; const char* name; };
+  for (Config c : {Config{EMBER_TECHNIQUE_PT, EMBER_ESTIMATOR_POINT, 0, "pt/point"},
+                   Config{EMBER_TECHNIQUE_PT, EMBER_ESTIMATOR_COMBINED, EMBER_WEIGHT_MAJORANT, "pt/combined majorant"},
+                   Config{EMBER_TECHNIQUE_PT, EMBER_ESTIMATOR_COMBINED, EMBER_WEIGHT_LOCAL, "pt/combined local"},
+                   Config{EMBER_TECHNIQUE_PT, EMBER_ESTIMATOR_COMBINED, EMBER_WEIGHT_RESIDUAL, "pt/combined residual"},
+                   Config{EMBER_TECHNIQUE_FNEE, EMBER_ESTIMATOR_COMBINED, EMBER_WEIGHT_MAJORANT, "fnee/combined majorant"}}) {
+    std::vector<double> means;
+    for (int run = 0; run < kRuns; ++run) {
+      RenderSettings s;
+      s.width = s.height = 16;
+      s.camera.position = glm::vec3(float(size / 2));
+      s.camera.lookAt = s.camera.position + glm::vec3(1, 0.3f, 0.2f);
+      s.camera.fovDeg = 60;
+      s.estimator = c.estimator;
+      s.technique = c.technique;
+      s.combinedWeight = c.weight;
+      s.filter = EMBER_FILTER_TRILINEAR;
+      s.albedo = glm::vec3(float(albedo));
+      s.phaseG = -0.2f;
+      s.maxDepth = kDepth;
+      s.seed = 900u + uint32_t(run);
+      means.push_back(runMean(grid, s));
+    }
+    const auto [mean, se] = test::meanOfRuns(means);
+    double floatTol = 16.0 * (kDepth + 1) * std::ldexp(1.0, -24) * exact;
+    EXPECT_NEAR(mean, exact, 4.0 * se + floatTol) << c.name << ", standard error " << se;
+  }
+}

@@ -156,9 +156,9 @@ const Profile kQuantisedToVacuum{[](int k) { return k % 8 == 3 ? 2e-3 : (k % 8 =
 
 }  // namespace
 
+// (u16 is covered by the 3D test, emission_beyond_density_test.cpp.)
 TEST_F(GpuTest, EmissionWhereSigmaTIsZeroNearest) {
-  expectUnbiased(kEmittingVacuum, EMBER_FILTER_NEAREST, exactNearest,
-                 {EMBER_STORAGE_FLOAT, EMBER_STORAGE_U16, EMBER_STORAGE_U8});
+  expectUnbiased(kEmittingVacuum, EMBER_FILTER_NEAREST, exactNearest, {EMBER_STORAGE_FLOAT, EMBER_STORAGE_U8});
 }
 
 TEST_F(GpuTest, EmissionWhereSigmaTIsZeroTrilinear) {

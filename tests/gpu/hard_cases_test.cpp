@@ -5,7 +5,7 @@
 //  - no NaN or Inf: no sample was skipped as non-finite and every pixel is finite;
 //  - the exact integrator within 1e-5 of the reference in every pixel (plus two
 //    float roundings of the largest pixel, and the ray's float sensitivity);
-//  - each stochastic estimator's image mean within 4 standard errors (from the
+//  - each stochastic estimator's (and each combined weight's) image mean within 4 standard errors (from the
 //    pixels' own sample variances) of the reference's mean, plus float
 //    rounding: 16 roundings of 2^-24 per cell piece the ray crosses;
 //  - bounded time: each render below kRenderSecondsBound.
@@ -120,19 +120,24 @@ void expectMatchesReference(const BrickGrid& grid, RenderSettings s, const std::
   // nearly every sample is 0). Needs 100 expected collisions to be tested.
   double collisions = 0;
   for (const RayReference& r : ref) collisions += spp * -std::expm1(-r.opticalDepth);
-  for (uint32_t e : kStochastic) {
-    if (e == EMBER_ESTIMATOR_POINT && collisions < 100) continue;
-    s.estimator = e;
-    s.combinedWeight = EMBER_WEIGHT_RESIDUAL;
-    Renderer r(test::gpuContext(), grid, s);
-    double sec = timeIt([&] { r.renderSamples(0, spp); });
-    EXPECT_LT(sec, kRenderSecondsBound) << what << ", estimator " << e;
-    report(fmt::format("  estimator {} {:.2f} s, steps/sample {:.1f}", e, sec, r.totals().steps / double(r.totals().samples)));
-    expectFinite(r, what + fmt::format(", estimator {}", e));
-    ImageMean m = imageMean(r);
-    EXPECT_NEAR(m.mean, want.mean, 4.0 * m.standardError + want.rounding)
-        << what << ", estimator " << e << ": standard error " << m.standardError;
-  }
+  for (uint32_t e : kStochastic)
+    for (uint32_t w : {uint32_t(EMBER_WEIGHT_RESIDUAL), uint32_t(EMBER_WEIGHT_MAJORANT), uint32_t(EMBER_WEIGHT_LOCAL)}) {
+      if (e != EMBER_ESTIMATOR_COMBINED && w != EMBER_WEIGHT_RESIDUAL) continue;  // the weight is the combined one's
+      if (e == EMBER_ESTIMATOR_POINT && collisions < 100) continue;
+      s.estimator = e;
+      s.combinedWeight = w;
+      const std::string name = e == EMBER_ESTIMATOR_COMBINED ? fmt::format("combined/{}", combinedWeightName(w))
+                                                             : std::string(estimatorName(e));
+      Renderer r(test::gpuContext(), grid, s);
+      double sec = timeIt([&] { r.renderSamples(0, spp); });
+      EXPECT_LT(sec, kRenderSecondsBound) << what << ", " << name;
+      report(fmt::format("  {} {:.2f} s, steps/sample {:.1f}", name, sec, r.totals().steps / double(r.totals().samples)));
+      expectFinite(r, what + ", " + name);
+      EXPECT_EQ(r.totals().cutWalks, 0u) << what << ", " << name;
+      ImageMean m = imageMean(r);
+      EXPECT_NEAR(m.mean, want.mean, 4.0 * m.standardError + want.rounding)
+          << what << ", " << name << ": standard error " << m.standardError;
+    }
 }
 
 RenderSettings orthoAlong(glm::vec3 lookFrom, uint32_t pixels, float height, uint32_t filter) {

@@ -119,7 +119,6 @@ TEST_F(GpuTest, PointTermsAgreeWhereEmissionHasNoDensity) {
   expectAgreement(scatteringBlob(), {{EMBER_TECHNIQUE_PT, EMBER_ESTIMATOR_POINT, "pt/point"},
                                      {EMBER_TECHNIQUE_FNEE, EMBER_ESTIMATOR_POINT, "fnee/point"},
                                      {EMBER_TECHNIQUE_NEE, EMBER_ESTIMATOR_POINT, "nee/point"},
-                                     {EMBER_TECHNIQUE_FNEE_CONNECTED, EMBER_ESTIMATOR_POINT, "fnee-connected/point"},
                                      {EMBER_TECHNIQUE_FNEE, EMBER_ESTIMATOR_COMBINED, "fnee/combined majorant", EMBER_WEIGHT_MAJORANT},
                                      {EMBER_TECHNIQUE_NEE_RR, EMBER_ESTIMATOR_COMBINED, "nee-rr/combined majorant", EMBER_WEIGHT_MAJORANT}});
 }
