@@ -18,6 +18,7 @@
 
 #include "support/gpu_fixture.h"
 #include "support/reference_ray.h"
+#include "support/segment_estimators.h"
 #include "volume/brick_grid.h"
 
 using namespace ember;
@@ -29,13 +30,7 @@ namespace {
 constexpr int kN = 24;                 // voxels per axis, world size 1, centred on the origin
 constexpr uint32_t kSpp = 64;
 
-double hash01(glm::ivec3 v, uint32_t salt) {
-  uint32_t h = uint32_t(v.x) * 73856093u ^ uint32_t(v.y) * 19349663u ^ uint32_t(v.z) * 83492791u ^ salt * 2654435761u;
-  h ^= h >> 13;
-  h *= 0x5bd1e995u;
-  h ^= h >> 15;
-  return double(h & 0xFFFFFFu) / double(1u << 24);
-}
+using test::hash01;
 
 BrickGrid emittingBeyondDensity(uint32_t storage) {
   const float h = 1.0f / kN;
@@ -63,15 +58,8 @@ RenderSettings obliqueView(uint32_t filter) {
   return s;
 }
 
-struct Config {
-  uint32_t estimator, weight;
-  const char* name;
-};
-const Config kConfigs[] = {{EMBER_ESTIMATOR_POINT, 0, "point"},
-                           {EMBER_ESTIMATOR_LINE, 0, "line"},
-                           {EMBER_ESTIMATOR_COMBINED, EMBER_WEIGHT_MAJORANT, "combined/majorant"},
-                           {EMBER_ESTIMATOR_COMBINED, EMBER_WEIGHT_LOCAL, "combined/local"},
-                           {EMBER_ESTIMATOR_COMBINED, EMBER_WEIGHT_RESIDUAL, "combined/residual"}};
+using Config = test::SegmentEstimator;
+const auto& kConfigs = test::kSegmentEstimators;
 
 // How far the image mean of `c` lies from the reference, in units of its tolerance (> 1 fails).
 double deviation(const BrickGrid& grid, RenderSettings s, const Config& c, const test::ReferenceMean& want,

@@ -23,53 +23,61 @@ namespace {
 
 constexpr int kRuns = 16;
 constexpr uint32_t kDepth = 32;
+constexpr double kSize = 1000.0;  // world units; 500 optical depths (at sigma_t = 1) to the walls
 
-double runMean(const BrickGrid& grid, RenderSettings s) {
-  Renderer r(test::gpuContext(), grid, s);
-  r.renderSamples(0, 8);
-  EXPECT_EQ(r.totals().nonFinite, 0u);
-  return test::filmMean(r);
+struct Config {
+  uint32_t technique, estimator, weight;
+  const char* name;
+};
+
+// Mean and standard error over kRuns seeds of a 16x16 view from the medium's centre.
+test::MeanAndError equilibriumRuns(const BrickGrid& grid, const Config& c, double albedo, uint32_t filter, float phaseG,
+                                   uint32_t seed) {
+  std::vector<double> means;
+  for (int run = 0; run < kRuns; ++run) {
+    RenderSettings s;
+    s.width = s.height = 16;
+    s.camera.position = glm::vec3(float(kSize / 2));
+    s.camera.lookAt = s.camera.position + glm::vec3(1, 0.3f, 0.2f);
+    s.camera.fovDeg = 60;
+    s.estimator = c.estimator;
+    s.technique = c.technique;
+    s.combinedWeight = c.weight;
+    s.filter = filter;
+    s.albedo = glm::vec3(float(albedo));
+    s.phaseG = phaseG;
+    s.maxDepth = kDepth;
+    s.seed = seed + uint32_t(run);
+    Renderer r(test::gpuContext(), grid, s);
+    r.renderSamples(0, 8);
+    EXPECT_EQ(r.totals().nonFinite, 0u);
+    means.push_back(test::filmMean(r));
+  }
+  return test::meanOfRuns(means);
 }
+
+// float32: a path sums at most ~D+1 segment terms of relative rounding 2^-24 each, times a few.
+double floatTolerance(double exact) { return 16.0 * (kDepth + 1) * std::ldexp(1.0, -24) * exact; }
 
 }  // namespace
 
 TEST_F(GpuTest, EquilibriumRadianceAtEveryAlbedo) {
-  const double sigmaT = 1.0, Le = 1.0, size = 1000.0;  // world units; 500 optical depths to the walls
+  const double sigmaT = 1.0, Le = 1.0;
   for (double albedo : {0.0, 0.5, 0.95}) {
     float ke = float(sigmaT * (1.0 - albedo) * Le);
     BrickGrid grid = buildBrickGrid(
         makeVolumeField(glm::ivec3(64), [&](glm::ivec3) { return glm::vec4(float(sigmaT), ke, ke, ke); },
-                        glm::scale(glm::mat4(1.0f), glm::vec3(float(size / 64)))),
+                        glm::scale(glm::mat4(1.0f), glm::vec3(float(kSize / 64)))),
         EMBER_STORAGE_FLOAT);
     double exact = Le * (1.0 - std::pow(albedo, double(kDepth + 1)));
-    struct Config { uint32_t technique, estimator, weight; const char* name; };
     for (Config c : {Config{EMBER_TECHNIQUE_PT, EMBER_ESTIMATOR_POINT, 0, "pt/point"},
                      Config{EMBER_TECHNIQUE_PT, EMBER_ESTIMATOR_LINE, 0, "pt/line"},
                      Config{EMBER_TECHNIQUE_PT, EMBER_ESTIMATOR_COMBINED, EMBER_WEIGHT_RESIDUAL, "pt/combined"},
                      Config{EMBER_TECHNIQUE_FNEE, EMBER_ESTIMATOR_LINE, 0, "fnee/line"},
                      Config{EMBER_TECHNIQUE_FNEE, EMBER_ESTIMATOR_COMBINED, EMBER_WEIGHT_RESIDUAL, "fnee/combined"},
                      Config{EMBER_TECHNIQUE_FNEE_CONNECTED, EMBER_ESTIMATOR_LINE, 0, "fnee-connected/line"}}) {
-      std::vector<double> means;
-      for (int run = 0; run < kRuns; ++run) {
-        RenderSettings s;
-        s.width = s.height = 16;
-        s.camera.position = glm::vec3(float(size / 2));
-        s.camera.lookAt = s.camera.position + glm::vec3(1, 0.3f, 0.2f);
-        s.camera.fovDeg = 60;
-        s.estimator = c.estimator;
-        s.technique = c.technique;
-        s.combinedWeight = c.weight;
-        s.filter = EMBER_FILTER_NEAREST;
-        s.albedo = glm::vec3(float(albedo));
-        s.phaseG = 0.3f;
-        s.maxDepth = kDepth;
-        s.seed = 500u + uint32_t(run);
-        means.push_back(runMean(grid, s));
-      }
-      const auto [mean, se] = test::meanOfRuns(means);
-      // float32: a path sums at most ~D+1 segment terms of relative rounding 2^-24 each, times a few.
-      double floatTol = 16.0 * (kDepth + 1) * std::ldexp(1.0, -24) * exact;
-      EXPECT_NEAR(mean, exact, 4.0 * se + floatTol) << c.name << ", albedo " << albedo << ", standard error " << se;
+      const auto [mean, se] = equilibriumRuns(grid, c, albedo, EMBER_FILTER_NEAREST, 0.3f, 500u);
+      EXPECT_NEAR(mean, exact, 4.0 * se + floatTolerance(exact)) << c.name << ", albedo " << albedo << ", standard error " << se;
     }
   }
 }
@@ -80,40 +88,21 @@ TEST_F(GpuTest, EquilibriumRadianceAtEveryAlbedo) {
 // albedo^k (1 - albedo) Le. Trilinear filtering (k_e stays proportional to
 // sigma_t after filtering), every weight of the combined estimator.
 TEST_F(GpuTest, EquilibriumInAHeterogeneousTrilinearMedium) {
-  const double Le = 1.0, size = 1000.0, albedo = 0.5;
+  const double Le = 1.0, albedo = 0.5;
   BrickGrid grid = buildBrickGrid(
       makeVolumeField(glm::ivec3(64), [&](glm::ivec3 v) {
         float sigma = 1.0f + 0.9f * std::sin(0.7f * float(v.x)) * std::cos(0.45f * float(v.y) + 0.3f * float(v.z));
         float ke = float((1.0 - albedo) * Le) * sigma;
         return glm::vec4(sigma, ke, ke, ke);
-      }, glm::scale(glm::mat4(1.0f), glm::vec3(float(size / 64)))),
+      }, glm::scale(glm::mat4(1.0f), glm::vec3(float(kSize / 64)))),
       EMBER_STORAGE_FLOAT);
   const double exact = Le * (1.0 - std::pow(albedo, double(kDepth + 1)));
-  struct Config { uint32_t technique, estimator, weight; const char* name; };
   for (Config c : {Config{EMBER_TECHNIQUE_PT, EMBER_ESTIMATOR_POINT, 0, "pt/point"},
                    Config{EMBER_TECHNIQUE_PT, EMBER_ESTIMATOR_COMBINED, EMBER_WEIGHT_MAJORANT, "pt/combined majorant"},
                    Config{EMBER_TECHNIQUE_PT, EMBER_ESTIMATOR_COMBINED, EMBER_WEIGHT_LOCAL, "pt/combined local"},
                    Config{EMBER_TECHNIQUE_PT, EMBER_ESTIMATOR_COMBINED, EMBER_WEIGHT_RESIDUAL, "pt/combined residual"},
                    Config{EMBER_TECHNIQUE_FNEE, EMBER_ESTIMATOR_COMBINED, EMBER_WEIGHT_MAJORANT, "fnee/combined majorant"}}) {
-    std::vector<double> means;
-    for (int run = 0; run < kRuns; ++run) {
-      RenderSettings s;
-      s.width = s.height = 16;
-      s.camera.position = glm::vec3(float(size / 2));
-      s.camera.lookAt = s.camera.position + glm::vec3(1, 0.3f, 0.2f);
-      s.camera.fovDeg = 60;
-      s.estimator = c.estimator;
-      s.technique = c.technique;
-      s.combinedWeight = c.weight;
-      s.filter = EMBER_FILTER_TRILINEAR;
-      s.albedo = glm::vec3(float(albedo));
-      s.phaseG = -0.2f;
-      s.maxDepth = kDepth;
-      s.seed = 900u + uint32_t(run);
-      means.push_back(runMean(grid, s));
-    }
-    const auto [mean, se] = test::meanOfRuns(means);
-    double floatTol = 16.0 * (kDepth + 1) * std::ldexp(1.0, -24) * exact;
-    EXPECT_NEAR(mean, exact, 4.0 * se + floatTol) << c.name << ", standard error " << se;
+    const auto [mean, se] = equilibriumRuns(grid, c, albedo, EMBER_FILTER_TRILINEAR, -0.2f, 900u);
+    EXPECT_NEAR(mean, exact, 4.0 * se + floatTolerance(exact)) << c.name << ", standard error " << se;
   }
 }

@@ -11,6 +11,7 @@
 #include <glm/gtc/matrix_transform.hpp>
 
 #include "support/gpu_fixture.h"
+#include "support/segment_estimators.h"
 #include "volume/brick_grid.h"
 #include "volume/procedural.h"
 #include "volume/vdb_loader.h"
@@ -111,15 +112,8 @@ RunStats runMany(const BrickGrid& grid, uint32_t estimator, uint32_t filter, uin
 // roundings of relative size 2^-24; 16 roundings per piece bound it.
 double floatTolerance(double exact) { return 3.0 * kN * 16.0 * std::ldexp(1.0, -24) * std::fabs(exact); }
 
-struct Config {
-  uint32_t estimator, weight;
-  const char* name;
-};
-const Config kConfigs[] = {{EMBER_ESTIMATOR_POINT, 0, "point"},
-                           {EMBER_ESTIMATOR_LINE, 0, "line"},
-                           {EMBER_ESTIMATOR_COMBINED, EMBER_WEIGHT_MAJORANT, "combined/majorant"},
-                           {EMBER_ESTIMATOR_COMBINED, EMBER_WEIGHT_LOCAL, "combined/local"},
-                           {EMBER_ESTIMATOR_COMBINED, EMBER_WEIGHT_RESIDUAL, "combined/residual"}};
+using Config = test::SegmentEstimator;
+const auto& kConfigs = test::kSegmentEstimators;
 
 // The profile as the GPU reads it after quantisation: decoded voxels on the
 // ray axis (the field is constant across x and y).

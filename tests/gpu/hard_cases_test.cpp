@@ -25,6 +25,7 @@
 
 #include "support/gpu_fixture.h"
 #include "support/reference_ray.h"
+#include "support/segment_estimators.h"
 #include "volume/brick_grid.h"
 
 using namespace ember;
@@ -37,13 +38,7 @@ namespace {
 constexpr double kRenderSecondsBound = 60.0;
 using test::kFloatRounding;
 
-double hash01(glm::ivec3 v, uint32_t salt) {
-  uint32_t h = uint32_t(v.x) * 73856093u ^ uint32_t(v.y) * 19349663u ^ uint32_t(v.z) * 83492791u ^ salt * 2654435761u;
-  h ^= h >> 13;
-  h *= 0x5bd1e995u;
-  h ^= h >> 15;
-  return double(h & 0xFFFFFFu) / double(1u << 24);
-}
+using test::hash01;
 
 // n^3 voxels of world size h, voxel v's centre at world (v - c) * h.
 glm::mat4 worldFromIndex(float h, float c) {
