@@ -11,6 +11,7 @@
 #include "support/chi_square.h"
 #include "support/gpu_fixture.h"
 #include "support/probe.h"
+#include "sampling/alias_table.h"
 #include "volume/brick_grid.h"
 
 using namespace ember;
@@ -109,4 +110,47 @@ TEST_F(GpuTest, EmissionBricksFollowTheirPdf) {
   }
   test::ChiSquare c = test::chiSquare(o, e);
   EXPECT_TRUE(c.passes()) << c.statistic << " against " << c.limit << " at " << c.degreesOfFreedom << " degrees of freedom";
+}
+
+// The same on 2^20 bricks of log-normal power (issue 11: with a float CDF and a
+// 24-bit uniform, most of them could never be drawn). The brick table is built
+// directly (headers and alias table only: the probe reads nothing else), and
+// 2^23 draws of the GPU's sampler are compared with the pdf the estimators
+// divide by.
+TEST_F(GpuTest, EmissionBricksFollowTheirPdfOnAMillionBricks) {
+  BrickGrid grid;
+  grid.info.brick_dims = glm::uvec3(128, 128, 64);
+  grid.info.brick_count = 1u << 20;
+  grid.info.index_from_world = grid.info.world_from_index = glm::mat4(1.0f);
+  grid.info.bounds_min = grid.info.bounds_max = glm::vec3(0.0f);  // rays miss it: the probe's p_e is 0
+  grid.brickWorldVolume = 1.0f;
+  grid.headers.assign(grid.info.brick_count, gpu::BrickHeader{});
+  std::mt19937_64 rng(21);
+  std::lognormal_distribution<double> power(0.0, 3.0);
+  std::vector<AliasEntry> entries(grid.info.brick_count);
+  for (uint32_t i = 0; i < grid.info.brick_count; ++i) entries[i] = {i, power(rng)};
+  AliasTable table = buildAliasTable(entries);
+  grid.emission = table.slots;
+  for (uint32_t i = 0; i < grid.info.brick_count; ++i) grid.headers[i].emission_pdf = float(table.probability[i]);
+  std::vector<double> observed(grid.info.brick_count, 0.0);
+  const uint32_t batch = 1u << 20, batches = 8;
+  std::mt19937 bits(12);
+  for (uint32_t k = 0; k < batches; ++k) {
+    std::vector<glm::uvec2> u(batch);
+    for (auto& v : u) v = glm::uvec2(bits(), bits());
+    Probe p = runProbe(grid, {glm::vec3(0.0f)}, std::vector<glm::vec3>(batch, glm::vec3(0, 0, 1)), u);
+    for (uint32_t b : p.bricks) {
+      ASSERT_LT(b, grid.info.brick_count);
+      observed[b] += 1;
+    }
+  }
+  std::vector<double> expected(grid.info.brick_count);
+  for (uint32_t i = 0; i < grid.info.brick_count; ++i) expected[i] = double(grid.headers[i].emission_pdf) * batch * batches;
+  test::ChiSquare c = test::chiSquare(observed, expected);
+  EXPECT_TRUE(c.passes()) << c.statistic << " against " << c.limit << " at " << c.degreesOfFreedom << " degrees of freedom";
+  // Negative control: a pdf 3% off on alternate bricks (renormalised) must fail.
+  double sum = 0;
+  for (uint32_t i = 0; i < grid.info.brick_count; ++i) sum += expected[i] *= (i % 2 ? 0.97 : 1.03);
+  for (double& e : expected) e *= double(batch) * batches / sum;
+  EXPECT_FALSE(test::chiSquare(observed, expected).passes()) << "a 3% error in the pdf went unseen";
 }

@@ -318,6 +318,9 @@ TEST_F(GpuTest, EmissionConventionsOnASlabMatchClosedForms) {
     r.renderSamples(0, 1);
     const double sigma = 3.0, le = 2.0, opacity = -std::expm1(-sigma * 1.0);
     const double exact = w == EmissionWeighting::None ? le / sigma * opacity : le * opacity;
+    const double other = w == EmissionWeighting::None ? le * opacity : le / sigma * opacity;
     EXPECT_NEAR(test::filmMean(r), exact, 1e-5 * exact) << (w == EmissionWeighting::None ? "none" : "absorption");
+    // Negative control: the other convention's closed form is far outside that tolerance.
+    EXPECT_GT(std::fabs(test::filmMean(r) - other), 1e-5 * other);
   }
 }
