@@ -7,7 +7,7 @@
 //   beta rho(w_in, w) E(w) / (p_e(w) + rho)
 // with E the segment estimate of F(w) on a delta-tracked segment along w. The
 // MIS weight is on the direction alone; its complement goes to the
-// phase-sampled segment (see scatter). Reads: paths, brick grid, emission CDF.
+// phase-sampled segment (see scatter). Reads: paths, brick grid, emission alias table.
 // Writes: paths (radiance, rng dimension, steps). One invocation per path.
 // Runs only for nee / nee-rr / fnee. Invariant: p_V > 0 wherever k_e can be > 0.
 #include "lib/stage_integrate_next_events.glsl"

@@ -4,7 +4,7 @@
 // a whole path of its pixel through the same stages as the wavefront passes
 // (generate_camera_rays, then per bounce track_segments, integrate_next_events,
 // scatter, then accumulate_film), keeping the path state in registers.
-// Reads: frame, brick grid, emission CDF. Writes: film, counters.
+// Reads: frame, brick grid, emission alias table. Writes: film, counters.
 // Produces the same samples as the wavefront (same random numbers, same order).
 #include "lib/stage_generate_camera_rays.glsl"
 #include "lib/stage_track_segments.glsl"

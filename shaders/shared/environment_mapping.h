@@ -1,5 +1,5 @@
 // The lat-long (equirectangular) mapping of environment maps, shared by the
-// shaders and the host (which builds the sampling CDFs and checks them in tests).
+// shaders and the host (which builds the texel alias table and checks it in tests).
 //
 // Map frame: +y is up; the map's horizontal centre looks along -z and u grows
 // toward +x (to the right of a camera looking along -z with +y up). Row 0 is

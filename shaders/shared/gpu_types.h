@@ -52,12 +52,12 @@ struct FrameConstants {
   BrickGridInfo grid;
   uvec2 film_size;
   uint seed;
-  uint max_steps;           // bound on tracking steps per segment (a safety net, never reached in valid scenes)
+  uint max_steps;           // tentative collisions per tracking walk before it is cut (counted in EMBER_COUNTER_CUT_SEGMENTS)
   vec3 albedo;              // sigma_s / sigma_t per channel
   float phase_g;            // Henyey-Greenstein asymmetry, (-1, 1)
   uint max_depth;           // scattering events per path
   uint rr_depth;            // Russian roulette from this depth on
-  uint emission_brick_count; // entries of the emission CDF (0: the scene emits nothing)
+  uint emission_brick_count; // slots of the emission alias table (0: the scene emits nothing)
   float brick_world_volume; // world volume of one brick's region (8^3 index units)
   EnvironmentInfo environment;
   float emission_max;       // largest k_e of any channel in the grid: bounds what the rest of a ray can add

@@ -33,15 +33,23 @@ EMBER_INLINE float hg_eval(float cos_theta, float g) {
 
 // Cosine sampled from hg_eval by inversion, u in [0,1), for every g, with no
 // isotropic shortcut (sampling isotropically for small g while evaluating
-// HG(g) biased the estimate by up to 3|g|). The usual form
-// (1 + g^2 - ((1 - g^2) / (1 + g s))^2) / (2g), s = 2u - 1, cancels
-// catastrophically as g -> 0; multiplied out over (1 + g s)^2 it is
+// HG(g) biased the estimate by up to 3|g|). With s = 2u - 1 the usual form
+// (1 + g^2 - ((1 - g^2) / (1 + g s))^2) / (2g) cancels catastrophically as
+// g -> 0; multiplied out over (1 + g s)^2 it is
 //   cos = (s + g (3 + s^2 - g^2 + 2 g s + g^2 s^2) / 2) / (1 + g s)^2,
-// which has no cancellation and is exactly s at g = 0.
+// exactly s at g = 0, but that numerator cancels near s = -1/g for large |g|.
+// Each form is used where it is accurate (float error measured below 5e-6 on
+// both sides of |g| = 0.5; tests/unit/phase_test.cpp).
 EMBER_INLINE float hg_sample_cos(float g, float u) {
   float s = 2.0f * u - 1.0f;
   float a = 1.0f + g * s;
-  float c = (s + 0.5f * g * (3.0f + s * s - g * g + 2.0f * g * s + g * g * s * s)) / (a * a);
+  float c;
+  if (abs(g) < 0.5f) {
+    c = (s + 0.5f * g * (3.0f + s * s - g * g + 2.0f * g * s + g * g * s * s)) / (a * a);
+  } else {
+    float r = (1.0f - g * g) / a;
+    c = (1.0f + g * g - r * r) / (2.0f * g);
+  }
   return clamp(c, -1.0f, 1.0f);
 }
 

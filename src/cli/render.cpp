@@ -199,13 +199,14 @@ void run(const RenderArgs& a) {
   t.samples = uint64_t(double(t.samples) * share + 0.5);
   t.steps *= share;
   double sps = r.seconds > 0 ? double(t.samples) / r.seconds : 0.0;
-  if (!a.quiet || !tty)
+  const bool summary = !a.quiet || !tty;
+  if (summary)
     std::cerr << fmt::format("ember: {} spp in {:.2f}s ({:.3g} Msamples/s, {:.3g} Gsteps/s){}{} -> {}\n", r.spp, r.seconds,
                              sps * 1e-6, r.seconds > 0 ? t.steps / r.seconds * 1e-9 : 0.0,
                              t.nonFinite ? fmt::format(", {} non-finite samples skipped", t.nonFinite) : "",
                              r.stopped ? " (interrupted)" : "", out.string());
   // Both are biases the image cannot show: say them even with --quiet.
-  if (t.nonFinite) std::cerr << fmt::format("ember: warning: {} non-finite samples were skipped\n", t.nonFinite);
+  if (t.nonFinite && !summary) std::cerr << fmt::format("ember: warning: {} non-finite samples were skipped\n", t.nonFinite);
   if (t.cutWalks)
     std::cerr << fmt::format("ember: warning: {} tracking walks reached the step limit ({} tentative collisions) and were cut "
                              "short, biasing their samples (an extreme majorant? see docs/design.md)\n",

@@ -35,7 +35,7 @@ struct RenderSettings {
   // per pixel in one wave, so small films keep the device as busy as large ones.
   uint32_t wavePaths = 1u << 16;
   // Tentative collisions per tracking walk before it is cut (counted, reported): a
-  // safety net against runaway loops, never reached in valid scenes (tests lower it).
+  // safety net against runaway loops; only extreme majorant-to-density contrasts reach it (tests lower it).
   uint32_t maxSteps = 1u << 26;
   bool scatters() const { return albedo.x > 0.0f || albedo.y > 0.0f || albedo.z > 0.0f; }
 };

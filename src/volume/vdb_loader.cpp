@@ -236,7 +236,7 @@ static VolumeField loadVolumeFieldOf(const VolumeSpec& spec, const std::function
     return glm::vec3(0.0f);
   };
 
-  uint64_t negative = 0, nonFinite = 0, negativeEmission = 0;
+  uint64_t negative = 0, nonFinite = 0, negativeEmission = 0, overflow = 0;
   float mostNegative = 0.0f;
   std::string nonFiniteGrid;
   std::vector<float> dv, ev;
@@ -267,6 +267,10 @@ static VolumeField loadVolumeFieldOf(const VolumeSpec& spec, const std::function
           float sigmaT = d * spec.sigmaTScale;
           glm::vec3 ke = kE(e);
           if (em.weighting == EmissionWeighting::Absorption) ke *= sigmaT * (1.0f - spec.albedo);  // k_e = sigma_a Le
+          if (!std::isfinite(sigmaT) || !std::isfinite(ke.x) || !std::isfinite(ke.y) || !std::isfinite(ke.z)) {
+            ++overflow;  // finite grid values whose scaling leaves float range
+            return glm::vec4(0.0f);
+          }
           return glm::vec4(sigmaT, ke);
         };
         SourceBrick b;
@@ -288,6 +292,10 @@ static VolumeField loadVolumeFieldOf(const VolumeSpec& spec, const std::function
   if (nonFinite)
     throw InputError(fmt::format("{}: grid \"{}\" holds {} NaN or infinite voxel values", file.string(), nonFiniteGrid,
                                  nonFinite));
+  if (overflow)
+    throw InputError(fmt::format("{}: {} voxels overflow float after scaling (volume.sigma_t_scale or volume.emission.scale "
+                                 "too large for the grid's values)",
+                                 file.string(), overflow));
   if (negative)
     warn(fmt::format("{}: clamped {} negative voxel values of grid \"{}\" to 0 (most negative: {:g})", file.string(),
                      negative, density.name, mostNegative));

@@ -104,3 +104,47 @@ TEST(AliasTable, TheFloatCdfWithA24BitUniformIsDetected) {
   test::ChiSquare c = test::chiSquare(observed, expected);
   EXPECT_FALSE(c.passes()) << c.statistic << " against " << c.limit << "; never drawable: " << never;
 }
+
+// The realised probabilities recomputed from the sampler functions alone: the
+// first 32-bit value drawing each slot by bisection over alias_slot, and the
+// threshold's meaning from alias_choose at its two sides. Independent of the
+// closed-form slot counts in aliasRealisedProbabilities, and exact for every
+// entry, including those the chi-square pools.
+TEST(AliasTable, RealisedProbabilitiesMatchTheSamplerArithmetic) {
+  std::mt19937_64 rng(77);
+  std::lognormal_distribution<double> power(0.0, 4.0);
+  for (uint32_t n : {1u, 2u, 3u, 7u, 1000u, 99991u}) {
+    std::vector<AliasEntry> entries(n);
+    for (uint32_t i = 0; i < n; ++i) entries[i] = {i * 5u + 2u, i == 0 ? 1e-300 : power(rng)};
+    AliasTable t = buildAliasTable(entries);
+    auto firstDrawing = [&](uint64_t s) {  // smallest a with alias_slot(n, a) >= s, in [0, 2^32]
+      uint64_t lo = 0, hi = uint64_t(1) << 32;
+      while (lo < hi) {
+        uint64_t mid = (lo + hi) / 2;
+        if (gpu::alias_slot(n, uint32_t(mid)) >= s) hi = mid; else lo = mid + 1;
+      }
+      return lo;
+    };
+    std::vector<double> p(n, 0.0);
+    const double two32 = 4294967296.0;
+    uint64_t start = 0;
+    for (uint32_t s = 0; s < n; ++s) {
+      uint64_t next = s + 1 < n ? firstDrawing(s + 1) : uint64_t(1) << 32;
+      const double slot = double(next - start) / two32;
+      start = next;
+      const gpu::AliasSlot& e = t.slots[s];
+      // Values of b keeping the own entry: alias_choose is own below the threshold, alias from it on.
+      uint64_t keep = e.alias == e.own ? uint64_t(1) << 32 : e.threshold;
+      if (e.alias != e.own) {
+        ASSERT_EQ(gpu::alias_choose(e.own, e.alias, e.threshold, e.threshold - 1u), e.own);
+        ASSERT_EQ(gpu::alias_choose(e.own, e.alias, e.threshold, e.threshold), e.alias);
+      }
+      p[(e.own - 2u) / 5u] += slot * (double(keep) / two32);
+      if (e.alias != e.own) p[(e.alias - 2u) / 5u] += slot * (1.0 - double(keep) / two32);
+    }
+    for (uint32_t i = 0; i < n; ++i) {
+      EXPECT_GT(t.probability[i], 0.0) << "n " << n << ", entry " << i;
+      EXPECT_NEAR(t.probability[i], p[i], 1e-15 * p[i] + 1e-300) << "n " << n << ", entry " << i;
+    }
+  }
+}

@@ -85,3 +85,20 @@ TEST(EmissionConventions, TemperatureMappingsAndCutoff) {
   spec.emission.temperatureCutoff = 1999.0f;
   EXPECT_NE(ke(spec), glm::vec3(0.0f));
 }
+
+// Scales that push finite grid values out of float range are refused, naming the fields.
+TEST(EmissionConventions, OverflowingScalesAreRefused) {
+  VolumeSpec spec = boxSpec("overflow.vdb", 0.5f, 3.0f);
+  spec.emission.mode = EmissionMode::Grid;
+  spec.emission.weighting = EmissionWeighting::Absorption;
+  spec.emission.scale = 1e30f;
+  spec.sigmaTScale = 1e12f;  // k_e = sigma_a Le = 5e11 * 3e30
+  try {
+    boxVoxel(spec);
+    FAIL() << "expected an error";
+  } catch (const InputError& e) {
+    std::string m = e.what();
+    EXPECT_NE(m.find("overflow.vdb"), std::string::npos) << m;
+    EXPECT_NE(m.find("volume.emission.scale"), std::string::npos) << m;
+  }
+}

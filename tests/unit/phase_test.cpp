@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <vector>
@@ -77,24 +78,42 @@ TEST(HenyeyGreenstein, SamplingMatchesDensity) {
 // the estimate was biased by up to 3|g|. The sampler must invert the HG CDF for
 // every g: its stratified mean cosine is g (error O(1/n^2) plus float rounding),
 // and the CDF at each sampled cosine returns the uniform it came from.
-TEST(HenyeyGreenstein, SmallAsymmetryIsSampledAsHenyeyGreenstein) {
+template <class Sampler>
+bool meanCosineAndInverseHold(Sampler sample, float g) {
   const int n = 1 << 20;
-  for (float g : {1e-6f, -1e-5f, 2e-4f, 5e-4f, -9e-4f, 1e-3f, 0.02f}) {
-    double mean = 0, worst = 0;
-    for (int i = 0; i < n; ++i) {
-      float u = (float(i) + 0.5f) / float(n);
-      float c = hg_sample_cos(g, u);
-      mean += c;
-      worst = std::max(worst, std::fabs(hgCdf(c, g) - double(u)));
-    }
-    mean /= n;
-    EXPECT_NEAR(mean, g, 2e-7) << "mean cosine at g = " << g;
-    EXPECT_LT(worst, 4e-7) << "inverse CDF at g = " << g;
+  double mean = 0, worst = 0;
+  for (int i = 0; i < n; ++i) {
+    float u = (float(i) + 0.5f) / float(n);
+    float c = sample(g, u);
+    mean += c;
+    worst = std::max(worst, std::fabs(hgCdf(c, g) - double(u)));
   }
-  // Negative control: the isotropic shortcut misses the mean cosine g = 5e-4.
-  double mean = 0;
-  for (int i = 0; i < n; ++i) mean += 1.0 - 2.0 * (i + 0.5) / n;
-  EXPECT_GT(std::fabs(mean / n - 5e-4), 2e-7);
+  mean /= n;
+  return std::fabs(mean - g) < 2e-7 && worst < 4e-7;
+}
+
+TEST(HenyeyGreenstein, SmallAsymmetryIsSampledAsHenyeyGreenstein) {
+  for (float g : {1e-6f, -1e-5f, 2e-4f, 5e-4f, -9e-4f, 1e-3f, 0.02f})
+    EXPECT_TRUE(meanCosineAndInverseHold(hg_sample_cos, g)) << "g = " << g;
+  // Negative control: the isotropic shortcut below 1e-3 misses the mean cosine g.
+  auto shortcut = [](float g, float u) { return std::fabs(g) < 1e-3f ? 1.0f - 2.0f * u : hg_sample_cos(g, u); };
+  EXPECT_FALSE(meanCosineAndInverseHold(shortcut, 5e-4f));
+}
+
+// Large |g|: the sampled cosine against the inversion in double (the small-g form
+// lost 2e-3 there at g = 0.99 to cancellation near s = -1/g).
+TEST(HenyeyGreenstein, StrongAsymmetryIsSampledAccurately) {
+  for (double g : {-0.99, -0.7, -0.5, 0.3, 0.49, 0.5, 0.8, 0.95, 0.99}) {
+    double worst = 0;
+    for (int i = 0; i < 100000; ++i) {
+      const float uf = float((i + 0.5) / 100000.0), gf = float(g);
+      const double u = uf, gd = gf;  // the inputs the float sampler sees
+      double r = (1.0 - gd * gd) / (1.0 - gd + 2.0 * gd * u);
+      double exact = std::clamp((1.0 + gd * gd - r * r) / (2.0 * gd), -1.0, 1.0);
+      worst = std::max(worst, std::fabs(double(hg_sample_cos(gf, uf)) - exact));
+    }
+    EXPECT_LT(worst, 2e-5) << "g = " << g;
+  }
 }
 
 TEST(HenyeyGreenstein, DirectionAroundKeepsTheCosine) {
