@@ -131,6 +131,16 @@ void run(const RenderArgs& a) {
     if (state.width != rs.width || state.height != rs.height || state.settings != resumeKey)
       throw InputError(fmt::format("--resume {}: it was rendered with other settings ({}); this render has ({})", a.resume,
                                    state.settings, resumeKey));
+    // The sums hold state.spp samples: a target below it would write a smaller
+    // count over them (and a later resume would mix the two), so refuse it.
+    if (scene.integrator.spp < state.spp)
+      throw InputError(fmt::format("--resume {}: it holds {} spp, more than the {} asked for (--spp or integrator.spp); "
+                                   "ask for {} or more",
+                                   a.resume, state.spp, scene.integrator.spp, state.spp));
+    if (scene.integrator.spp == state.spp) {
+      if (!a.quiet) std::cerr << fmt::format("ember: {} already holds {} spp; nothing to render\n", a.resume, state.spp);
+      return;  // its image and film state stay as they are
+    }
     renderer.loadFilm(state.pixels);
     firstSample = state.spp;
     if (!a.quiet) std::cerr << fmt::format("ember: resuming {} at {} spp\n", a.resume, firstSample);

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <stdexcept>
 
 namespace ember {
 
@@ -11,8 +12,10 @@ ProgressiveResult renderProgressive(Renderer& renderer, const ProgressiveOptions
                                     const std::function<void(const Progress&)>& onCheckpoint) {
   using clock = std::chrono::steady_clock;
   const double pixels = double(renderer.settings().width) * renderer.settings().height;
+  // The film holds firstSample samples; a count below it would disagree with its sums.
+  if (o.firstSample > o.spp) throw std::invalid_argument("renderProgressive: firstSample above the target spp");
   ProgressiveResult r;
-  r.spp = std::min(o.firstSample, o.spp);
+  r.spp = o.firstSample;
   double renderSeconds = 0.0, lastCheckpoint = 0.0;
   uint32_t batch = 1;
   Progress p;

@@ -4,6 +4,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <nlohmann/json.hpp>
@@ -228,4 +229,31 @@ TEST(Render, ResumedRenderEqualsAnUninterruptedOne) {
   CliResult missing = runEmber("render " + scene + "--resume nothing.exr --spp 9", dir);
   EXPECT_NE(missing.exitCode, 0);
   EXPECT_NE(missing.err.find("nothing.exr.film"), std::string::npos) << missing.err;
+}
+
+// --resume --spp at, below and above the saved count (issue 12): below is
+// refused and changes nothing, at it renders nothing, above continues; the
+// sums and the count never disagree, so resume-then-resume still equals an
+// uninterrupted render bit for bit.
+TEST(Render, ResumeBelowTheSavedSppIsRefused) {
+  fs::path dir = workDir("resume-spp");
+  const std::string scene =
+      fmt::format("'{}' --width 12 --height 10 --exact off --quiet --no-preview ", (kScenes / "explosion.json").string());
+  ASSERT_EQ(runEmber("render " + scene + "-o a.exr --spp 8", dir).exitCode, 0);
+  const std::string before = slurp(dir / "a.exr.film");
+  CliResult below = runEmber("render " + scene + "--resume a.exr --spp 4", dir);
+  EXPECT_NE(below.exitCode, 0);
+  EXPECT_NE(below.err.find("holds 8 spp"), std::string::npos) << below.err;
+  EXPECT_EQ(std::count(below.err.begin(), below.err.end(), '\n'), 1) << below.err;
+  EXPECT_EQ(slurp(dir / "a.exr.film"), before);
+  CliResult same = runEmber("render " + scene + "--resume a.exr --spp 8", dir);
+  EXPECT_EQ(same.exitCode, 0) << same.err;
+  EXPECT_EQ(slurp(dir / "a.exr.film"), before);
+  ASSERT_EQ(runEmber("render " + scene + "--resume a.exr --spp 10", dir).exitCode, 0);
+  ASSERT_EQ(runEmber("render " + scene + "--resume a.exr --spp 12", dir).exitCode, 0);
+  ASSERT_EQ(runEmber("render " + scene + "-o b.exr --spp 12", dir).exitCode, 0);
+  EXPECT_EQ(attributesOf(dir / "a.exr")["ember:spp"], "12");
+  Image a = readExr(dir / "a.exr"), b = readExr(dir / "b.exr");
+  ASSERT_EQ(a.rgb.size(), b.rgb.size());
+  for (size_t i = 0; i < a.rgb.size(); ++i) ASSERT_EQ(a.rgb[i], b.rgb[i]) << "pixel " << i;
 }
