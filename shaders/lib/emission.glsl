@@ -126,7 +126,6 @@ vec3 line_integral(vec3 o, vec3 d, float s_end, float d_exit, float majorant_dep
         float mid = 0.5 * (v.t + piece_end);
         ++steps;
         CellValues c = cell_fetch(v.cell);
-        vec3 k_e_integral = cell_integral(c, o, d, v.t, min(piece_end, s_end)).yzw;
         float u = point ? 1.0 : 0.0;
         if (weighted) {
           float depth_to_exit = max(majorant_depth_total - depth_before - h.sigma_t_majorant * (mid - b.t), 0.0);
@@ -134,7 +133,8 @@ vec3 line_integral(vec3 o, vec3 d, float s_end, float d_exit, float majorant_dep
           u = combined_weight(depth_to_exit, sigma_t_mid, voxel_length);
         }
         if (gate && !piece_has_density(c, o, d, v.t, piece_end)) u = 0.0;
-        sum += (1.0 - u) * k_e_integral;
+        // u = 1 (the point estimator where there is density) leaves nothing to integrate.
+        if (u < 1.0) sum += (1.0 - u) * cell_integral(c, o, d, v.t, min(piece_end, s_end)).yzw;
         u_end = u;
         if (piece_end >= s_end) break;
         dda_advance(v);

@@ -22,7 +22,7 @@ vec2 brick_active_span(BrickHeader h, ivec3 cell, vec3 o, vec3 d, float ta, floa
 }
 
 // A walk stopped by max_steps returns as if nothing more were there (biased):
-// counted, so the render reports it (it never happens in valid scenes).
+// counted, so the render reports it (only extreme majorant-to-density contrasts get there).
 void tracking_count_cut() { atomicAdd(counters[EMBER_COUNTER_CUT_SEGMENTS], 1u); }
 
 // Samples the first real collision on [0, t_end]; returns t_end without collision.

@@ -79,7 +79,7 @@ Renderer::Renderer(const vkx::Context& ctx, const BrickGrid& grid, const RenderS
   if (settings.environment) fc.environment = settings.environment->gpuInfo();
   fc.emission_max = std::max(grid.stats.maxValue[1], std::max(grid.stats.maxValue[2], grid.stats.maxValue[3]));
   fc.pixel_jitter = settings.pixelJitter ? 1u : 0u;
-  fc.vacuum_emission = grid.vacuumEmission[settings.filter == EMBER_FILTER_NEAREST ? 0 : 1] ? 1u : 0u;
+  fc.vacuum_emission = grid.hasVacuumEmission(settings.filter) ? 1u : 0u;
 
   frame_ = ctx.createStorageBuffer(sizeof(fc), "frameConstants");
   std::memcpy(frame_.mapped, &fc, sizeof(fc));

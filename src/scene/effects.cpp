@@ -15,7 +15,7 @@ std::vector<Effect> sceneEffects(const Scene& scene, const BrickGridStats& stats
                  fmt::format("{} grid \"{}\", max k_e {:.4g}",
                              v.emission.mode == EmissionMode::Grid ? "emission" : "blackbody of temperature",
                              v.emission.grid, maxKe)});
-  const uint64_t vacuum = stats.bricksVacuumEmission[v.filter == EMBER_FILTER_NEAREST ? 0 : 1];
+  const uint64_t vacuum = stats.bricksVacuumEmission[v.filter];
   if (maxKe > 0.0f && vacuum > 0)
     e.push_back({"emission where sigma_t = 0", true,
                  fmt::format("{} bricks: no collision can happen there, so the point and majorant-combined estimators "

@@ -83,7 +83,6 @@ void setActiveBoxes(BrickGrid& g, glm::ivec3 dims) {
                       : gpu::brick_active_box_pack(glm::uvec3(a), glm::uvec3(b));
           if (vacuumEmission) {
             box |= EMBER_BRICK_VACUUM_EMISSION;
-            g.vacuumEmission[filter] = true;
             ++g.stats.bricksVacuumEmission[filter];
           }
         }

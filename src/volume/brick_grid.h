@@ -18,7 +18,7 @@ struct BrickGridStats {
   std::array<float, 4> maxValue{};
   uint64_t headerBytes = 0, voxelBytes = 0;
   uint64_t denseFloatBytes = 0;   // density + 3 emission channels as dense float over the active bbox
-  uint64_t bricksVacuumEmission[2] = {0, 0};  // per filter: bricks flagged EMBER_BRICK_VACUUM_EMISSION
+  uint64_t bricksVacuumEmission[2] = {0, 0};  // per filter (EMBER_FILTER_*): bricks flagged EMBER_BRICK_VACUUM_EMISSION
   uint64_t voxelsEmittingInMedium = 0;         // voxels with sigma_t > 0 and k_e > 0 (decoded)
 };
 
@@ -34,8 +34,8 @@ struct BrickGrid {
   // bound (so every brick that can emit has p_V > 0, which unbiased MIS needs);
   // headers hold the probability it realises (sampling/alias_table.h).
   std::vector<gpu::AliasSlot> emission;
-  // Per filter (EMBER_FILTER_*): some brick has EMBER_BRICK_VACUUM_EMISSION.
-  bool vacuumEmission[2] = {false, false};
+  // Whether some brick has EMBER_BRICK_VACUUM_EMISSION for `filter` (EMBER_FILTER_*).
+  bool hasVacuumEmission(uint32_t filter) const { return stats.bricksVacuumEmission[filter] > 0; }
   float brickWorldVolume = 0.0f;
 
   // Decoded value of one voxel (local index), as the shader reads it; 0 outside.

@@ -81,7 +81,7 @@ TEST_F(GpuTest, EveryEstimatorIsUnbiasedWhereEmissionExceedsDensity) {
     BrickGrid grid = emittingBeyondDensity(storage);
     for (uint32_t filter : {uint32_t(EMBER_FILTER_NEAREST), uint32_t(EMBER_FILTER_TRILINEAR)}) {
       const std::string what = fmt::format("{}, {}", storageName(storage), filterName(filter));
-      ASSERT_TRUE(grid.vacuumEmission[filter]) << what << ": the volume must emit where sigma_t = 0";
+      ASSERT_TRUE(grid.hasVacuumEmission(filter)) << what << ": the volume must emit where sigma_t = 0";
       RenderSettings s = obliqueView(filter);
       std::vector<RayReference> ref = test::referenceImage(grid, s);
       double maxRef = 0;

@@ -162,7 +162,7 @@ TEST_F(GpuTest, EmissionWhereSigmaTIsZeroTrilinear) {
 TEST_F(GpuTest, EmissionWhereQuantisationZeroesSigmaT) {
   BrickGrid u8 = buildBrickGrid(profileField(kQuantisedToVacuum), EMBER_STORAGE_U8);
   ASSERT_EQ(decodedProfile(u8, kQuantisedToVacuum).sigmaT(3), 0.0) << "the case needs u8 to round sigma_t to 0";
-  ASSERT_TRUE(u8.vacuumEmission[EMBER_FILTER_NEAREST]);
+  ASSERT_TRUE(u8.hasVacuumEmission(EMBER_FILTER_NEAREST));
   expectUnbiased(kQuantisedToVacuum, EMBER_FILTER_NEAREST, exactNearest, {EMBER_STORAGE_U8});
 }
 
@@ -193,10 +193,13 @@ TEST_F(GpuTest, WalksCutByTheStepLimitAreCounted) {
     FilmTotals t = r.totals();
     if (maxSteps == 4u) EXPECT_GT(t.cutWalks, 0u);
     else EXPECT_EQ(t.cutWalks, 0u);
+    // At least the brightest pixel mean, at most what a line sample can be:
+    // int_0^1 k_e = 1 along the ray (plus float rounding).
     Image img = r.readImage();
     float brightest = 0;
     for (auto& p : img.rgb) brightest = std::max(brightest, p[0]);
     EXPECT_GE(t.largestSample, brightest);
+    EXPECT_LE(t.largestSample, 1.0f + float(floatTolerance(1.0)));
   }
 }
 

@@ -32,7 +32,7 @@ MeanAndError meanOfRuns(const std::vector<double>& runs) {
 
 void dropVacuumEmissionFlags(BrickGrid& grid) {
   for (auto& h : grid.headers) h.active_box &= glm::uvec2(~EMBER_BRICK_VACUUM_EMISSION);
-  grid.vacuumEmission[0] = grid.vacuumEmission[1] = false;
+  grid.stats.bricksVacuumEmission[0] = grid.stats.bricksVacuumEmission[1] = 0;
 }
 
 }  // namespace ember::test

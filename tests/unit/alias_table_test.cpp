@@ -56,13 +56,17 @@ TEST(AliasTable, EveryBrickHasTheProbabilityItIsDrawnWith) {
   for (size_t i = 0; i < kBricks; ++i) {
     ASSERT_GT(d.probability[i], 0.0) << "brick " << i << " can never be drawn";
     total += d.probability[i];
-    // The realised probability stays within the slot rounding of the nominal one
-    // (a few 2^-32 per slot): sampling follows the weights.
+    // The realised probability stays within the table's rounding of the nominal
+    // one. A slot's probability is off by less than 2^-32 and the entry's shares
+    // of its slots sum to at most n p + 1: at most 2^-32 (n p + 1). Rounding
+    // (and the >= 1 clamp) of a threshold moves a split by at most 2^-32 of a
+    // slot of ~1/n, over at most n slots: 2^-32 more, plus the slot error on it.
+    // Over (p + 1/n) that is at most n (n p + 3) / (n p + 1) 2^-32 <= 3n 2^-32.
     double nominal = entries[i].weight / weights;
     worst = std::max(worst, std::fabs(d.probability[i] - nominal) / (nominal + 1.0 / kBricks));
   }
   EXPECT_NEAR(total, 1.0, 1e-12);
-  EXPECT_LT(worst, 1e-3);
+  EXPECT_LT(worst, 3.0 * double(kBricks) / 4294967296.0);
   std::vector<double> observed = drawAlias(d.slots, entries), expected(kBricks);
   for (size_t i = 0; i < kBricks; ++i) expected[i] = d.probability[i] * kDraws;
   test::ChiSquare c = test::chiSquare(observed, expected);
