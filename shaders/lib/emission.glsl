@@ -118,7 +118,7 @@ vec3 line_integral(vec3 o, vec3 d, float s_end, float d_exit, float majorant_dep
   while (brick_inside(b.cell) && b.t < s_end) {
     float brick_end = min(dda_piece_end(b), d_exit);
     BrickHeader h = brick_headers[brick_index(b.cell)];
-    bool gate = density_gated && brick_vacuum_emission(h);
+    bool gate = density_gated && has_vacuum_emission() && brick_vacuum_emission(h);
     if (h.emission_bound > 0.0 && (!point || gate)) {
       Dda v = cell_dda_begin(o, d, b.cell, b.t);
       while (v.t < s_end && v.t < brick_end) {
@@ -204,7 +204,7 @@ vec3 segment_emission(vec3 o, vec3 d, float t, bool collided, float d_exit, inou
       vec4 value = grid_all(o + t * d);
       E = value.yzw / value.x;  // sigma_t > 0 at an accepted collision
     }
-    if (frame.vacuum_emission != 0u) {  // the emission no collision can reach, by the line integral
+    if (has_vacuum_emission()) {  // the emission no collision can reach, by the line integral
       float u_end;
       E += line_integral(o, d, t, d_exit, 0.0, steps, u_end);
     }

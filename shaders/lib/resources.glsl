@@ -48,6 +48,7 @@ bool has_scattering() {
   return (SPEC_EFFECTS & EMBER_EFFECT_SCATTERING) != 0u && max(frame.albedo.x, max(frame.albedo.y, frame.albedo.z)) > 0.0;
 }
 bool has_emission() { return (SPEC_EFFECTS & EMBER_EFFECT_EMISSION) != 0u && frame.emission_brick_count > 0u; }
+bool has_vacuum_emission() { return (SPEC_EFFECTS & EMBER_EFFECT_VACUUM_EMISSION) != 0u && frame.vacuum_emission != 0u; }
 bool has_environment() { return (SPEC_EFFECTS & EMBER_EFFECT_ENVIRONMENT) != 0u && frame.environment.present != 0u; }
 bool has_environment_map() {
   return (SPEC_EFFECTS & EMBER_EFFECT_ENVIRONMENT_MAP) != 0u && frame.environment.size.x != 0u;

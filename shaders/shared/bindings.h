@@ -39,7 +39,8 @@
 #define EMBER_EFFECT_EMISSION 2u
 #define EMBER_EFFECT_ENVIRONMENT 4u
 #define EMBER_EFFECT_ENVIRONMENT_MAP 8u
-#define EMBER_EFFECTS_ALL 15u
+#define EMBER_EFFECT_VACUUM_EMISSION 16u  // emission where sigma_t = 0 (bricks flagged EMBER_BRICK_VACUUM_EMISSION)
+#define EMBER_EFFECTS_ALL 31u
 
 // Techniques at scattering vertices (estimators.md, "Next-event techniques").
 #define EMBER_TECHNIQUE_PT 0       // phase sampling only

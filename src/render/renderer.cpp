@@ -62,6 +62,7 @@ Renderer::Renderer(const vkx::Context& ctx, const BrickGrid& grid, const RenderS
     if (!grid.emission.empty()) spec_.effects |= EMBER_EFFECT_EMISSION;
     if (settings.environment) spec_.effects |= EMBER_EFFECT_ENVIRONMENT;
     if (settings.environment && settings.environment->isMap()) spec_.effects |= EMBER_EFFECT_ENVIRONMENT_MAP;
+    if (!grid.emission.empty() && grid.hasVacuumEmission(settings.filter)) spec_.effects |= EMBER_EFFECT_VACUUM_EMISSION;
   }
 
   gpu::FrameConstants fc{};
