@@ -12,6 +12,7 @@ add_library(ember_core STATIC
   volume/procedural.cpp
   light/environment_light.cpp
   render/renderer.cpp
+  render/wave_plan.cpp
   render/progressive.cpp
   io/atomic_file.cpp
   io/exr.cpp

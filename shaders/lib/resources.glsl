@@ -14,12 +14,11 @@
 #include "shared/brick_layout.h"
 #include "shared/environment_mapping.h"
 
-layout(constant_id = EMBER_SPEC_FILTER) const uint SPEC_FILTER = EMBER_FILTER_TRILINEAR;
-layout(constant_id = EMBER_SPEC_STORAGE) const uint SPEC_STORAGE = EMBER_STORAGE_FLOAT;
-layout(constant_id = EMBER_SPEC_ESTIMATOR) const uint SPEC_ESTIMATOR = EMBER_ESTIMATOR_LINE;
-layout(constant_id = EMBER_SPEC_COMBINED_WEIGHT) const uint SPEC_COMBINED_WEIGHT = EMBER_WEIGHT_MAJORANT;
-layout(constant_id = EMBER_SPEC_TECHNIQUE) const uint SPEC_TECHNIQUE = EMBER_TECHNIQUE_PT;
-layout(constant_id = EMBER_SPEC_EFFECTS) const uint SPEC_EFFECTS = EMBER_EFFECTS_ALL;
+// Declared from the one list in shared/bindings.h (ids, names, defaults).
+#define EMBER_DECLARE_SPEC_CONSTANT(id, glsl_name, host_member, default_value) \
+  layout(constant_id = id) const uint glsl_name = default_value;
+EMBER_SPEC_CONSTANTS(EMBER_DECLARE_SPEC_CONSTANT)
+#undef EMBER_DECLARE_SPEC_CONSTANT
 
 layout(set = 0, binding = EMBER_BINDING_FRAME, scalar) readonly buffer FrameBuffer { FrameConstants frame; };
 layout(set = 0, binding = EMBER_BINDING_BRICK_HEADERS, scalar) readonly buffer BrickHeaders { BrickHeader brick_headers[]; };
@@ -36,25 +35,24 @@ layout(set = 0, binding = EMBER_BINDING_ENVIRONMENT_ALIAS, scalar) readonly buff
 
 layout(set = 0, binding = EMBER_BINDING_PATH_LIST, scalar) buffer PathList { PathListHeader path_list_header; uint path_list[]; };
 
-layout(push_constant, scalar) uniform PushConstants {
-  uint sample_index;       // first sample index of this wave
-  uint path_count;         // path slots of this wave: pixels x samples per pixel in the wave (slot = pixel + k * pixels)
-  uint compacted;          // 1: per-path passes run over path_list (indirect dispatch), 0: over every path slot
-} pc;
+// shared/gpu_types.h PushConstants (what part of the film and which samples a wave holds).
+layout(push_constant, scalar) uniform PushBlock { PushConstants pc; };
 
 // Effects present in this frame: compiled away when the pipeline was built
-// without them, else decided by the frame's data.
-bool has_scattering() {
-  return (SPEC_EFFECTS & EMBER_EFFECT_SCATTERING) != 0u && max(frame.albedo.x, max(frame.albedo.y, frame.albedo.z)) > 0.0;
-}
-bool has_emission() { return (SPEC_EFFECTS & EMBER_EFFECT_EMISSION) != 0u && frame.emission_brick_count > 0u; }
-bool has_vacuum_emission() { return (SPEC_EFFECTS & EMBER_EFFECT_VACUUM_EMISSION) != 0u && frame.vacuum_emission != 0u; }
-bool has_environment() { return (SPEC_EFFECTS & EMBER_EFFECT_ENVIRONMENT) != 0u && frame.environment.present != 0u; }
-bool has_environment_map() {
-  return (SPEC_EFFECTS & EMBER_EFFECT_ENVIRONMENT_MAP) != 0u && frame.environment.size.x != 0u;
-}
+// without them (SPEC_EFFECTS), else the frame's bits (frameEffects() on the host) decide.
+bool has_effect(uint bit) { return (SPEC_EFFECTS & frame.effects & bit) != 0u; }
+bool has_scattering() { return has_effect(EMBER_EFFECT_SCATTERING); }
+bool has_emission() { return has_effect(EMBER_EFFECT_EMISSION); }
+bool has_vacuum_emission() { return has_effect(EMBER_EFFECT_VACUUM_EMISSION); }
+bool has_environment() { return has_effect(EMBER_EFFECT_ENVIRONMENT); }
+bool has_environment_map() { return has_effect(EMBER_EFFECT_ENVIRONMENT_MAP); }
 
-uint film_pixel_count() { return frame.film_size.x * frame.film_size.y; }
+// The image pixel (row-major over the camera's whole image: it keys the random
+// sequence) of film pixel q (row-major over the film rectangle).
+uint image_pixel(uint q) {
+  uint w = frame.film_extent.x;
+  return (frame.film_origin.y + q / w) * frame.film_size.x + frame.film_origin.x + q % w;
+}
 
 // The path slot of this invocation in a per-path pass, or false when it has none.
 bool path_slot(out uint i) {

@@ -15,9 +15,10 @@
 layout(local_size_x = EMBER_WORKGROUP_SIZE) in;
 
 void main() {
-  uint pixel = gl_GlobalInvocationID.x;
-  if (pixel >= pc.path_count) return;  // one sample per pixel per wave
-  PathState p = generate_camera_ray(pixel, pc.sample_index);
+  uint j = gl_GlobalInvocationID.x;
+  if (j >= pc.range_pixels) return;  // one sample per film pixel per wave
+  uint q = pc.first_pixel + j;
+  PathState p = generate_camera_ray(image_pixel(q), pc.sample_index);
   // Bounded: track_segments ends the path once depth reaches max_depth.
   while (true) {
     track_segments_path(p);
@@ -27,9 +28,9 @@ void main() {
     scatter_path(p);
     if (p.alive == 0u) break;
   }
-  FilmPixel f = film[pixel];
+  FilmPixel f = film[q - pc.film_base];
   float largest = 0.0;
   accumulate_film_path(f, largest, p);
-  film[pixel] = f;
+  film[q - pc.film_base] = f;
   atomicMax(counters[EMBER_COUNTER_MAX_SAMPLE], floatBitsToUint(largest));
 }

@@ -9,8 +9,8 @@
 #define EMBER_BINDING_FRAME 0         // FrameConstants (storage, read-only)
 #define EMBER_BINDING_BRICK_HEADERS 1 // BrickHeader[brick_count]
 #define EMBER_BINDING_BRICK_VOXELS 2  // uint[]: quantised voxel channel blocks
-#define EMBER_BINDING_RAYS 3          // PathState[ray_count]
-#define EMBER_BINDING_FILM 4          // FilmPixel[width*height]
+#define EMBER_BINDING_RAYS 3          // PathState[path slots of a wave]
+#define EMBER_BINDING_FILM 4          // FilmPixel[]: one chunk of the film (pixels film_base.. of the wave's push constants)
 #define EMBER_BINDING_COUNTERS 5      // uint[EMBER_COUNTER_COUNT]: what a render reports besides its image
 #define EMBER_BINDING_EMISSION 6      // AliasSlot[emission_brick_count]: alias table of the brick power distribution
 #define EMBER_BINDING_ENVIRONMENT_TEXELS 7 // EnvironmentTexel[width*height], rows top (y up) to bottom
@@ -24,17 +24,23 @@
 #define EMBER_COUNTER_MAX_SAMPLE 2     // float bits of the largest |sample| in any channel (heavy tails show here)
 #define EMBER_COUNTER_COUNT 4
 
-// Specialisation constant ids.
-#define EMBER_SPEC_FILTER 0
-#define EMBER_SPEC_STORAGE 1
-#define EMBER_SPEC_ESTIMATOR 2
-#define EMBER_SPEC_COMBINED_WEIGHT 3
-#define EMBER_SPEC_TECHNIQUE 4
-#define EMBER_SPEC_EFFECTS 5   // bitmask of EMBER_EFFECT_*: effects the pipeline may meet (others are compiled away)
+// Specialisation constants, the one definition both sides derive from:
+// X(constant id, GLSL name, host member of vkx::SpecConstants, default). Ids are
+// 0..EMBER_SPEC_COUNT-1 in this order (the host packs the values by id).
+#define EMBER_SPEC_CONSTANTS(X)                                   \
+  X(0, SPEC_FILTER, filter, EMBER_FILTER_TRILINEAR)               \
+  X(1, SPEC_STORAGE, storage, EMBER_STORAGE_FLOAT)                \
+  X(2, SPEC_ESTIMATOR, estimator, EMBER_ESTIMATOR_LINE)           \
+  X(3, SPEC_COMBINED_WEIGHT, combinedWeight, EMBER_WEIGHT_MAJORANT) \
+  X(4, SPEC_TECHNIQUE, technique, EMBER_TECHNIQUE_PT)             \
+  X(5, SPEC_EFFECTS, effects, EMBER_EFFECTS_ALL) /* EMBER_EFFECT_* bits the pipeline may meet (others are compiled away) */
+#define EMBER_SPEC_COUNT 6
 
-// Effects a scene calls for (scene/effects.cpp decides; shaders/lib/resources.glsl
-// has_*()). A pipeline built without a bit never runs that effect's code; with
-// the bit it still checks the frame's data at run time (the general kernel has all).
+// Effects a frame calls for: frameEffects() (render/frame_effects.h) decides
+// them once, from the render settings and the loaded data, into
+// FrameConstants.effects; shaders/lib/resources.glsl has_*() read that. A
+// pipeline built without a bit (SPEC_EFFECTS) never runs that effect's code;
+// with it, the frame's bit decides at run time (the general kernel has all).
 #define EMBER_EFFECT_SCATTERING 1u
 #define EMBER_EFFECT_EMISSION 2u
 #define EMBER_EFFECT_ENVIRONMENT 4u

@@ -50,7 +50,7 @@ struct EnvironmentTexel {
 struct FrameConstants {
   CameraParams camera;
   BrickGridInfo grid;
-  uvec2 film_size;
+  uvec2 film_size;          // the camera's whole image, pixels (the film may be a rectangle of it)
   uint seed;
   uint max_steps;           // tentative collisions per tracking walk before it is cut (counted in EMBER_COUNTER_CUT_SEGMENTS)
   vec3 albedo;              // sigma_s / sigma_t per channel
@@ -62,7 +62,25 @@ struct FrameConstants {
   EnvironmentInfo environment;
   float emission_max;       // largest k_e of any channel in the grid: bounds what the rest of a ray can add
   uint pixel_jitter;        // 1: primary rays jittered over the pixel (box filter); 0: through pixel centres
-  uint vacuum_emission;     // 1: some brick has EMBER_BRICK_VACUUM_EMISSION for the filter in use
+  uint effects;             // EMBER_EFFECT_* bits of this frame (frameEffects(); shaders read them through has_*())
+  uvec2 film_origin;        // the film: this rectangle of the image (a crop, or all of it)
+  uvec2 film_extent;
+};
+
+// Push constants of every pass: which part of the film and which samples a
+// wave holds. A wave covers film pixels [first_pixel, first_pixel + range_pixels)
+// (row-major over the film rectangle) with path_count / range_pixels samples
+// each: slot s is film pixel first_pixel + s % range_pixels, sample
+// sample_index + s / range_pixels. The random sequence of a sample depends on
+// its image pixel and sample index only, so the image does not depend on how
+// the film is cut into waves.
+struct PushConstants {
+  uint sample_index;        // first sample index of the wave
+  uint path_count;          // path slots of the wave
+  uint compacted;           // 1: per-path passes run over path_list (indirect dispatch), 0: over every path slot
+  uint first_pixel;         // film pixel of slot 0
+  uint range_pixels;        // film pixels of the wave
+  uint film_base;           // film pixel at index 0 of the bound film chunk (EMBER_BINDING_FILM)
 };
 
 // One slot of an alias table: of the emission sampling distribution p_V over

@@ -88,7 +88,8 @@ Study1dPoint runStudy1d(const vkx::Context& ctx, const Study1dProfile& profile, 
   s.seed = seed;
   Renderer renderer(ctx, grid, s);
   renderer.renderSamples(0, samples);
-  const gpu::FilmPixel* f = renderer.filmPixels();
+  const std::vector<gpu::FilmPixel> filmSums = renderer.film();
+  const gpu::FilmPixel* f = filmSums.data();
   const uint32_t n = side * side;
   double sum = 0, sq = 0, err = 0;
   for (uint32_t i = 0; i < n; ++i) {

@@ -27,7 +27,7 @@ extern "C" void onSignal(int) { gStop.store(true); }
 
 struct RenderArgs {
   std::string scene, out, estimator, combinedWeight, technique, device, statsJson, kernel = "compacted", exact, resume;
-  int64_t spp = -1, width = -1, height = -1, seed = -1;  // -1: not given
+  int64_t spp = -1, width = -1, height = -1, seed = -1, wavePaths = -1;  // -1: not given
   double time = 0.0, writeEvery = 10.0, exposure = 0.0;
   bool quiet = false, noPreview = false, withError = false, allowOldDriver = false, generalKernel = false;
 };
@@ -72,11 +72,8 @@ void run(const RenderArgs& a) {
     if (!scene.integrator.exact && scene.integrator.estimator == EMBER_ESTIMATOR_EXACT)
       throw InputError("--exact off contradicts the estimator \"exact\"");
   }
-  {
-    const glm::vec3& al = scene.volume.albedo;
-    if (scene.integrator.estimator == EMBER_ESTIMATOR_EXACT && (al.x > 0 || al.y > 0 || al.z > 0))
-      throw InputError("--estimator exact needs a volume that does not scatter (volume.albedo 0)");
-  }
+  if (scene.integrator.estimator == EMBER_ESTIMATOR_EXACT && scene.volume.scatters())
+    throw InputError("--estimator exact needs a volume that does not scatter (volume.albedo 0)");
   if (!a.technique.empty()) scene.integrator.technique = parseTechnique("--technique", a.technique);
   if (!a.combinedWeight.empty()) scene.integrator.combinedWeight = parseCombinedWeight("--combined-weight", a.combinedWeight);
   if (a.seed >= 0) {
@@ -116,6 +113,11 @@ void run(const RenderArgs& a) {
   rs.megakernel = a.kernel == "megakernel";
   rs.compactPaths = a.kernel == "compacted";
   rs.specialise = !a.generalKernel;
+  if (a.wavePaths >= 0) {
+    if (a.wavePaths < 1 || a.wavePaths > int64_t(1) << 30)
+      throw InputError(fmt::format("--wave-paths {}: must lie in [1, 2^30]", a.wavePaths));
+    rs.wavePaths = uint32_t(a.wavePaths);
+  }
   Renderer renderer(ctx, grid, rs);
   // What a resumed render must share with the one it continues (the kernel
   // variant does not matter: every variant renders the same samples).
@@ -175,8 +177,7 @@ void run(const RenderArgs& a) {
     state.height = rs.height;
     state.spp = p.samplesDone;
     state.settings = resumeKey;
-    const gpu::FilmPixel* f = renderer.filmPixels();
-    state.pixels.assign(f, f + size_t(rs.width) * rs.height);
+    state.pixels = renderer.film();
     writeFilmState(filmStatePath(out), state);
     writtenSpp = p.samplesDone;
     if (!a.noPreview) writePreviewPng(std::filesystem::path(out.string() + ".png"), img, float(a.exposure));
@@ -271,6 +272,9 @@ void addRenderCommand(CLI::App& app) {
   c->add_flag("--error-channels", a->withError, "Also write the standard error of each pixel mean (stderr.R/G/B)");
   c->add_flag("--allow-old-driver", a->allowOldDriver, "Run on lavapipe older than Mesa 24 (wrong images)");
   c->add_option("--resume", a->resume, "Continue OUT.exr (from OUT.exr.film) up to --spp with the same settings; writes OUT.exr");
+  c->add_option("--wave-paths", a->wavePaths,
+                "Path slots a wave aims for (default 65536; fewer where the device's buffer limits say so). "
+                "The image does not depend on it");
   c->add_flag("--general-kernel", a->generalKernel, "Pipelines for every effect instead of the scene's (for comparison)");
   c->callback([a] { run(*a); });
 }

@@ -43,32 +43,56 @@ void checkGridFitsDevice(const vkx::Context& ctx, const BrickGrid& grid, const s
                                mib(limit), mib(bytesIn(EMBER_STORAGE_U16)), mib(bytesIn(EMBER_STORAGE_U8))));
 }
 
+DeviceLimits deviceLimits(const vkx::Context& ctx) {
+  DeviceLimits l;
+  l.maxBufferBytes = ctx.maxStorageBufferBytes();
+  l.maxDispatchInvocations = ctx.maxDispatchInvocations();
+  l.heapBytes = ctx.heapBytes();
+  return l;
+}
+
+uint64_t sceneUploadBytes(const BrickGrid& grid, const EnvironmentLight* environment) {
+  uint64_t b = grid.headers.size() * sizeof(gpu::BrickHeader) + grid.voxels.size() * 4ull +
+               grid.emission.size() * sizeof(gpu::AliasSlot) + sizeof(gpu::FrameConstants);
+  if (environment && environment->isMap())
+    b += environment->texels.size() * sizeof(gpu::EnvironmentTexel) + environment->alias.size() * sizeof(gpu::AliasSlot);
+  return b;
+}
+
+uint32_t frameEffects(const RenderSettings& s, const BrickGrid& grid) {
+  uint32_t e = 0u;
+  if (s.scatters()) e |= EMBER_EFFECT_SCATTERING;
+  if (!grid.emission.empty()) e |= EMBER_EFFECT_EMISSION;
+  if (s.environment) e |= EMBER_EFFECT_ENVIRONMENT;
+  if (s.environment && s.environment->isMap()) e |= EMBER_EFFECT_ENVIRONMENT_MAP;
+  if (!grid.emission.empty() && grid.hasVacuumEmission(s.filter)) e |= EMBER_EFFECT_VACUUM_EMISSION;
+  return e;
+}
+
 Renderer::Renderer(const vkx::Context& ctx, const BrickGrid& grid, const RenderSettings& settings)
-    : ctx_(ctx),
-      settings_(settings),
-      pixelCount_(settings.width * settings.height),
-      samplesPerWave_(settings.megakernel ? 1u : std::max(1u, settings.wavePaths / std::max(1u, pixelCount_))) {
+    : ctx_(ctx), settings_(settings) {
   if (settings.estimator == EMBER_ESTIMATOR_EXACT && settings.scatters())
     throw std::logic_error("the exact integrator cannot render a scattering volume");
+  const FilmRect film = settings.filmRect();
+  if (film.width == 0 || film.height == 0 || uint64_t(film.x) + film.width > settings.width ||
+      uint64_t(film.y) + film.height > settings.height)
+    throw std::logic_error("Renderer: the film rectangle lies outside the image");
+  plan_ = planWaves(settings, deviceLimits(ctx), sceneUploadBytes(grid, settings.environment.get()));
+  const uint32_t effects = frameEffects(settings, grid);
   spec_.filter = settings.filter;
   spec_.storage = grid.storage;
   spec_.estimator = settings.estimator;
   spec_.combinedWeight = settings.combinedWeight;
   spec_.technique = settings.technique;
-  if (settings.specialise) {
-    // Only the effects the frame has; the rest is compiled away (shaders/lib/resources.glsl has_*).
-    spec_.effects = 0u;
-    if (settings.scatters()) spec_.effects |= EMBER_EFFECT_SCATTERING;
-    if (!grid.emission.empty()) spec_.effects |= EMBER_EFFECT_EMISSION;
-    if (settings.environment) spec_.effects |= EMBER_EFFECT_ENVIRONMENT;
-    if (settings.environment && settings.environment->isMap()) spec_.effects |= EMBER_EFFECT_ENVIRONMENT_MAP;
-    if (!grid.emission.empty() && grid.hasVacuumEmission(settings.filter)) spec_.effects |= EMBER_EFFECT_VACUUM_EMISSION;
-  }
+  // Specialised: only the effects the frame has, the rest compiled away (shaders/lib/resources.glsl has_*).
+  spec_.effects = settings.specialise ? effects : EMBER_EFFECTS_ALL;
 
   gpu::FrameConstants fc{};
   fc.camera = makeCameraParams(settings.camera, settings.width, settings.height);
   fc.grid = grid.info;
   fc.film_size = glm::uvec2(settings.width, settings.height);
+  fc.film_origin = glm::uvec2(film.x, film.y);
+  fc.film_extent = glm::uvec2(film.width, film.height);
   fc.seed = settings.seed;
   fc.max_steps = settings.maxSteps;
   fc.albedo = settings.albedo;
@@ -80,7 +104,7 @@ Renderer::Renderer(const vkx::Context& ctx, const BrickGrid& grid, const RenderS
   if (settings.environment) fc.environment = settings.environment->gpuInfo();
   fc.emission_max = std::max(grid.stats.maxValue[1], std::max(grid.stats.maxValue[2], grid.stats.maxValue[3]));
   fc.pixel_jitter = settings.pixelJitter ? 1u : 0u;
-  fc.vacuum_emission = grid.hasVacuumEmission(settings.filter) ? 1u : 0u;
+  fc.effects = effects;
 
   frame_ = ctx.createStorageBuffer(sizeof(fc), "frameConstants");
   std::memcpy(frame_.mapped, &fc, sizeof(fc));
@@ -88,9 +112,13 @@ Renderer::Renderer(const vkx::Context& ctx, const BrickGrid& grid, const RenderS
   std::memcpy(headers_.mapped, grid.headers.data(), grid.headers.size() * sizeof(gpu::BrickHeader));
   voxels_ = ctx.createStorageBuffer(grid.voxels.size() * 4, "brickVoxels");
   if (!grid.voxels.empty()) std::memcpy(voxels_.mapped, grid.voxels.data(), grid.voxels.size() * 4);
-  const size_t pathSlots = size_t(pixelCount_) * samplesPerWave_;
-  paths_ = ctx.createStorageBuffer(pathSlots * sizeof(gpu::PathState), "paths");
-  film_ = ctx.createStorageBuffer(size_t(pixelCount_) * sizeof(gpu::FilmPixel), "film");
+  // The megakernel keeps paths in registers: one-slot placeholders.
+  paths_ = ctx.createStorageBuffer(std::max<uint64_t>(plan_.pathBytes, sizeof(gpu::PathState)), "paths");
+  pathList_ = ctx.createStorageBuffer(std::max<uint64_t>(plan_.pathListBytes, sizeof(gpu::PathListHeader) + 4), "pathList");
+  for (uint32_t k = 0; k < plan_.chunks; ++k) {
+    const uint32_t pixels = std::min(plan_.chunkPixels, plan_.filmPixels - k * plan_.chunkPixels);
+    filmChunks_.push_back(ctx.createStorageBuffer(uint64_t(pixels) * sizeof(gpu::FilmPixel), "film"));
+  }
   counters_ = ctx.createStorageBuffer(64, "counters");
   emission_ = ctx.createStorageBuffer(std::max<size_t>(1, grid.emission.size()) * sizeof(gpu::AliasSlot), "emissionAlias");
   if (!grid.emission.empty()) std::memcpy(emission_.mapped, grid.emission.data(), grid.emission.size() * sizeof(gpu::AliasSlot));
@@ -106,27 +134,38 @@ Renderer::Renderer(const vkx::Context& ctx, const BrickGrid& grid, const RenderS
     std::memcpy(environmentAlias_.mapped, env->alias.data(), env->alias.size() * sizeof(gpu::AliasSlot));
   }
 
-  pathList_ = ctx.createStorageBuffer(sizeof(gpu::PathListHeader) + pathSlots * 4, "pathList");
-
   std::array<const vkx::Buffer*, EMBER_BINDING_COUNT> b{};
   b[EMBER_BINDING_FRAME] = &frame_;
   b[EMBER_BINDING_BRICK_HEADERS] = &headers_;
   b[EMBER_BINDING_BRICK_VOXELS] = &voxels_;
   b[EMBER_BINDING_RAYS] = &paths_;
-  b[EMBER_BINDING_FILM] = &film_;
+  b[EMBER_BINDING_FILM] = &filmChunks_[0];
   b[EMBER_BINDING_COUNTERS] = &counters_;
   b[EMBER_BINDING_EMISSION] = &emission_;
   b[EMBER_BINDING_ENVIRONMENT_TEXELS] = &environmentTexels_;
   b[EMBER_BINDING_ENVIRONMENT_ALIAS] = &environmentAlias_;
   b[EMBER_BINDING_PATH_LIST] = &pathList_;
-  passes_ = std::make_unique<vkx::ComputePasses>(ctx, b);
+  std::vector<const vkx::Buffer*> chunks;
+  for (auto& c : filmChunks_) chunks.push_back(&c);
+  passes_ = std::make_unique<vkx::ComputePasses>(ctx, b, chunks);
+}
+
+gpu::PushConstants Renderer::Wave::push(bool listed) const {
+  gpu::PushConstants p{};
+  p.sample_index = firstSample;
+  p.path_count = paths;
+  p.compacted = listed ? 1u : 0u;
+  p.first_pixel = firstPixel;
+  p.range_pixels = rangePixels;
+  p.film_base = filmBase;
+  return p;
 }
 
 // One pass over every path of the wave, or with `listed` over the live paths
 // that compactPaths listed, then a barrier before the next.
 void Renderer::runPass(vk::CommandBuffer cb, const char* pass, Wave w, bool listed) {
-  if (listed) passes_->dispatchIndirect(cb, pass, spec_, {w.firstSample, w.paths, 1u}, pathList_, 0);
-  else passes_->dispatch(cb, pass, spec_, {w.firstSample, w.paths, 0u}, w.paths);
+  if (listed) passes_->dispatchIndirect(cb, pass, spec_, w.push(true), pathList_, 0, w.chunk);
+  else passes_->dispatch(cb, pass, spec_, w.push(false), w.paths, w.chunk);
   vkx::ComputePasses::shaderBarrier(cb);
 }
 
@@ -135,9 +174,9 @@ void Renderer::compactPaths(vk::CommandBuffer cb, Wave w) {
   vkx::ComputePasses::shaderToTransferBarrier(cb);
   cb.fillBuffer(*pathList_.buffer, offsetof(gpu::PathListHeader, count), 4, 0u);
   vkx::ComputePasses::transferBarrier(cb);
-  passes_->dispatch(cb, "compact_paths", spec_, {0, w.paths, 0u}, w.paths);
+  passes_->dispatch(cb, "compact_paths", spec_, w.push(false), w.paths, w.chunk);
   vkx::ComputePasses::shaderBarrier(cb);
-  passes_->dispatch(cb, "size_path_list", spec_, {0, w.paths, 0u}, 1);
+  passes_->dispatch(cb, "size_path_list", spec_, w.push(false), 1, w.chunk);
   vkx::ComputePasses::indirectBarrier(cb);
 }
 
@@ -148,8 +187,8 @@ void Renderer::integrateNextEvents(vk::CommandBuffer cb, Wave w, bool listed) {
 }
 void Renderer::scatter(vk::CommandBuffer cb, Wave w, bool listed) { runPass(cb, "scatter", w, listed); }
 void Renderer::accumulateFilm(vk::CommandBuffer cb, Wave w) {
-  // One invocation per pixel, each adding its samples of the wave in order.
-  passes_->dispatch(cb, "accumulate_film", spec_, {w.firstSample, w.paths, 0u}, pixelCount_);
+  // One invocation per film pixel of the wave, each adding its samples of the wave in order.
+  passes_->dispatch(cb, "accumulate_film", spec_, w.push(false), w.rangePixels, w.chunk);
   vkx::ComputePasses::shaderBarrier(cb);
 }
 
@@ -178,51 +217,79 @@ void Renderer::renderWave(vk::CommandBuffer cb, Wave w) {
 }
 
 void Renderer::renderSamples(uint32_t firstSample, uint32_t count) {
-  ctx_.submitAndWait([&](vk::CommandBuffer cb) {
-    for (uint32_t s = firstSample; s < firstSample + count; s += samplesPerWave_) {
-      uint32_t samples = std::min(samplesPerWave_, firstSample + count - s);
-      renderWave(cb, Wave{s, samples * pixelCount_});
-    }
-    vkx::ComputePasses::hostBarrier(cb);
-  });
+  const uint32_t end = firstSample + count;
+  // One submit per film chunk bounds a submit's length on large films; within
+  // it, pixel ranges of the plan, each with as many samples a wave as its slots hold.
+  for (uint32_t chunk = 0; chunk < plan_.chunks; ++chunk) {
+    const uint32_t c0 = chunk * plan_.chunkPixels, c1 = std::min(plan_.filmPixels, c0 + plan_.chunkPixels);
+    ctx_.submitAndWait([&](vk::CommandBuffer cb) {
+      for (uint32_t r = c0; r < c1; r += plan_.rangePixels) {
+        const uint32_t n = std::min(plan_.rangePixels, c1 - r);
+        const uint32_t perWave = settings_.megakernel ? 1u : std::max(1u, plan_.pathSlots / n);
+        for (uint32_t s = firstSample; s < end; s += perWave) {
+          const uint32_t samples = std::min(perWave, end - s);
+          renderWave(cb, Wave{s, samples * n, r, n, chunk, c0});
+        }
+      }
+      vkx::ComputePasses::hostBarrier(cb);
+    });
+  }
+}
+
+template <class F>
+void Renderer::forEachFilmPixel(F&& f) const {
+  uint32_t i = 0;
+  for (const auto& chunk : filmChunks_) {
+    const gpu::FilmPixel* p = chunk.as<gpu::FilmPixel>();
+    const uint32_t n = std::min(plan_.chunkPixels, plan_.filmPixels - i);
+    for (uint32_t k = 0; k < n; ++k, ++i) f(i, p[k]);
+  }
 }
 
 void Renderer::clearFilm() {
-  std::memset(film_.mapped, 0, film_.size);
+  for (auto& c : filmChunks_) std::memset(c.mapped, 0, c.size);
   std::memset(counters_.mapped, 0, counters_.size);
 }
 
 void Renderer::loadFilm(const std::vector<gpu::FilmPixel>& pixels) {
-  if (pixels.size() != pixelCount_) throw std::logic_error("loadFilm: size mismatch");
-  std::memcpy(film_.mapped, pixels.data(), pixels.size() * sizeof(gpu::FilmPixel));
+  if (pixels.size() != plan_.filmPixels) throw std::logic_error("loadFilm: size mismatch");
+  for (uint32_t k = 0; k < plan_.chunks; ++k) {
+    const size_t first = size_t(k) * plan_.chunkPixels, n = std::min<size_t>(plan_.chunkPixels, pixels.size() - first);
+    std::memcpy(filmChunks_[k].mapped, pixels.data() + first, n * sizeof(gpu::FilmPixel));
+  }
+}
+
+std::vector<gpu::FilmPixel> Renderer::film() const {
+  std::vector<gpu::FilmPixel> out(plan_.filmPixels);
+  forEachFilmPixel([&](uint32_t i, const gpu::FilmPixel& p) { out[i] = p; });
+  return out;
 }
 
 Image Renderer::readImage() const {
+  const FilmRect rect = settings_.filmRect();
   Image img;
-  img.width = settings_.width;
-  img.height = settings_.height;
-  img.rgb.resize(pixelCount_);
-  img.stdError.resize(pixelCount_);
-  const gpu::FilmPixel* f = filmPixels();
-  for (uint32_t i = 0; i < pixelCount_; ++i) {
-    double n = f[i].samples;
+  img.width = rect.width;
+  img.height = rect.height;
+  img.rgb.resize(plan_.filmPixels);
+  img.stdError.resize(plan_.filmPixels);
+  forEachFilmPixel([&](uint32_t i, const gpu::FilmPixel& f) {
+    double n = f.samples;
     for (int c = 0; c < 3; ++c) {
-      double mean = n > 0 ? f[i].sum[c] / n : 0.0;
-      double var = n > 1 ? std::max(0.0, (f[i].sum_sq[c] - n * mean * mean) / (n - 1.0)) / n : 0.0;
+      double mean = n > 0 ? f.sum[c] / n : 0.0;
+      double var = n > 1 ? std::max(0.0, (f.sum_sq[c] - n * mean * mean) / (n - 1.0)) / n : 0.0;
       img.rgb[i][c] = float(mean);
       img.stdError[i][c] = float(std::sqrt(var));
     }
-  }
+  });
   return img;
 }
 
 FilmTotals Renderer::totals() const {
   FilmTotals t;
-  const gpu::FilmPixel* f = filmPixels();
-  for (uint32_t i = 0; i < pixelCount_; ++i) {
-    t.samples += uint64_t(f[i].samples);
-    t.steps += f[i].steps;
-  }
+  forEachFilmPixel([&](uint32_t, const gpu::FilmPixel& f) {
+    t.samples += uint64_t(f.samples);
+    t.steps += f.steps;
+  });
   const uint32_t* c = counters_.as<uint32_t>();
   t.nonFinite = c[EMBER_COUNTER_NON_FINITE];
   t.cutWalks = c[EMBER_COUNTER_CUT_SEGMENTS];

@@ -8,13 +8,22 @@
 #include "render/image.h"
 #include "scene/scene.h"
 #include "volume/brick_grid.h"
+#include "render/wave_plan.h"
 #include "vk/compute_passes.h"
 #include "vk/context.h"
 
 namespace ember {
 
+// A rectangle of the image, in pixels (x right, y down from the top-left corner).
+struct FilmRect {
+  uint32_t x = 0, y = 0, width = 0, height = 0;
+};
+
 struct RenderSettings {
-  uint32_t width = 256, height = 256;
+  uint32_t width = 256, height = 256;  // the camera's image
+  // The film: this rectangle of the image (width 0: all of it). Each pixel gets
+  // the same samples as in a render of the whole image.
+  FilmRect crop;
   CameraSpec camera;
   uint32_t estimator = EMBER_ESTIMATOR_COMBINED;
   uint32_t combinedWeight = EMBER_WEIGHT_RESIDUAL;
@@ -31,18 +40,32 @@ struct RenderSettings {
   std::shared_ptr<const EnvironmentLight> environment;  // null: no environment light
   bool specialise = true;        // pipelines built for the scene's effects only (false: the general kernel)
   bool pixelJitter = true;       // primary rays jittered over the pixel (box filter); false: pixel centres
-  // Path slots a wave aims for: a film with fewer pixels renders several samples
-  // per pixel in one wave, so small films keep the device as busy as large ones.
+  // Path slots a wave aims for (fewer where the device's limits say so,
+  // render/wave_plan.h): a film with fewer pixels renders several samples per
+  // pixel in one wave, so small films keep the device as busy as large ones;
+  // a larger film is rendered in several waves of pixel ranges.
   uint32_t wavePaths = 1u << 16;
+  uint32_t filmChunkPixels = 0;  // > 0: film chunks hold at most this many pixels (tests; 0: as many as a buffer holds)
   // Tentative collisions per tracking walk before it is cut (counted, reported): a
   // safety net against runaway loops; only extreme majorant-to-density contrasts reach it (tests lower it).
   uint32_t maxSteps = 1u << 26;
-  bool scatters() const { return albedo.x > 0.0f || albedo.y > 0.0f || albedo.z > 0.0f; }
+  bool scatters() const { return albedoScatters(albedo); }
+  FilmRect filmRect() const { return crop.width > 0 ? crop : FilmRect{0, 0, width, height}; }
 };
+
+// The EMBER_EFFECT_* bits of a frame, decided once here from the settings and
+// the loaded data: FrameConstants.effects (what shaders' has_*() read) and the
+// pipelines' SPEC_EFFECTS when they are specialised.
+uint32_t frameEffects(const RenderSettings& settings, const BrickGrid& grid);
 
 // The render settings a scene asks for (film, camera, integrator, volume optics,
 // environment); the caller may override fields after.
 RenderSettings settingsFromScene(const Scene& scene, std::shared_ptr<const EnvironmentLight> environment);
+
+// The limits a wave plan must respect on this device.
+DeviceLimits deviceLimits(const vkx::Context& ctx);
+// Bytes of scene data a render uploads: brick headers, voxels, emission and environment tables.
+uint64_t sceneUploadBytes(const BrickGrid& grid, const EnvironmentLight* environment);
 
 // Throws InputError naming `volumeFile` when the grid's voxels exceed the largest
 // storage buffer the device binds, with the sizes in every storage.
@@ -60,30 +83,34 @@ class Renderer {
  public:
   Renderer(const vkx::Context& ctx, const BrickGrid& grid, const RenderSettings& settings);
 
-  // Renders samples [firstSample, firstSample + count) of every pixel in one submit,
-  // in waves of samplesPerWave() samples per pixel. The film is the same for any wave size.
+  // Renders samples [firstSample, firstSample + count) of every film pixel, one
+  // submit per film chunk, in waves of the plan. The film is the same for any plan.
   void renderSamples(uint32_t firstSample, uint32_t count);
   void clearFilm();
   // Replaces the running sums (a resumed render); `pixels` must match the film size.
   void loadFilm(const std::vector<gpu::FilmPixel>& pixels);
+  // A copy of the running sums (double) per film pixel, row-major over the film rectangle.
+  std::vector<gpu::FilmPixel> film() const;
 
   // Mean and standard error of the mean per pixel (the error needs >= 2 samples).
   Image readImage() const;
   FilmTotals totals() const;
-  // Raw running sums (double) per pixel.
-  const gpu::FilmPixel* filmPixels() const { return film_.as<gpu::FilmPixel>(); }
 
   const RenderSettings& settings() const { return settings_; }
-  uint32_t samplesPerWave() const { return samplesPerWave_; }
+  const WavePlan& plan() const { return plan_; }
+  uint32_t samplesPerWave() const { return plan_.samplesPerWave; }
   // EMBER_EFFECT_* bits of the pipelines in use.
   uint32_t effects() const { return spec_.effects; }
   double pipelineSeconds() const { return passes_->pipelineSeconds(); }
 
  private:
-  // One wave: `samples` samples of every pixel from `firstSample` on.
+  // One wave: path slots `paths` over film pixels [firstPixel, firstPixel +
+  // rangePixels) of film chunk `chunk`, samples from `firstSample` on.
   struct Wave {
-    uint32_t firstSample, paths;
+    uint32_t firstSample, paths, firstPixel, rangePixels, chunk, filmBase;
+    gpu::PushConstants push(bool listed) const;
   };
+  template <class F> void forEachFilmPixel(F&& f) const;
   void renderWave(vk::CommandBuffer cb, Wave w);
   void runPass(vk::CommandBuffer cb, const char* pass, Wave w, bool listed);
   void compactPaths(vk::CommandBuffer cb, Wave w);
@@ -96,9 +123,9 @@ class Renderer {
   const vkx::Context& ctx_;
   RenderSettings settings_;
   vkx::SpecConstants spec_;
-  uint32_t pixelCount_;
-  uint32_t samplesPerWave_;   // samples of every pixel in one wave (1 for the megakernel)
-  vkx::Buffer frame_, headers_, voxels_, paths_, film_, counters_, emission_, environmentTexels_, environmentAlias_, pathList_;
+  WavePlan plan_;
+  vkx::Buffer frame_, headers_, voxels_, paths_, counters_, emission_, environmentTexels_, environmentAlias_, pathList_;
+  std::vector<vkx::Buffer> filmChunks_;  // film pixels [k * plan_.chunkPixels, ...) in chunk k
   std::unique_ptr<vkx::ComputePasses> passes_;
 };
 

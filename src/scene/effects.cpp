@@ -23,7 +23,8 @@ std::vector<Effect> sceneEffects(const Scene& scene, const BrickGridStats& stats
                              vacuum)});
   float maxAlbedo = std::max(v.albedo.x, std::max(v.albedo.y, v.albedo.z));
   const uint32_t technique = scene.integrator.technique;
-  if (maxAlbedo <= 0.0f) e.push_back({"scattering", false, "albedo is 0"});
+  const bool scatters = v.scatters();
+  if (!scatters) e.push_back({"scattering", false, "albedo is 0"});
   else
     e.push_back({"scattering", true,
                  fmt::format("albedo up to {:.3g}, Henyey-Greenstein g = {:.3g}, max depth {} technique {}{}",
@@ -34,11 +35,11 @@ std::vector<Effect> sceneEffects(const Scene& scene, const BrickGridStats& stats
                                    "infinite variance (1/r^2 of the sampled point): images read low with a small-looking "
                                    "error; use fnee)"
                                  : "")});
-  if (maxAlbedo > 0.0f && (v.albedo.x != v.albedo.y || v.albedo.y != v.albedo.z))
+  if (scatters && (v.albedo.x != v.albedo.y || v.albedo.y != v.albedo.z))
     e.push_back({"chromatic albedo", true, fmt::format("({:.3g}, {:.3g}, {:.3g})", v.albedo.x, v.albedo.y, v.albedo.z)});
   else
-    e.push_back({"chromatic albedo", false, maxAlbedo > 0.0f ? "grey albedo" : "no scattering"});
-  if (maxAlbedo > 0.0f)
+    e.push_back({"chromatic albedo", false, scatters ? "grey albedo" : "no scattering"});
+  if (scatters)
     e.push_back({"exact integration", false, "the volume scatters: paths are random walks"});
   else if (scene.integrator.exact)
     e.push_back({"exact integration", true, "no scattering: each camera ray is integrated exactly (--exact off for random walks)"});

@@ -369,8 +369,7 @@ Scene loadScene(const std::filesystem::path& path) {
     if (seed < 0 || seed > int64_t(0xFFFFFFFF)) g.fail(fmt::format("integrator.seed = {}, must lie in [0, 2^32)", seed));
     in.seed = uint32_t(seed);
   }
-  const glm::vec3& al = scene.volume.albedo;
-  if (scene.integrator.estimator == EMBER_ESTIMATOR_EXACT && (al.x > 0 || al.y > 0 || al.z > 0))
+  if (scene.integrator.estimator == EMBER_ESTIMATOR_EXACT && scene.volume.scatters())
     throw InputError(file + ": integrator.estimator = \"exact\" needs a volume that does not scatter (volume.albedo 0)");
   return scene;
 }

@@ -54,6 +54,10 @@ struct EmissionSpec {
   float referenceKelvin = 1500.0f;  // Blackbody: this temperature emits luminance `scale` per unit length
 };
 
+// Whether a medium of this albedo scatters: the one definition (the host's
+// effect bits, the CLI's checks and `info` derive from it; shaders from the bits).
+inline bool albedoScatters(const glm::vec3& albedo) { return albedo.x > 0.0f || albedo.y > 0.0f || albedo.z > 0.0f; }
+
 struct VolumeSpec {
   std::filesystem::path file;       // absolute (resolved against the scene file's folder)
   std::filesystem::path sceneFile;  // the scene that names it: loading errors start with it
@@ -65,6 +69,7 @@ struct VolumeSpec {
   uint32_t filter = EMBER_FILTER_TRILINEAR;
   uint32_t storage = EMBER_STORAGE_FLOAT;
   glm::mat4 worldFromVdbWorld{1.0f};  // optional scene transform after the VDB's own
+  bool scatters() const { return albedoScatters(albedo); }
 };
 
 struct IntegratorSpec {

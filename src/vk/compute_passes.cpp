@@ -1,5 +1,6 @@
 #include "vk/compute_passes.h"
 
+#include <algorithm>
 #include <chrono>
 
 #include <stdexcept>
@@ -9,7 +10,8 @@
 
 namespace ember::vkx {
 
-ComputePasses::ComputePasses(const Context& ctx, const std::array<const Buffer*, EMBER_BINDING_COUNT>& buffers)
+ComputePasses::ComputePasses(const Context& ctx, const std::array<const Buffer*, EMBER_BINDING_COUNT>& buffers,
+                             const std::vector<const Buffer*>& filmChunks)
     : ctx_(ctx) {
   const auto& dev = ctx.device();
   std::vector<vk::DescriptorSetLayoutBinding> bindings;
@@ -20,24 +22,28 @@ ComputePasses::ComputePasses(const Context& ctx, const std::array<const Buffer*,
   vk::DescriptorSetLayout layouts[] = {*setLayout_};
   pipelineLayout_ = vk::raii::PipelineLayout(dev, vk::PipelineLayoutCreateInfo({}, layouts, range));
 
-  vk::DescriptorPoolSize size(vk::DescriptorType::eStorageBuffer, EMBER_BINDING_COUNT);
-  pool_ = vk::raii::DescriptorPool(dev, vk::DescriptorPoolCreateInfo(vk::DescriptorPoolCreateFlagBits::eFreeDescriptorSet, 1, size));
-  vk::raii::DescriptorSets sets(dev, vk::DescriptorSetAllocateInfo(*pool_, layouts));
-  set_ = std::move(sets[0]);
+  const uint32_t setCount = std::max<uint32_t>(1, uint32_t(filmChunks.size()));
+  vk::DescriptorPoolSize size(vk::DescriptorType::eStorageBuffer, EMBER_BINDING_COUNT * setCount);
+  pool_ = vk::raii::DescriptorPool(dev, vk::DescriptorPoolCreateInfo(vk::DescriptorPoolCreateFlagBits::eFreeDescriptorSet, setCount, size));
+  std::vector<vk::DescriptorSetLayout> setLayouts(setCount, *setLayout_);
+  vk::raii::DescriptorSets sets(dev, vk::DescriptorSetAllocateInfo(*pool_, setLayouts));
+  for (auto& s : sets) sets_.push_back(std::move(s));
 
   std::vector<vk::DescriptorBufferInfo> infos;
-  infos.reserve(EMBER_BINDING_COUNT);
+  infos.reserve(size_t(EMBER_BINDING_COUNT) * setCount);
   std::vector<vk::WriteDescriptorSet> writes;
-  for (uint32_t b = 0; b < EMBER_BINDING_COUNT; ++b) {
-    if (!buffers[b]) throw std::logic_error("ComputePasses: binding without a buffer");
-    infos.emplace_back(*buffers[b]->buffer, 0, VK_WHOLE_SIZE);
-    writes.emplace_back(*set_, b, 0, 1, vk::DescriptorType::eStorageBuffer, nullptr, &infos.back());
-  }
+  for (uint32_t k = 0; k < setCount; ++k)
+    for (uint32_t b = 0; b < EMBER_BINDING_COUNT; ++b) {
+      const Buffer* buffer = b == EMBER_BINDING_FILM && !filmChunks.empty() ? filmChunks[k] : buffers[b];
+      if (!buffer) throw std::logic_error("ComputePasses: binding without a buffer");
+      infos.emplace_back(*buffer->buffer, 0, VK_WHOLE_SIZE);
+      writes.emplace_back(*sets_[k], b, 0, 1, vk::DescriptorType::eStorageBuffer, nullptr, &infos.back());
+    }
   dev.updateDescriptorSets(writes, {});
 }
 
 vk::Pipeline ComputePasses::pipeline(const std::string& pass, const SpecConstants& spec) {
-  auto key = std::tuple_cat(std::tuple(pass), spec.key());
+  auto key = std::pair(pass, spec.values());
   auto it = pipelines_.find(key);
   if (it != pipelines_.end()) return *it->second;
 
@@ -47,14 +53,10 @@ vk::Pipeline ComputePasses::pipeline(const std::string& pass, const SpecConstant
     if (words.empty()) throw std::logic_error("no embedded shader named " + pass);
     mit = modules_.emplace(pass, vk::raii::ShaderModule(ctx_.device(), vk::ShaderModuleCreateInfo({}, words.size_bytes(), words.data()))).first;
   }
-  const uint32_t values[] = {spec.filter, spec.storage, spec.estimator, spec.combinedWeight, spec.technique, spec.effects};
-  const vk::SpecializationMapEntry entries[] = {{EMBER_SPEC_FILTER, 0, 4},
-                                                {EMBER_SPEC_STORAGE, 4, 4},
-                                                {EMBER_SPEC_ESTIMATOR, 8, 4},
-                                                {EMBER_SPEC_COMBINED_WEIGHT, 12, 4},
-                                                {EMBER_SPEC_TECHNIQUE, 16, 4},
-                                                {EMBER_SPEC_EFFECTS, 20, 4}};
-  vk::SpecializationInfo si(6, entries, sizeof(values), values);
+  const std::array<uint32_t, EMBER_SPEC_COUNT> values = spec.values();
+  std::array<vk::SpecializationMapEntry, EMBER_SPEC_COUNT> entries;
+  for (uint32_t k = 0; k < EMBER_SPEC_COUNT; ++k) entries[k] = vk::SpecializationMapEntry(kSpecConstantIds[k], 4 * k, 4);
+  vk::SpecializationInfo si(EMBER_SPEC_COUNT, entries.data(), sizeof(values), values.data());
   vk::PipelineShaderStageCreateInfo stage({}, vk::ShaderStageFlagBits::eCompute, *mit->second, "main", &si);
   vk::ComputePipelineCreateInfo ci({}, stage, *pipelineLayout_);
   auto t0 = std::chrono::steady_clock::now();
@@ -65,22 +67,23 @@ vk::Pipeline ComputePasses::pipeline(const std::string& pass, const SpecConstant
   return *pipelines_.emplace(key, std::move(p)).first->second;
 }
 
-void ComputePasses::bind(vk::CommandBuffer cb, const std::string& pass, const SpecConstants& spec, const PushConstants& push) {
+void ComputePasses::bind(vk::CommandBuffer cb, const std::string& pass, const SpecConstants& spec, const PushConstants& push,
+                         uint32_t set) {
   vk::Pipeline p = pipeline(pass, spec);
   cb.bindPipeline(vk::PipelineBindPoint::eCompute, p);
-  cb.bindDescriptorSets(vk::PipelineBindPoint::eCompute, *pipelineLayout_, 0, *set_, {});
+  cb.bindDescriptorSets(vk::PipelineBindPoint::eCompute, *pipelineLayout_, 0, *sets_.at(set), {});
   cb.pushConstants(*pipelineLayout_, vk::ShaderStageFlagBits::eCompute, 0, sizeof(PushConstants), &push);
 }
 
 void ComputePasses::dispatch(vk::CommandBuffer cb, const std::string& pass, const SpecConstants& spec,
-                             const PushConstants& push, uint32_t invocations) {
-  bind(cb, pass, spec, push);
+                             const PushConstants& push, uint32_t invocations, uint32_t set) {
+  bind(cb, pass, spec, push, set);
   cb.dispatch((invocations + EMBER_WORKGROUP_SIZE - 1) / EMBER_WORKGROUP_SIZE, 1, 1);
 }
 
 void ComputePasses::dispatchIndirect(vk::CommandBuffer cb, const std::string& pass, const SpecConstants& spec,
-                                     const PushConstants& push, const Buffer& args, vk::DeviceSize offset) {
-  bind(cb, pass, spec, push);
+                                     const PushConstants& push, const Buffer& args, vk::DeviceSize offset, uint32_t set) {
+  bind(cb, pass, spec, push, set);
   cb.dispatchIndirect(*args.buffer, offset);
 }
 

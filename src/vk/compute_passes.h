@@ -1,47 +1,59 @@
 // The pipelines of ember's compute passes: one descriptor set layout (every
 // binding in shaders/shared/bindings.h is a storage buffer), one pipeline layout
-// with the push constants of shaders/lib/resources.glsl, and one pipeline per
-// (pass name, specialisation constants), created on first use.
+// with the push constants of shaders/shared/gpu_types.h, and one pipeline per
+// (pass name, specialisation constants), created on first use. A pass may run
+// with one of several descriptor sets that differ in their film chunk.
 #pragma once
 #include <array>
 #include <map>
 #include <string>
-#include <tuple>
+#include <utility>
+#include <vector>
 
 #include "shared/bindings.h"
+#include "shared/gpu_types.h"
 #include "vk/context.h"
 
 namespace ember::vkx {
 
-struct PushConstants {
-  uint32_t sampleIndex = 0;  // first sample of the wave
-  uint32_t pathCount = 0;    // path slots of the wave (pixels x samples per pixel in the wave)
-  uint32_t compacted = 0;  // per-path passes read the live-path list (shaders/lib/resources.glsl)
+using PushConstants = gpu::PushConstants;
+
+// Values of the specialisation constants: members, defaults and ids come from
+// EMBER_SPEC_CONSTANTS (shaders/shared/bindings.h), as the shaders' declarations do.
+struct SpecConstants {
+#define EMBER_SPEC_MEMBER(id, glslName, member, defaultValue) uint32_t member = defaultValue;
+  EMBER_SPEC_CONSTANTS(EMBER_SPEC_MEMBER)
+#undef EMBER_SPEC_MEMBER
+  // Values indexed by constant id.
+  std::array<uint32_t, EMBER_SPEC_COUNT> values() const {
+#define EMBER_SPEC_VALUE(id, glslName, member, defaultValue) member,
+    return {EMBER_SPEC_CONSTANTS(EMBER_SPEC_VALUE)};
+#undef EMBER_SPEC_VALUE
+  }
 };
 
-// Values of the specialisation constants, by EMBER_SPEC_* id.
-struct SpecConstants {
-  uint32_t filter = EMBER_FILTER_TRILINEAR;
-  uint32_t storage = EMBER_STORAGE_FLOAT;
-  uint32_t estimator = EMBER_ESTIMATOR_LINE;
-  uint32_t combinedWeight = EMBER_WEIGHT_MAJORANT;
-  uint32_t technique = EMBER_TECHNIQUE_PT;
-  uint32_t effects = EMBER_EFFECTS_ALL;  // EMBER_EFFECT_* bits the pipeline may meet
-  auto key() const { return std::tuple(filter, storage, estimator, combinedWeight, technique, effects); }
+// Constant ids in the order of SpecConstants::values() (0, 1, ... by the list's contract).
+inline constexpr std::array<uint32_t, EMBER_SPEC_COUNT> kSpecConstantIds = {
+#define EMBER_SPEC_ID(id, glslName, member, defaultValue) id,
+    EMBER_SPEC_CONSTANTS(EMBER_SPEC_ID)
+#undef EMBER_SPEC_ID
 };
 
 class ComputePasses {
  public:
-  ComputePasses(const Context& ctx, const std::array<const Buffer*, EMBER_BINDING_COUNT>& buffers);
+  // `buffers` bind every descriptor set; `filmChunks` (if any) gives set k its
+  // own EMBER_BINDING_FILM buffer instead (set 0 when empty: buffers' film).
+  ComputePasses(const Context& ctx, const std::array<const Buffer*, EMBER_BINDING_COUNT>& buffers,
+                const std::vector<const Buffer*>& filmChunks = {});
 
   // Binds the pass, pushes constants and dispatches ceil(invocations / workgroup) groups.
   void dispatch(vk::CommandBuffer cb, const std::string& pass, const SpecConstants& spec, const PushConstants& push,
-                uint32_t invocations);
+                uint32_t invocations, uint32_t set = 0);
 
   // Makes every shader write before it visible to every shader read and write after it.
   // The same with the workgroup count read from `args` at `offset` (VkDispatchIndirectCommand).
   void dispatchIndirect(vk::CommandBuffer cb, const std::string& pass, const SpecConstants& spec, const PushConstants& push,
-                        const Buffer& args, vk::DeviceSize offset);
+                        const Buffer& args, vk::DeviceSize offset, uint32_t set = 0);
 
   // Seconds spent creating pipelines so far (shader compilation on lavapipe).
   double pipelineSeconds() const { return pipelineSeconds_; }
@@ -58,16 +70,16 @@ class ComputePasses {
 
  private:
   vk::Pipeline pipeline(const std::string& pass, const SpecConstants& spec);
-  void bind(vk::CommandBuffer cb, const std::string& pass, const SpecConstants& spec, const PushConstants& push);
+  void bind(vk::CommandBuffer cb, const std::string& pass, const SpecConstants& spec, const PushConstants& push, uint32_t set);
 
   const Context& ctx_;
   vk::raii::DescriptorSetLayout setLayout_ = nullptr;
   vk::raii::PipelineLayout pipelineLayout_ = nullptr;
   vk::raii::DescriptorPool pool_ = nullptr;
-  vk::raii::DescriptorSet set_ = nullptr;
+  std::vector<vk::raii::DescriptorSet> sets_;
   std::map<std::string, vk::raii::ShaderModule> modules_;
   double pipelineSeconds_ = 0;
-  std::map<std::tuple<std::string, uint32_t, uint32_t, uint32_t, uint32_t, uint32_t, uint32_t>, vk::raii::Pipeline> pipelines_;
+  std::map<std::pair<std::string, std::array<uint32_t, EMBER_SPEC_COUNT>>, vk::raii::Pipeline> pipelines_;
 };
 
 }  // namespace ember::vkx

@@ -116,8 +116,10 @@ Context::Context(const ContextOptions& options) {
   if (chosen < 0) throw std::runtime_error(fmt::format("--device {}: no such device (found: {})", options.device, available));
   physical_ = std::move(devices[size_t(chosen)]);
 
-  auto props = physical_.getProperties2<vk::PhysicalDeviceProperties2, vk::PhysicalDeviceDriverProperties>();
+  auto props = physical_.getProperties2<vk::PhysicalDeviceProperties2, vk::PhysicalDeviceDriverProperties,
+                                        vk::PhysicalDeviceVulkan11Properties>();
   properties_ = props.get<vk::PhysicalDeviceProperties2>().properties;
+  maxAllocationBytes_ = props.get<vk::PhysicalDeviceVulkan11Properties>().maxMemoryAllocationSize;
   const auto& drv = props.get<vk::PhysicalDeviceDriverProperties>();
   deviceName_ = properties_.deviceName.data();
   driverInfo_ = drv.driverInfo.data();
@@ -174,7 +176,8 @@ Context::Context(const ContextOptions& options) {
   }
   if (best < 0) throw std::runtime_error(deviceName_ + ": no host-visible coherent memory type");
   memoryType_ = uint32_t(best);
-  heapMiB_ = uint64_t(mem.memoryHeaps[mem.memoryTypes[memoryType_].heapIndex].size >> 20);
+  heapBytes_ = uint64_t(mem.memoryHeaps[mem.memoryTypes[memoryType_].heapIndex].size);
+  heapMiB_ = heapBytes_ >> 20;
 }
 
 void Context::setDebugName(vk::ObjectType type, uint64_t handle, const char* name) const {
@@ -185,10 +188,9 @@ void Context::setDebugName(vk::ObjectType type, uint64_t handle, const char* nam
 
 Buffer Context::createStorageBuffer(vk::DeviceSize size, const char* debugName) const {
   size = std::max<vk::DeviceSize>(size, 16);
-  if (size > properties_.limits.maxStorageBufferRange)
+  if (size > maxStorageBufferBytes())
     throw std::runtime_error(fmt::format("{} needs {:.1f} MiB, above {}'s storage buffer limit of {:.1f} MiB", debugName,
-                                         double(size) / (1 << 20), deviceName_,
-                                         double(properties_.limits.maxStorageBufferRange) / (1 << 20)));
+                                         double(size) / (1 << 20), deviceName_, double(maxStorageBufferBytes()) / (1 << 20)));
   Buffer b;
   b.size = size;
   b.buffer = vk::raii::Buffer(device_, vk::BufferCreateInfo({}, size, vk::BufferUsageFlagBits::eStorageBuffer |

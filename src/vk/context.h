@@ -2,6 +2,7 @@
 // host-visible buffers, and submission with a bounded wait (lavapipe has no
 // watchdog: an endless dispatch would otherwise hang the process).
 #pragma once
+#include <algorithm>
 #include <atomic>
 #include <cstdint>
 #include <functional>
@@ -10,6 +11,7 @@
 #include <string>
 #include <vulkan/vulkan_raii.hpp>
 
+#include "shared/bindings.h"
 #include "vk/pipeline_cache.h"
 
 namespace ember::vkx {
@@ -55,8 +57,14 @@ class Context {
   const vk::PhysicalDeviceProperties& properties() const { return properties_; }
   const std::string& deviceName() const { return deviceName_; }
   const std::string& driverInfo() const { return driverInfo_; }
-  // Largest storage buffer the device binds (lavapipe: 128 MiB).
-  uint64_t maxStorageBufferBytes() const { return properties_.limits.maxStorageBufferRange; }
+  // Largest storage buffer the device binds whole and allocates in one piece (lavapipe: 128 MiB).
+  uint64_t maxStorageBufferBytes() const {
+    return std::min<uint64_t>(properties_.limits.maxStorageBufferRange, maxAllocationBytes_);
+  }
+  // Invocations one 1D dispatch of EMBER_WORKGROUP_SIZE groups can cover (lavapipe: 65535 groups).
+  uint64_t maxDispatchInvocations() const { return uint64_t(properties_.limits.maxComputeWorkGroupCount[0]) * EMBER_WORKGROUP_SIZE; }
+  // Size of the memory heap every buffer comes from (lavapipe: the machine's RAM).
+  uint64_t heapBytes() const { return heapBytes_; }
   bool validationEnabled() const { return validation_; }
 
   // Host-visible, coherent storage buffer of at least `size` bytes, zero-filled.
@@ -84,6 +92,8 @@ class Context {
   uint32_t queueFamily_ = 0;
   uint32_t memoryType_ = 0;
   uint64_t heapMiB_ = 0;         // size of memoryType_'s heap
+  uint64_t heapBytes_ = 0;
+  uint64_t maxAllocationBytes_ = ~uint64_t(0);
   bool validation_ = false;
   bool debugUtils_ = false;
 };

@@ -32,8 +32,8 @@ RenderSettings settings(uint32_t seed) {
 }
 
 bool sameFilm(const Renderer& a, const Renderer& b) {
-  size_t n = size_t(a.settings().width) * a.settings().height * sizeof(gpu::FilmPixel);
-  return std::memcmp(a.filmPixels(), b.filmPixels(), n) == 0;
+  auto fa = a.film(), fb = b.film();
+  return fa.size() == fb.size() && std::memcmp(fa.data(), fb.data(), fa.size() * sizeof(gpu::FilmPixel)) == 0;
 }
 
 }  // namespace

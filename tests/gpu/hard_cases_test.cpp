@@ -406,7 +406,8 @@ TEST_F(GpuTest, HardCaseRouletteWeightsStayBoundedInAVeryDenseMedium) {
   double sec = timeIt([&] { r.renderSamples(0, 16); });
   EXPECT_LT(sec, kRenderSecondsBound);
   expectFinite(r, "albedo 1, optical depth 100");
-  const gpu::FilmPixel* f = r.filmPixels();
+  const std::vector<gpu::FilmPixel> filmSums = r.film();
+  const gpu::FilmPixel* f = filmSums.data();
   double worst = 0;
   for (uint32_t i = 0; i < s.width * s.height; ++i) worst = std::max(worst, f[i].sum_sq[0] / f[i].samples);
   EXPECT_LE(worst, 1.0 + 1024 * kFloatRounding) << "a sample's weight exceeded 1";
@@ -464,7 +465,8 @@ TEST_F(GpuTest, HardCaseMillionSamplesPerPixelDoNotDrift) {
     EXPECT_LT(sec, kRenderSecondsBound) << "1e6 spp, estimator " << e;
     report(fmt::format("1e6 spp, estimator {}: {:.2f} s", e, sec));
     expectFinite(r, "1e6 spp");
-    const gpu::FilmPixel* f = r.filmPixels();
+    const std::vector<gpu::FilmPixel> filmSums = r.film();
+  const gpu::FilmPixel* f = filmSums.data();
     const double exact = 2.0 / 3.0 * -std::expm1(-3.0);
     for (int i = 0; i < 4; ++i) {
       ASSERT_EQ(f[i].samples, double(spp));

@@ -57,7 +57,8 @@ std::vector<std::vector<double>> regionMeans(const BrickGrid& grid, uint32_t tec
     r.renderSamples(0, spp);
     EXPECT_EQ(r.totals().nonFinite, 0u);
     std::vector<double> m(kRegions, 0.0);
-    const gpu::FilmPixel* f = r.filmPixels();
+    const std::vector<gpu::FilmPixel> filmSums = r.film();
+  const gpu::FilmPixel* f = filmSums.data();
     for (int y = 0; y < kSize; ++y)
       for (int x = 0; x < kSize; ++x)
         m[size_t((y / kBlock) * (kSize / kBlock) + x / kBlock)] += f[y * kSize + x].sum[0] / f[y * kSize + x].samples;

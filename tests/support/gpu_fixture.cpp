@@ -10,7 +10,8 @@ const vkx::Context& gpuContext() {
 }
 
 double filmMean(const Renderer& r) {
-  const gpu::FilmPixel* f = r.filmPixels();
+  const std::vector<gpu::FilmPixel> filmSums = r.film();
+  const gpu::FilmPixel* f = filmSums.data();
   size_t n = size_t(r.settings().width) * r.settings().height;
   double sum = 0, count = 0;
   for (size_t i = 0; i < n; ++i) {

@@ -29,6 +29,10 @@ void runProbe(const char* shader, gpu::FrameConstants fc, const BrickGrid* grid,
     fc.brick_world_volume = grid->brickWorldVolume;
   }
   if (environment) fc.environment = environment->gpuInfo();
+  // The frame's effects as frameEffects() would decide them for this data.
+  if (grid && !grid->emission.empty()) fc.effects |= EMBER_EFFECT_EMISSION;
+  if (environment) fc.effects |= EMBER_EFFECT_ENVIRONMENT;
+  if (environment && environment->isMap()) fc.effects |= EMBER_EFFECT_ENVIRONMENT_MAP;
   if (fc.max_steps == 0) fc.max_steps = 1u << 20;
   std::array<vkx::Buffer, EMBER_BINDING_COUNT> b;
   b[EMBER_BINDING_FRAME] = upload(ctx, std::vector<gpu::FrameConstants>{fc}, "frame");
@@ -47,7 +51,9 @@ void runProbe(const char* shader, gpu::FrameConstants fc, const BrickGrid* grid,
   for (uint32_t k = 0; k < EMBER_BINDING_COUNT; ++k) bound[k] = &b[k];
   vkx::ComputePasses passes(ctx, bound);
   ctx.submitAndWait([&](vk::CommandBuffer cb) {
-    passes.dispatch(cb, shader, {}, {0, n}, n);
+    gpu::PushConstants push{};
+    push.path_count = n;
+    passes.dispatch(cb, shader, {}, push, n);
     vkx::ComputePasses::hostBarrier(cb);
   });
   std::memcpy(paths.data(), b[EMBER_BINDING_RAYS].mapped, paths.size() * sizeof(gpu::PathState));
