@@ -21,6 +21,8 @@ find_package(CLI11 QUIET)
 find_package(fmt REQUIRED)
 find_package(GTest REQUIRED)
 find_package(Threads REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(XXHASH REQUIRED IMPORTED_TARGET libxxhash)  # content hashes of a render's identity
 
 # Debian's OpenImageIO target lists /usr/include/opencv4, which only exists with
 # OpenCV installed; CMake refuses to generate with a missing include directory.

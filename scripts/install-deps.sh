@@ -40,7 +40,7 @@ $SUDO apt-get install -y -q --no-install-recommends \
   libopenvdb-dev libboost-iostreams-dev libtbb-dev libblosc-dev zlib1g-dev \
   libopenimageio-dev openimageio-tools \
   libglm-dev libgtest-dev libgmock-dev googletest \
-  nlohmann-json3-dev libcli11-dev libfmt-dev \
+  nlohmann-json3-dev libcli11-dev libfmt-dev libxxhash-dev \
   python3 python3-numpy python3-matplotlib
 
 # Mesa 25 lavapipe and the libdrm it is built against, from backports.

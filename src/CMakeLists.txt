@@ -1,6 +1,7 @@
 add_library(ember_core STATIC
   vk/context.cpp
   vk/compute_passes.cpp
+  vk/host_memory.cpp
   vk/pipeline_cache.cpp
   scene/scene.cpp
   scene/effects.cpp
@@ -13,6 +14,7 @@ add_library(ember_core STATIC
   light/environment_light.cpp
   render/renderer.cpp
   render/wave_plan.cpp
+  render/render_identity.cpp
   render/progressive.cpp
   io/atomic_file.cpp
   io/exr.cpp
@@ -23,7 +25,7 @@ add_library(ember_core STATIC
 target_include_directories(ember_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(ember_core PUBLIC
   ember_shaders ember_shared_headers Vulkan::Vulkan OpenVDB::openvdb OpenImageIO::OpenImageIO
-  glm::glm nlohmann_json::nlohmann_json fmt::fmt Threads::Threads)
+  glm::glm nlohmann_json::nlohmann_json fmt::fmt Threads::Threads PkgConfig::XXHASH)
 
 
 add_executable(ember

@@ -10,7 +10,10 @@ add_executable(ember_unit_tests
   unit/environment_light_test.cpp
   unit/alias_table_test.cpp
   unit/emission_conventions_test.cpp
-  unit/ray_box_test.cpp)
+  unit/ray_box_test.cpp
+  unit/wave_plan_test.cpp
+  unit/render_identity_test.cpp
+  unit/contract_test.cpp)
 target_include_directories(ember_unit_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(ember_unit_tests PRIVATE ember_core GTest::gtest_main)
 gtest_discover_tests(ember_unit_tests DISCOVERY_MODE PRE_TEST PROPERTIES LABELS unit TIMEOUT 120)
@@ -30,6 +33,7 @@ add_executable(ember_gpu_tests
   gpu/study_1d_test.cpp
   gpu/hard_cases_test.cpp
   gpu/emission_beyond_density_test.cpp
+  gpu/film_size_test.cpp
   support/gpu_fixture.cpp
   support/probe.cpp
   support/sky_map.cpp

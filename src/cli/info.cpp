@@ -5,6 +5,8 @@
 #include <memory>
 
 #include "cli/commands.h"
+#include "render/renderer.h"
+#include "render/wave_plan.h"
 #include "scene/effects.h"
 #include "scene/scene.h"
 #include "volume/brick_grid.h"
@@ -16,8 +18,20 @@ namespace {
 
 std::string mib(double bytes) { return fmt::format("{:.2f} MiB", bytes / (1 << 20)); }
 
-void run(const std::string& scenePath, const std::string& device) {
-  Scene scene = loadScene(scenePath);
+struct InfoArgs {
+  std::string scene, device;
+  int64_t width = -1, height = -1;  // -1: the scene's film
+};
+
+void run(const InfoArgs& a) {
+  const std::string& device = a.device;
+  Scene scene = loadScene(a.scene);
+  if (a.width >= 0 || a.height >= 0) {
+    int64_t w = a.width >= 0 ? a.width : scene.width, h = a.height >= 0 ? a.height : scene.height;
+    checkFilmSize("command line", w, h);
+    scene.width = uint32_t(w);
+    scene.height = uint32_t(h);
+  }
   auto warn = [](const std::string& m) { std::cout << "warning: " << m << "\n"; };
   VolumeField field = loadVolumeField(scene.volume, warn);
   auto environment = loadEnvironment(scene.path, scene.environment, warn);
@@ -53,17 +67,28 @@ void run(const std::string& scenePath, const std::string& device) {
                              s.maxValue[c]);
   std::cout << "effects:\n";
   for (auto& e : sceneEffects(scene, s, environment.get())) std::cout << "  " << formatEffect(e) << "\n";
+  // What `ember render` would hold for this film (default kernel), and whether it fits.
+  RenderSettings rs = settingsFromScene(scene, environment);
+  const WavePlan plan = planWaves(rs, deviceLimits(ctx), sceneUploadBytes(grid, environment.get()));
+  std::cout << fmt::format("render memory, {}x{} film: {}\n", scene.width, scene.height, describeMemory(plan));
+  try {
+    checkRenderFitsMemory(ctx, rs, grid, scene.path.string());
+    std::cout << fmt::format("  fits the {:.2f} GiB of {}\n", double(ctx.heapBytes()) / double(1ull << 30), ctx.deviceName());
+  } catch (const InputError& e) {
+    std::cout << "  warning: " << e.what() << "\n";
+  }
 }
 
 }  // namespace
 
 void addInfoCommand(CLI::App& app) {
-  auto scene = std::make_shared<std::string>();
-  auto device = std::make_shared<std::string>();
+  auto a = std::make_shared<InfoArgs>();
   CLI::App* c = app.add_subcommand("info", "Describe a scene: device, grids, bricks, memory, effects");
-  c->add_option("scene", *scene, "Scene file (JSON)")->required();
-  c->add_option("--device", *device, "Vulkan device index or name");
-  c->callback([scene, device] { run(*scene, *device); });
+  c->add_option("scene", a->scene, "Scene file (JSON)")->required();
+  c->add_option("--device", a->device, "Vulkan device index or name");
+  c->add_option("--width", a->width, "Film width to state the render memory for (default: the scene's)");
+  c->add_option("--height", a->height, "Film height to state the render memory for");
+  c->callback([a] { run(*a); });
 }
 
 }  // namespace ember::cli

@@ -13,6 +13,7 @@
 #include "io/exr.h"
 #include "io/film_state.h"
 #include "render/progressive.h"
+#include "render/render_identity.h"
 #include "render/renderer.h"
 #include "scene/effects.h"
 #include "scene/scene.h"
@@ -118,21 +119,32 @@ void run(const RenderArgs& a) {
       throw InputError(fmt::format("--wave-paths {}: must lie in [1, 2^30]", a.wavePaths));
     rs.wavePaths = uint32_t(a.wavePaths);
   }
-  Renderer renderer(ctx, grid, rs);
-  // What a resumed render must share with the one it continues (the kernel
-  // variant does not matter: every variant renders the same samples).
-  const std::string resumeKey = fmt::format(
-      "scene {} | {}x{}{} | seed {} | estimator {} {} | technique {} | filter {} | storage {} | depth {} | albedo {} {} {} | g {}",
-      std::filesystem::absolute(scene.path).string(), rs.width, rs.height, rs.pixelJitter ? "" : " centres", rs.seed, estimatorName(rs.estimator),
-      combinedWeightName(rs.combinedWeight), techniqueName(rs.technique), filterName(rs.filter), storageName(grid.storage),
-      rs.maxDepth, rs.albedo.x, rs.albedo.y, rs.albedo.z, rs.phaseG);
+  // Everything the samples depend on (render/render_identity.h): a resumed
+  // render must match it, and the image's metadata is written from it.
+  const RenderIdentity identity = renderIdentity(rs, scene.volume, scene.environment, grid);
   uint32_t firstSample = 0;
+  FilmState state;
   if (!a.resume.empty()) {
-    std::filesystem::path statePath = filmStatePath(a.resume);
-    FilmState state = readFilmState(statePath);
-    if (state.width != rs.width || state.height != rs.height || state.settings != resumeKey)
-      throw InputError(fmt::format("--resume {}: it was rendered with other settings ({}); this render has ({})", a.resume,
-                                   state.settings, resumeKey));
+    state = readFilmState(filmStatePath(a.resume));
+    RenderIdentity saved;
+    try {
+      saved = RenderIdentity::parse(state.settings);
+    } catch (const InputError&) {
+      saved = {};
+    }
+    if (!saved.find("film_format"))
+      throw InputError(fmt::format("--resume {}: its film was written by an older ember (film format 1, this one writes {}); "
+                                   "render it again",
+                                   a.resume, kFilmFormatVersion));
+    if (*saved.find("film_format") != *identity.find("film_format"))
+      throw InputError(fmt::format("--resume {}: its film is in film format {}, this ember reads format {}; render it again",
+                                   a.resume, *saved.find("film_format"), kFilmFormatVersion));
+    const std::string differences = describeDifferences(saved, identity);
+    if (!differences.empty())
+      throw InputError(fmt::format("--resume {}: it is another render: {}", a.resume, differences));
+    if (state.pixels.size() != size_t(rs.filmRect().width) * rs.filmRect().height)
+      throw InputError(fmt::format("--resume {}: its film holds {} pixels, not the {}x{} of this render", a.resume,
+                                   state.pixels.size(), rs.width, rs.height));
     // The sums hold state.spp samples: a target below it would write a smaller
     // count over them (and a later resume would mix the two), so refuse it.
     if (scene.integrator.spp < state.spp)
@@ -143,10 +155,17 @@ void run(const RenderArgs& a) {
       if (!a.quiet) std::cerr << fmt::format("ember: {} already holds {} spp; nothing to render\n", a.resume, state.spp);
       return;  // its image and film state stay as they are
     }
-    renderer.loadFilm(state.pixels);
     firstSample = state.spp;
     if (!a.quiet) std::cerr << fmt::format("ember: resuming {} at {} spp\n", a.resume, firstSample);
   }
+
+  checkRenderFitsMemory(ctx, rs, grid, scene.path.string());
+  Renderer renderer(ctx, grid, rs);
+  if (firstSample > 0) {
+    renderer.loadFilm(state.pixels);
+    state.pixels = {};  // the renderer holds the sums now
+  }
+  if (!a.quiet) std::cerr << "ember: memory: " << describeMemory(renderer.plan()) << "\n";
 
   ProgressiveOptions po;
   po.firstSample = firstSample;
@@ -159,26 +178,22 @@ void run(const RenderArgs& a) {
   auto write = [&](const Progress& p) {
     if (p.samplesDone == 0) return;  // stopped before any sample: keep whatever OUT holds
     Image img = renderer.readImage();
+    // The identity's fields, then what is not identity: progress and provenance.
     Attributes attr;
+    for (auto& [name, val] : identity.fields) attr["ember:" + name] = val;
     attr["ember:spp"] = int(p.samplesDone);
     attr["ember:seconds"] = float(p.seconds);
-    attr["ember:estimator"] = std::string(estimatorName(rs.estimator));
-    if (rs.estimator == EMBER_ESTIMATOR_COMBINED) attr["ember:combined_weight"] = std::string(combinedWeightName(rs.combinedWeight));
-    attr["ember:technique"] = std::string(techniqueName(rs.technique));
-    attr["ember:seed"] = int(rs.seed);
-    if (!rs.pixelJitter) attr["ember:pixel_jitter"] = std::string("off");
     attr["ember:scene"] = std::filesystem::absolute(scene.path).string();
+    attr["ember:volume.file"] = scene.volume.file.string();
     attr["ember:device"] = ctx.deviceName();
-    attr["ember:filter"] = std::string(filterName(rs.filter));
-    attr["ember:storage"] = std::string(storageName(grid.storage));
     writeExr(out, img, attr, a.withError);
-    FilmState state;
-    state.width = rs.width;
-    state.height = rs.height;
-    state.spp = p.samplesDone;
-    state.settings = resumeKey;
-    state.pixels = renderer.film();
-    writeFilmState(filmStatePath(out), state);
+    FilmState saved;
+    saved.width = rs.filmRect().width;
+    saved.height = rs.filmRect().height;
+    saved.spp = p.samplesDone;
+    saved.settings = identity.serialise();
+    saved.pixels = renderer.film();
+    writeFilmState(filmStatePath(out), saved);
     writtenSpp = p.samplesDone;
     if (!a.noPreview) writePreviewPng(std::filesystem::path(out.string() + ".png"), img, float(a.exposure));
   };

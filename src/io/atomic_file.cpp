@@ -22,10 +22,14 @@ void replaceWith(const std::filesystem::path& tmp, const std::filesystem::path& 
 }
 
 void writeFileAtomically(const std::filesystem::path& path, std::string_view bytes) {
+  writeFileAtomically(path, std::vector<std::string_view>{bytes});
+}
+
+void writeFileAtomically(const std::filesystem::path& path, const std::vector<std::string_view>& parts) {
   std::filesystem::path tmp = temporaryPathFor(path);
   {
     std::ofstream f(tmp, std::ios::binary);
-    f.write(bytes.data(), std::streamsize(bytes.size()));
+    for (std::string_view bytes : parts) f.write(bytes.data(), std::streamsize(bytes.size()));
     f.close();
     if (!f) {
       std::error_code ec;

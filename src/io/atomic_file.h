@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <stdexcept>
 #include <string_view>
+#include <vector>
 
 namespace ember {
 
@@ -22,5 +23,7 @@ void replaceWith(const std::filesystem::path& tmp, const std::filesystem::path& 
 
 // Writes `bytes` to `path` atomically; throws OutputError naming the file.
 void writeFileAtomically(const std::filesystem::path& path, std::string_view bytes);
+// The same with the bytes in parts, written in order without joining them (a film of GiBs).
+void writeFileAtomically(const std::filesystem::path& path, const std::vector<std::string_view>& parts);
 
 }  // namespace ember

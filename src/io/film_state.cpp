@@ -18,11 +18,10 @@ std::filesystem::path filmStatePath(const std::filesystem::path& image) { return
 
 void writeFilmState(const std::filesystem::path& path, const FilmState& s) {
   uint32_t header[4] = {s.width, s.height, s.spp, uint32_t(s.settings.size())};
-  std::string bytes(kMagic, sizeof(kMagic));
-  bytes.append(reinterpret_cast<const char*>(header), sizeof(header));
-  bytes += s.settings;
-  bytes.append(reinterpret_cast<const char*>(s.pixels.data()), s.pixels.size() * sizeof(gpu::FilmPixel));
-  writeFileAtomically(path, bytes);
+  writeFileAtomically(path, {std::string_view(kMagic, sizeof(kMagic)),
+                             std::string_view(reinterpret_cast<const char*>(header), sizeof(header)), s.settings,
+                             std::string_view(reinterpret_cast<const char*>(s.pixels.data()),
+                                              s.pixels.size() * sizeof(gpu::FilmPixel))});
 }
 
 FilmState readFilmState(const std::filesystem::path& path) {

@@ -13,9 +13,9 @@
 namespace ember {
 
 struct FilmState {
-  uint32_t width = 0, height = 0;
   uint32_t spp = 0;               // samples 0 .. spp-1 of every pixel are in the sums
-  std::string settings;           // what must match to resume (render settings, scene)
+  uint32_t width = 0, height = 0; // the film rectangle's pixels
+  std::string settings;           // render/render_identity.h RenderIdentity::serialise(): what must match to resume
   std::vector<gpu::FilmPixel> pixels;
 };
 

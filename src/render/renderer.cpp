@@ -59,6 +59,18 @@ uint64_t sceneUploadBytes(const BrickGrid& grid, const EnvironmentLight* environ
   return b;
 }
 
+void checkRenderFitsMemory(const vkx::Context& ctx, const RenderSettings& s, const BrickGrid& grid, const std::string& where) {
+  const DeviceLimits limits = deviceLimits(ctx);
+  const WavePlan plan = planWaves(s, limits, sceneUploadBytes(grid, s.environment.get()));
+  const bool cpu = ctx.properties().deviceType == vk::PhysicalDeviceType::eCpu;
+  const uint64_t need = cpu ? plan.totalBytes() : plan.deviceBytes();
+  if (limits.heapBytes == 0 || need <= limits.heapBytes) return;
+  const FilmRect f = s.filmRect();
+  throw InputError(fmt::format("{}: a {}x{} film needs {:.2f} GiB{}, more than the {:.2f} GiB memory of {} ({})", where, f.width,
+                               f.height, double(need) / double(1ull << 30), cpu ? " of RAM" : " of device memory",
+                               double(limits.heapBytes) / double(1ull << 30), ctx.deviceName(), describeMemory(plan)));
+}
+
 uint32_t frameEffects(const RenderSettings& s, const BrickGrid& grid) {
   uint32_t e = 0u;
   if (s.scatters()) e |= EMBER_EFFECT_SCATTERING;

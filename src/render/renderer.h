@@ -67,6 +67,10 @@ DeviceLimits deviceLimits(const vkx::Context& ctx);
 // Bytes of scene data a render uploads: brick headers, voxels, emission and environment tables.
 uint64_t sceneUploadBytes(const BrickGrid& grid, const EnvironmentLight* environment);
 
+// Throws InputError starting with `where` when the render's memory (render/wave_plan.h)
+// exceeds the device's heap; on a CPU device (lavapipe) host copies count too.
+void checkRenderFitsMemory(const vkx::Context& ctx, const RenderSettings& settings, const BrickGrid& grid, const std::string& where);
+
 // Throws InputError naming `volumeFile` when the grid's voxels exceed the largest
 // storage buffer the device binds, with the sizes in every storage.
 void checkGridFitsDevice(const vkx::Context& ctx, const BrickGrid& grid, const std::string& volumeFile);

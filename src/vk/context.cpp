@@ -1,4 +1,5 @@
 #include "vk/context.h"
+#include "vk/host_memory.h"
 
 #include <fmt/format.h>
 
@@ -177,6 +178,9 @@ Context::Context(const ContextOptions& options) {
   if (best < 0) throw std::runtime_error(deviceName_ + ": no host-visible coherent memory type");
   memoryType_ = uint32_t(best);
   heapBytes_ = uint64_t(mem.memoryHeaps[mem.memoryTypes[memoryType_].heapIndex].size);
+  // A CPU device allocates host memory: a cgroup limit below its heap is the real one.
+  const uint64_t hostLimit = processMemoryLimitBytes();
+  if (properties_.deviceType == vk::PhysicalDeviceType::eCpu && hostLimit > 0) heapBytes_ = std::min(heapBytes_, hostLimit);
   heapMiB_ = heapBytes_ >> 20;
 }
 

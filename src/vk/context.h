@@ -63,7 +63,8 @@ class Context {
   }
   // Invocations one 1D dispatch of EMBER_WORKGROUP_SIZE groups can cover (lavapipe: 65535 groups).
   uint64_t maxDispatchInvocations() const { return uint64_t(properties_.limits.maxComputeWorkGroupCount[0]) * EMBER_WORKGROUP_SIZE; }
-  // Size of the memory heap every buffer comes from (lavapipe: the machine's RAM).
+  // Size of the memory heap every buffer comes from (lavapipe: the machine's RAM,
+  // or the process's cgroup memory limit where that is less).
   uint64_t heapBytes() const { return heapBytes_; }
   bool validationEnabled() const { return validation_; }
 

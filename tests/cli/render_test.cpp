@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <fmt/format.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
@@ -11,6 +12,7 @@
 
 #include "analysis/image_metrics.h"
 #include "io/exr.h"
+#include "render/render_identity.h"
 #include "support/cli_runner.h"
 
 using namespace ember;
@@ -63,9 +65,9 @@ TEST(DefaultScene, MatchesStoredReference) {
   EXPECT_GT(m.meanB, 0.0);
 
   EXPECT_EQ(attr["ember:spp"], "256");
-  EXPECT_EQ(attr["ember:estimator"], "line");  // the reference's estimator: its spread predicts ours
-  EXPECT_EQ(attr["ember:technique"], "pt");
-  EXPECT_EQ(attr["ember:seed"], "77");
+  EXPECT_EQ(attr["ember:integrator.estimator"], "line");  // the reference's estimator: its spread predicts ours
+  EXPECT_EQ(attr.count("ember:integrator.technique"), 0u);  // no scattering: the technique changes no sample
+  EXPECT_EQ(attr["ember:integrator.seed"], "77");
   EXPECT_NE(attr["ember:scene"].find("explosion.json"), std::string::npos);
   EXPECT_GT(std::stod(attr["ember:seconds"]), 0.0);
   EXPECT_TRUE(fs::exists(dir / "low.exr.png"));
@@ -95,7 +97,7 @@ TEST(DefaultScene, ExactIntegrationAgreesWithLineReference) {
   ASSERT_EQ(r.exitCode, 0) << r.err;
   std::map<std::string, std::string> attr;
   Image exact = readExr(dir / "exact.exr", &attr);
-  EXPECT_EQ(attr["ember:estimator"], "exact");
+  EXPECT_EQ(attr["ember:integrator.estimator"], "exact");
   EXPECT_LE(zTestFailFraction(exact, readExr(kData / "explosion_64.exr"), 4.5), 0.0025);
 }
 
@@ -107,8 +109,8 @@ TEST(DefaultScene, DefaultEstimatorAgreesWithLineReference) {
   ASSERT_EQ(r.exitCode, 0) << r.err;
   std::map<std::string, std::string> attr;
   Image combined = readExr(dir / "combined.exr", &attr);
-  EXPECT_EQ(attr["ember:estimator"], "combined");
-  EXPECT_EQ(attr["ember:combined_weight"], "residual");
+  EXPECT_EQ(attr["ember:integrator.estimator"], "combined");
+  EXPECT_EQ(attr["ember:integrator.combined_weight"], "residual");
   EXPECT_LE(zTestFailFraction(combined, readExr(kData / "explosion_64.exr"), 4.5), 0.0025);
 }
 
@@ -256,4 +258,110 @@ TEST(Render, ResumeBelowTheSavedSppIsRefused) {
   Image a = readExr(dir / "a.exr"), b = readExr(dir / "b.exr");
   ASSERT_EQ(a.rgb.size(), b.rgb.size());
   for (size_t i = 0; i < a.rgb.size(); ++i) ASSERT_EQ(a.rgb[i], b.rgb[i]) << "pixel " << i;
+}
+
+// --resume refuses another render (issue 12): an edited scene (each class of
+// key), a changed VDB, a changed environment map or another film format, each
+// with one line that names what differs; nothing is written.
+TEST(Render, ResumeRefusesAnotherRender) {
+  fs::path dir = workDir("resume-identity");
+  ASSERT_EQ(runEmber("mkvol box v.vdb --size 8 --density 2 --emission 1", dir).exitCode, 0);
+  Image map;
+  map.width = 8;
+  map.height = 4;
+  map.rgb.assign(32, glm::vec3(0.5f));
+  writeExr(dir / "m.exr", map, {}, false);
+  const nlohmann::json base = nlohmann::json::parse(R"({
+    "camera": {"position": [0.3, 0.2, 2.0], "look_at": [0.25, 0.25, 0.25], "fov_deg": 40},
+    "film": {"width": 8, "height": 6},
+    "volume": {"file": "v.vdb", "emission": {"grid": "emission", "scale": 1.0}, "albedo": [0.5, 0.5, 0.5]},
+    "environment": {"file": "m.exr", "scale": 1.0},
+    "integrator": {"technique": "pt", "max_depth": 3, "seed": 1}
+  })");
+  writeText(dir / "s.json", base.dump());
+  const std::string args = " --quiet --no-preview";
+  ASSERT_EQ(runEmber("render s.json -o a.exr --spp 2" + args, dir).exitCode, 0);
+  const std::string film = slurp(dir / "a.exr.film");
+  auto refused = [&](const std::string& what, const std::string& key) {
+    CliResult r = runEmber("render e.json --resume a.exr --spp 4" + args, dir);
+    EXPECT_EQ(r.exitCode, 1) << what;
+    EXPECT_EQ(r.errLines().size(), 1u) << what << ": " << r.err;
+    EXPECT_NE(r.err.find(key), std::string::npos) << what << ": " << r.err;
+    EXPECT_NE(r.err.find("a.exr"), std::string::npos) << what << ": " << r.err;
+    EXPECT_EQ(slurp(dir / "a.exr.film"), film) << what << ": the film must stay as it was";
+  };
+  const std::vector<std::tuple<std::string, std::string, std::string>> edits = {
+      {"camera", "/camera/fov_deg", "camera.fov_deg"},
+      {"volume", "/volume/sigma_t_scale", "volume.sigma_t_scale"},
+      {"emission", "/volume/emission/scale", "volume.emission.scale"},
+      {"integrator", "/integrator/seed", "integrator.seed"},
+      {"environment", "/environment/scale", "environment.scale"},
+  };
+  for (auto& [what, pointer, key] : edits) {
+    nlohmann::json edited = base;
+    edited[nlohmann::json::json_pointer(pointer)] = 3;
+    writeText(dir / "e.json", edited.dump());
+    refused(what, key);
+  }
+  writeText(dir / "e.json", base.dump());
+  ASSERT_EQ(runEmber("render e.json --resume a.exr --spp 3" + args, dir).exitCode, 0) << "the same scene resumes";
+  ASSERT_EQ(runEmber("render s.json -o a.exr --spp 2" + args, dir).exitCode, 0);  // back to 2 spp
+
+  fs::copy_file(dir / "v.vdb", dir / "v-saved.vdb");
+  ASSERT_EQ(runEmber("mkvol box v.vdb --size 8 --density 2.5 --emission 1", dir).exitCode, 0);
+  refused("changed VDB", "volume.content");
+  fs::rename(dir / "v-saved.vdb", dir / "v.vdb");
+
+  map.rgb[5] = glm::vec3(2.0f);
+  writeExr(dir / "m.exr", map, {}, false);
+  refused("changed map", "environment.content");
+  map.rgb[5] = glm::vec3(0.5f);
+  writeExr(dir / "m.exr", map, {}, false);
+
+  // A film of another format version: the same bytes with the version edited.
+  const std::string version = fmt::format("film_format={}\n", kFilmFormatVersion);
+  std::string other = film;
+  const size_t at = other.find(version);
+  ASSERT_NE(at, std::string::npos);
+  other[at + version.size() - 2] = char(other[at + version.size() - 2] + 1);  // the next format (one digit)
+  writeText(dir / "a.exr.film", other);
+  CliResult r = runEmber("render e.json --resume a.exr --spp 4" + args, dir);
+  EXPECT_EQ(r.exitCode, 1);
+  EXPECT_EQ(r.errLines().size(), 1u) << r.err;
+  EXPECT_NE(r.err.find(fmt::format("film format {}", kFilmFormatVersion + 1)), std::string::npos) << r.err;
+}
+
+// A film the machine's memory cannot hold is refused before anything is
+// allocated, with one line stating the figures, and nothing is written. The
+// limit is a cgroup's (v1 memory controller), as a container or a farm job sets it.
+TEST(Render, FilmAboveTheMemoryLimitIsRefused) {
+  const fs::path root = "/sys/fs/cgroup/memory";
+  const fs::path group = root / fmt::format("ember-test-{}", ::getpid());
+  std::error_code ec;
+  if (!fs::create_directory(group, ec) || ec) GTEST_SKIP() << "no writable cgroup v1 memory controller at " << root;
+  writeText(group / "memory.limit_in_bytes", std::to_string(1536ull << 20));  // 1.5 GiB
+  fs::path dir = workDir("memory-limit");
+  const std::string scene = (kScenes / "explosion.json").string();
+  // The shell joins the cgroup, then becomes ember.
+  const std::string cmd = fmt::format("cd '{}' && sh -c 'echo $$ > {}/cgroup.procs && exec {} render {} -o big.exr --width 7680 "
+                                      "--height 4320 --spp 1 --quiet' > out.txt 2> err.txt",
+                                      dir.string(), group.string(), EMBER_BINARY, scene);
+  const int status = std::system(cmd.c_str());
+  const std::string err = slurp(dir / "err.txt");
+  fs::remove(group, ec);
+  EXPECT_EQ(WEXITSTATUS(status), 1) << err;
+  EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+  EXPECT_NE(err.find("7680x4320 film needs"), std::string::npos) << err;
+  EXPECT_NE(err.find("1.50 GiB"), std::string::npos) << err;
+  EXPECT_FALSE(fs::exists(dir / "big.exr"));
+  // A film that fits the limit renders under it.
+  ASSERT_TRUE(fs::create_directory(group, ec)) << ec.message();
+  writeText(group / "memory.limit_in_bytes", std::to_string(1536ull << 20));
+  const std::string ok = fmt::format("cd '{}' && sh -c 'echo $$ > {}/cgroup.procs && exec {} render {} -o hd.exr --width 640 "
+                                     "--height 360 --spp 1 --quiet --no-preview' > out.txt 2> err.txt",
+                                     dir.string(), group.string(), EMBER_BINARY, scene);
+  const int okStatus = std::system(ok.c_str());
+  fs::remove(group, ec);
+  EXPECT_EQ(WEXITSTATUS(okStatus), 0) << slurp(dir / "err.txt");
+  EXPECT_TRUE(fs::exists(dir / "hd.exr"));
 }

@@ -1,0 +1,165 @@
+#include "render/render_identity.h"
+
+#include <sstream>
+
+#include <fmt/format.h>
+#include <glm/gtc/type_ptr.hpp>
+#include <xxhash.h>
+
+namespace ember {
+
+namespace {
+
+// Float values round-trip exactly ({} prints the shortest exact form).
+std::string value(float v) { return fmt::format("{}", v); }
+std::string value(uint32_t v) { return fmt::format("{}", v); }
+std::string value(bool v) { return v ? "true" : "false"; }
+std::string value(const std::string& v) { return v; }
+std::string value(const char* v) { return v; }
+std::string value(const glm::vec3& v) { return fmt::format("{} {} {}", v.x, v.y, v.z); }
+std::string value(const glm::mat4& m) {
+  std::string s;
+  const float* p = glm::value_ptr(m);
+  for (int i = 0; i < 16; ++i) s += (i ? " " : "") + fmt::format("{}", p[i]);
+  return s;
+}
+
+const char* emissionModeName(EmissionMode m) {
+  return m == EmissionMode::None ? "none" : m == EmissionMode::Grid ? "grid" : "blackbody";
+}
+
+// Streams several arrays into one XXH3 hash.
+class Hasher {
+ public:
+  Hasher() : state_(XXH3_createState()) { XXH3_64bits_reset(state_); }
+  ~Hasher() { XXH3_freeState(state_); }
+  Hasher(const Hasher&) = delete;
+  Hasher& operator=(const Hasher&) = delete;
+  template <class T>
+  void add(const std::vector<T>& v) { XXH3_64bits_update(state_, v.data(), v.size() * sizeof(T)); }
+  template <class T>
+  void addValue(const T& v) { XXH3_64bits_update(state_, &v, sizeof(T)); }
+  std::string hex() const { return fmt::format("{:016x}", XXH3_64bits_digest(state_)); }
+
+ private:
+  XXH3_state_t* state_;
+};
+
+}  // namespace
+
+std::string contentHash(const void* data, size_t bytes) { return fmt::format("{:016x}", XXH3_64bits(data, bytes)); }
+
+RenderIdentity renderIdentity(const RenderSettings& rs, const VolumeSpec& v, const EnvironmentSpec& env, const BrickGrid& grid) {
+  RenderIdentity id;
+  auto add = [&](const std::string& name, const std::string& val) { id.fields.emplace_back(name, val); };
+  add("film_format", value(kFilmFormatVersion));
+
+  add("film.width", value(rs.width));
+  add("film.height", value(rs.height));
+  add("film.jitter", value(rs.pixelJitter));
+  const FilmRect crop = rs.filmRect();
+  add("film.crop", fmt::format("{} {} {} {}", crop.x, crop.y, crop.width, crop.height));
+
+  add("camera.position", value(rs.camera.position));
+  add("camera.look_at", value(rs.camera.lookAt));
+  add("camera.up", value(rs.camera.up));
+  add("camera.projection", rs.camera.projection == EMBER_PROJECTION_ORTHOGRAPHIC ? "orthographic" : "perspective");
+  if (rs.camera.projection == EMBER_PROJECTION_ORTHOGRAPHIC) add("camera.ortho_height", value(rs.camera.orthoHeight));
+  else add("camera.fov_deg", value(rs.camera.fovDeg));
+
+  add("integrator.estimator", estimatorName(rs.estimator));
+  if (rs.estimator == EMBER_ESTIMATOR_COMBINED) add("integrator.combined_weight", combinedWeightName(rs.combinedWeight));
+  add("integrator.seed", value(rs.seed));
+  add("integrator.max_steps", value(rs.maxSteps));
+  if (rs.scatters()) {
+    add("integrator.technique", techniqueName(rs.technique));
+    add("integrator.max_depth", value(rs.maxDepth));
+    add("integrator.rr_depth", value(rs.rrDepth));
+  }
+
+  // The volume as the scene gives it (readable differences), then the content
+  // the renderer uploads (a changed VDB, or anything the keys do not show).
+  add("volume.density_grid", v.densityGrid);
+  add("volume.sigma_t_scale", value(v.sigmaTScale));
+  add("volume.albedo", value(rs.albedo));
+  add("volume.phase_g", value(rs.phaseG));
+  add("volume.filter", filterName(rs.filter));
+  add("volume.storage", storageName(grid.storage));
+  add("volume.transform", value(v.worldFromVdbWorld));
+  const EmissionSpec& e = v.emission;
+  add("volume.emission.mode", emissionModeName(e.mode));
+  if (e.mode != EmissionMode::None) {
+    add("volume.emission.grid", e.grid);
+    add("volume.emission.scale", value(e.scale));
+    add("volume.emission.weighting", e.weighting == EmissionWeighting::None ? "none" : "absorption");
+    if (e.mode == EmissionMode::Grid) add("volume.emission.color", value(e.color));
+    if (e.mode == EmissionMode::Blackbody) {
+      add("volume.emission.temperature_scale", value(e.temperatureScale));
+      add("volume.emission.temperature_offset", value(e.temperatureOffset));
+      add("volume.emission.temperature_mapping",
+          e.temperatureMapping == TemperatureMapping::ScaleThenOffset ? "scale_then_offset" : "offset_then_scale");
+      add("volume.emission.temperature_cutoff", value(e.temperatureCutoff));
+      add("volume.emission.reference_kelvin", value(e.referenceKelvin));
+    }
+  }
+  {
+    Hasher h;
+    h.addValue(grid.info);
+    h.add(grid.headers);
+    h.add(grid.voxels);
+    h.add(grid.emission);
+    add("volume.content", h.hex());
+  }
+
+  add("environment.present", value(bool(rs.environment)));
+  if (rs.environment) {
+    if (env.file.empty()) add("environment.radiance", value(env.radiance));
+    else add("environment.scale", value(env.scale)), add("environment.rotate_deg", value(env.rotateDeg));
+    Hasher h;
+    h.addValue(rs.environment->gpuInfo());
+    h.add(rs.environment->texels);
+    h.add(rs.environment->alias);
+    add("environment.content", h.hex());
+  }
+  return id;
+}
+
+std::string RenderIdentity::serialise() const {
+  std::string s;
+  for (auto& [k, val] : fields) s += k + "=" + val + "\n";
+  return s;
+}
+
+RenderIdentity RenderIdentity::parse(const std::string& text) {
+  RenderIdentity id;
+  std::istringstream in(text);
+  std::string line;
+  while (std::getline(in, line)) {
+    const size_t eq = line.find('=');
+    if (eq == std::string::npos || eq == 0) throw InputError(fmt::format("malformed render identity line \"{}\"", line));
+    id.fields.emplace_back(line.substr(0, eq), line.substr(eq + 1));
+  }
+  return id;
+}
+
+const std::string* RenderIdentity::find(const std::string& name) const {
+  for (auto& [k, val] : fields)
+    if (k == name) return &val;
+  return nullptr;
+}
+
+std::string describeDifferences(const RenderIdentity& saved, const RenderIdentity& now) {
+  std::vector<std::string> parts;
+  for (auto& [k, val] : now.fields) {
+    const std::string* old = saved.find(k);
+    if (!old) parts.push_back(fmt::format("{} {} (not in the saved render)", k, val));
+    else if (*old != val) parts.push_back(fmt::format("{} {} (saved: {})", k, val, *old));
+  }
+  for (auto& [k, val] : saved.fields)
+    if (!now.find(k)) parts.push_back(fmt::format("{} absent (saved: {})", k, val));
+  std::string s;
+  for (size_t i = 0; i < parts.size(); ++i) s += (i ? "; " : "") + parts[i];
+  return s;
+}
+
+}  // namespace ember
