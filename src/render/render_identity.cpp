@@ -6,6 +6,8 @@
 #include <glm/gtc/type_ptr.hpp>
 #include <xxhash.h>
 
+#include "vk/shader_library.h"
+
 namespace ember {
 
 namespace {
@@ -53,6 +55,9 @@ RenderIdentity renderIdentity(const RenderSettings& rs, const VolumeSpec& v, con
   RenderIdentity id;
   auto add = [&](const std::string& name, const std::string& val) { id.fields.emplace_back(name, val); };
   add("film_format", value(kFilmFormatVersion));
+  // The shader code computes the samples: another build's (a fix in an
+  // estimator) would mix two sample streams in one film.
+  add("build.shaders", fmt::format("{:016x}", vkx::shaderSetHash()));
 
   add("film.width", value(rs.width));
   add("film.height", value(rs.height));
