@@ -44,10 +44,12 @@ void run(const InfoArgs& a) {
   vkx::Context ctx(co);
   std::cout << fmt::format("device: {} ({})\n", ctx.deviceName(), ctx.driverInfo());
   std::cout << fmt::format("volume: {} ({})\n", scene.volume.file.string(), mib(double(field.fileBytes)));
-  for (auto& g : listVdbGrids(scene.volume.file))
-    std::cout << fmt::format("  grid \"{}\" ({}): {} active voxels, {} leaves, bbox [{} {} {}]..[{} {} {}]\n", g.name, g.type,
-                             g.activeVoxels, g.leafNodes, g.voxelMin.x, g.voxelMin.y, g.voxelMin.z, g.voxelMax.x,
-                             g.voxelMax.y, g.voxelMax.z);
+  for (auto& g : listVdbGrids(scene.volume.file)) {
+    const std::string bounds = g.empty ? "empty" : fmt::format("bbox [{} {} {}]..[{} {} {}]", g.voxelMin.x, g.voxelMin.y,
+                                                               g.voxelMin.z, g.voxelMax.x, g.voxelMax.y, g.voxelMax.z);
+    std::cout << fmt::format("  grid \"{}\" ({}, {}, voxel {:.4g}): {} active voxels, {} leaves, {}\n", g.name, g.type,
+                             g.gridClass, g.voxelSize, g.activeVoxels, g.leafNodes, bounds);
+  }
   std::cout << fmt::format("bricks: {} in the table ({}x{}x{}), {} with voxels, {} constant, {} empty\n", s.bricksTotal,
                            grid.info.brick_dims.x, grid.info.brick_dims.y, grid.info.brick_dims.z, s.bricksWithVoxels,
                            s.bricksConstant, s.bricksEmpty);

@@ -94,7 +94,9 @@ void run(const RenderArgs& a) {
   BrickGrid grid = buildBrickGrid(field, scene.volume.storage);
   const BrickGridStats& st = grid.stats;
   auto environment = loadEnvironment(scene.path, scene.environment, warn);
-  if (std::max(st.maxValue[1], std::max(st.maxValue[2], st.maxValue[3])) <= 0.0f && !environment)
+  // An empty grid (a simulation's first frames) was warned about and renders
+  // black; a volume that has voxels but emits nothing is a scene mistake.
+  if (!field.bricks.empty() && std::max(st.maxValue[1], std::max(st.maxValue[2], st.maxValue[3])) <= 0.0f && !environment)
     throw InputError(scene.path.string() +
                      ": the scene has no emission (volume.emission absent or zero) and no environment: it renders black");
 

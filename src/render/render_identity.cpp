@@ -91,6 +91,7 @@ RenderIdentity renderIdentity(const RenderSettings& rs, const VolumeSpec& v, con
   add("volume.filter", filterName(rs.filter));
   add("volume.storage", storageName(grid.storage));
   add("volume.transform", value(v.worldFromVdbWorld));
+  add("volume.level_set", v.levelSet == LevelSetMode::Fog ? "fog" : "refuse");
   const EmissionSpec& e = v.emission;
   add("volume.emission.mode", emissionModeName(e.mode));
   if (e.mode != EmissionMode::None) {

@@ -1,10 +1,10 @@
 // The identity of a render: every value its samples depend on, named as in the
 // scene file, derived in this one place from the parsed settings and the
-// loaded data (content hashes of the brick grid and the environment map) plus
-// the film format's version and the build's shader code. A resumed render must match it exactly (a film
-// that mixed two scenes would be a silent error), and the EXR metadata is
-// written from it. What does not change samples (spp, time, kernel variant,
-// wave size, output path) is not part of it.
+// loaded data (content hashes of the brick grid and the environment map), plus
+// the film format's version and the build's shader code. A resumed render must
+// match it exactly (a film that mixed two renders would be a silent error),
+// and the EXR metadata is written from it. What does not change samples (spp,
+// time, kernel variant, wave size, output path) is not part of it.
 #pragma once
 #include <cstdint>
 #include <string>

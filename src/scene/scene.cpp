@@ -202,6 +202,9 @@ const char* storageName(uint32_t s) {
 //                            docs/design.md, "Emission conventions", says which tool does which
 // volume.filter   string     "trilinear" (default) | "nearest"
 // volume.storage  string     "float" (default) | "u16" | "u8": per-brick quantisation of voxel values
+// volume.level_set string    what a level-set grid (signed distance, as Houdini's and Blender's SDFs) becomes:
+//                            "refuse" (default: an error) | "fog" (OpenVDB sdfToFogVolume: 1 inside, 0 outside,
+//                            a linear ramp across the inner narrow band)
 // volume.transform object    {"scale" number|[3] > 0, "rotate_deg" [3] (x, then y, then z), "translate" [3]},
 //                            applied after the VDB's own index-to-world transform
 // environment     object     light seen by rays that leave the volume; exactly one of:
@@ -321,6 +324,10 @@ Scene loadScene(const std::filesystem::path& path) {
     }
     vol.filter = v.enumeration("filter", vol.filter, parseFilter);
     vol.storage = v.enumeration("storage", vol.storage, parseStorage);
+    const std::string levelSet = v.string("level_set", "refuse");
+    if (levelSet == "refuse") vol.levelSet = LevelSetMode::Refuse;
+    else if (levelSet == "fog") vol.levelSet = LevelSetMode::Fog;
+    else v.fail(fmt::format("volume.level_set = \"{}\", must be one of refuse, fog", levelSet));
     if (v.has("transform")) {
       Reader t = v.object("transform");
       glm::vec3 s = t.vec3("scale", glm::vec3(1), 1e-9, 1e9);

@@ -58,6 +58,13 @@ struct EmissionSpec {
 // effect bits, the CLI's checks and `info` derive from it; shaders from the bits).
 inline bool albedoScatters(const glm::vec3& albedo) { return albedo.x > 0.0f || albedo.y > 0.0f || albedo.z > 0.0f; }
 
+// What a level-set grid (GridClass level set: signed distance, negative inside)
+// named as a density or emission grid becomes.
+enum class LevelSetMode {
+  Refuse,  // an error naming the grid and volume.level_set (default: a distance is not a density)
+  Fog,     // OpenVDB's sdfToFogVolume: 1 inside, 0 outside, a ramp over the inner narrow band
+};
+
 struct VolumeSpec {
   std::filesystem::path file;       // absolute (resolved against the scene file's folder)
   std::filesystem::path sceneFile;  // the scene that names it: loading errors start with it
@@ -68,6 +75,7 @@ struct VolumeSpec {
   EmissionSpec emission;
   uint32_t filter = EMBER_FILTER_TRILINEAR;
   uint32_t storage = EMBER_STORAGE_FLOAT;
+  LevelSetMode levelSet = LevelSetMode::Refuse;
   glm::mat4 worldFromVdbWorld{1.0f};  // optional scene transform after the VDB's own
   bool scatters() const { return albedoScatters(albedo); }
 };

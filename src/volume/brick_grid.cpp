@@ -137,12 +137,17 @@ BrickGrid buildBrickGrid(const VolumeField& field, uint32_t storage, float major
   g.originVoxel = tableMin * 8;
   g.info.bounds_min = glm::vec3(-0.5f);
   g.info.bounds_max = glm::vec3(dims * 8) - 0.5f;
-  glm::mat4 localFromIndex(1.0f);
-  localFromIndex[3] = glm::vec4(-glm::vec3(g.originVoxel), 1.0f);
-  g.info.index_from_world = localFromIndex * glm::inverse(field.worldFromIndex);
-  glm::vec3 axisLen(glm::length(glm::vec3(field.worldFromIndex[0])), glm::length(glm::vec3(field.worldFromIndex[1])),
-                    glm::length(glm::vec3(field.worldFromIndex[2])));
-  g.info.voxel_world_length = std::min(axisLen.x, std::min(axisLen.y, axisLen.z));
+  // Composed in double, then rounded once: the local index space starts at the
+  // table's corner, so its coordinates stay small however far the VDB index
+  // space puts the volume (float composition shifted it by a brick at 4e7).
+  glm::dmat4 localFromIndex(1.0);
+  localFromIndex[3] = glm::dvec4(-glm::dvec3(g.originVoxel), 1.0);
+  const glm::dmat4 indexFromWorld = localFromIndex * glm::inverse(field.worldFromIndex);
+  g.info.index_from_world = glm::mat4(indexFromWorld);
+  g.info.world_from_index = glm::mat4(glm::inverse(indexFromWorld));
+  glm::dvec3 axisLen(glm::length(glm::dvec3(field.worldFromIndex[0])), glm::length(glm::dvec3(field.worldFromIndex[1])),
+                     glm::length(glm::dvec3(field.worldFromIndex[2])));
+  g.info.voxel_world_length = float(std::min(axisLen.x, std::min(axisLen.y, axisLen.z)));
 
   g.headers.assign(count, gpu::BrickHeader{EMBER_BRICK_NO_VOXELS, 0.0f, 0.0f, 0.0f, glm::vec4(0.0f), glm::vec4(0.0f), glm::uvec2(0u)});
   auto idx = [&](glm::ivec3 t) { return size_t(t.x) + size_t(dims.x) * (size_t(t.y) + size_t(dims.y) * size_t(t.z)); };
@@ -233,7 +238,6 @@ BrickGrid buildBrickGrid(const VolumeField& field, uint32_t storage, float major
 
   // Emission distribution over the brick table: p_V per brick is the
   // probability the alias table realises, per world volume.
-  g.info.world_from_index = glm::inverse(g.info.index_from_world);
   g.brickWorldVolume = 512.0f * std::fabs(glm::determinant(glm::mat3(g.info.world_from_index)));
   std::vector<AliasEntry> entries;
   for (size_t i = 0; i < count; ++i)

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 #include <openvdb/openvdb.h>
 #include <openvdb/tools/Count.h>
+#include <openvdb/tools/LevelSetUtil.h>
 
 #include <sys/resource.h>
 
@@ -78,12 +79,12 @@ openvdb::io::File openFile(const std::filesystem::path& file) {
   return f;
 }
 
-glm::mat4 toGlm(const openvdb::Mat4d& m) {
+glm::dmat4 toGlm(const openvdb::Mat4d& m) {
   // OpenVDB multiplies row vectors (v' = v M); glm column vectors (v' = G v): G = M^T,
-  // which in glm's column-major indexing is G[i][j] = M(i, j).
-  glm::mat4 g;
+  // which in glm's column-major indexing is G[i][j] = M(i, j). Kept in double.
+  glm::dmat4 g;
   for (int i = 0; i < 4; ++i)
-    for (int j = 0; j < 4; ++j) g[i][j] = float(m(i, j));
+    for (int j = 0; j < 4; ++j) g[i][j] = m(i, j);
   return g;
 }
 
@@ -92,12 +93,27 @@ struct Channel {
   std::string name;
 };
 
-Channel readFloatGrid(openvdb::io::File& f, const std::filesystem::path& file, const std::string& name,
-                      const std::string& field) {
+// Reads grid `requested` (for scene key `field`) as a float grid: double grids are
+// converted (said through `warn`), level sets refused or turned into fog as the
+// scene's volume.level_set says.
+Channel readFloatGrid(openvdb::io::File& f, const std::filesystem::path& file, const std::string& requested,
+                      const std::string& field, LevelSetMode levelSet, const std::function<void(const std::string&)>& warn) {
   std::vector<std::string> names;
   for (auto it = f.beginName(); it != f.endName(); ++it) names.push_back(it.gridName());
   bool found = false;
-  for (auto& n : names) found = found || n == name;
+  for (auto& n : names) found = found || n == requested;
+  std::string name = requested;
+  if (!found) {
+    // Several grids share the name: OpenVDB calls them name[0], name[1], ...; take the first and say so.
+    size_t count = 0;
+    for (auto& n : names) count += n.rfind(requested + "[", 0) == 0 && n.back() == ']';
+    for (auto& n : names) found = found || n == requested + "[0]";
+    if (found) {
+      name = requested + "[0]";
+      warn(fmt::format("{}: {} grids are named \"{}\"; using the first, \"{}\" ({} = \"{}[1]\" picks the next)",
+                       file.string(), count, requested, name, field, requested));
+    }
+  }
   if (!found) {
     std::string list;
     for (auto& n : names) list += (list.empty() ? "\"" : ", \"") + n + "\"";
@@ -112,9 +128,28 @@ Channel readFloatGrid(openvdb::io::File& f, const std::filesystem::path& file, c
     throw InputError(fmt::format("{}: grid \"{}\" cannot be read ({})", file.string(), name, readFailure(e)));
   }
   auto grid = openvdb::gridPtrCast<openvdb::FloatGrid>(base);
+  if (auto dbl = openvdb::gridPtrCast<openvdb::DoubleGrid>(base)) {
+    // Houdini writes double grids when asked to; ember's bricks hold float anyway.
+    grid = openvdb::FloatGrid::create(std::make_shared<openvdb::FloatTree>(dbl->tree()));  // value-converting copy
+    grid->setTransform(dbl->transform().copy());
+    grid->setGridClass(dbl->getGridClass());
+    grid->setName(dbl->getName());
+    warn(fmt::format("{}: grid \"{}\" holds double values: converted to float", file.string(), name));
+  }
   if (!grid)
-    throw InputError(fmt::format("{}: grid \"{}\" ({}) has type {}, must be a float grid", file.string(), name, field,
-                                 base->valueType()));
+    throw InputError(fmt::format("{}: grid \"{}\" ({}) has type {}, must be a float (or double) grid", file.string(), name,
+                                 field, base->valueType()));
+  if (grid->getGridClass() == openvdb::GRID_LEVEL_SET) {
+    if (levelSet != LevelSetMode::Fog)
+      throw InputError(fmt::format("{}: grid \"{}\" ({}) is a level set (signed distance, negative inside), not a density; "
+                                   "set volume.level_set to \"fog\" to render its inside as density 1",
+                                   file.string(), name, field));
+    const float halfWidth = float(grid->background() / grid->voxelSize()[0]);
+    openvdb::tools::sdfToFogVolume(*grid);
+    warn(fmt::format("{}: level set \"{}\" converted to fog (volume.level_set \"fog\"): 1 inside, 0 outside, "
+                     "a ramp over the inner {:.3g} voxels of its narrow band",
+                     file.string(), name, halfWidth));
+  }
   if (!grid->transform().isLinear())
     throw InputError(fmt::format("{}: grid \"{}\" has a non-linear (frustum) transform, which ember does not support",
                                  file.string(), name));
@@ -148,14 +183,23 @@ std::vector<GridSummary> listVdbGrids(const std::filesystem::path& file) {
   } catch (const std::exception& e) {
     throw InputError(fmt::format("{}: grids cannot be read ({})", file.string(), readFailure(e)));
   }
-  for (auto& g : *grids) {
+  // The names a scene must use: OpenVDB tells duplicates apart as "name[1]", ...
+  std::vector<std::string> names;
+  for (auto it = f.beginName(); it != f.endName(); ++it) names.push_back(it.gridName());
+  for (size_t i = 0; i < grids->size(); ++i) {
+    const auto& g = (*grids)[i];
     GridSummary s;
-    s.name = g->getName();
+    s.name = names.size() == grids->size() ? names[i] : g->getName();
     s.type = g->valueType();
+    s.gridClass = openvdb::GridBase::gridClassToString(g->getGridClass());
     auto bb = g->evalActiveVoxelBoundingBox();
-    s.voxelMin = {bb.min().x(), bb.min().y(), bb.min().z()};
-    s.voxelMax = {bb.max().x(), bb.max().y(), bb.max().z()};
+    s.empty = bb.empty();
+    if (!s.empty) {
+      s.voxelMin = {bb.min().x(), bb.min().y(), bb.min().z()};
+      s.voxelMax = {bb.max().x(), bb.max().y(), bb.max().z()};
+    }
     s.activeVoxels = g->activeVoxelCount();
+    s.voxelSize = g->voxelSize()[0];
     if (auto fg = openvdb::gridPtrCast<openvdb::FloatGrid>(g)) s.leafNodes = fg->tree().leafCount();
     out.push_back(s);
   }
@@ -185,25 +229,29 @@ static VolumeField loadVolumeFieldOf(const VolumeSpec& spec, const std::function
   for (auto it = f.beginName(); it != f.endName(); ++it) field.gridNames.push_back(it.gridName());
   field.fileBytes = std::filesystem::file_size(file);
 
-  Channel density = readFloatGrid(f, file, spec.densityGrid, "volume.density_grid");
+  Channel density = readFloatGrid(f, file, spec.densityGrid, "volume.density_grid", spec.levelSet, warn);
   Channel emission;
   const EmissionSpec& em = spec.emission;
   if (em.mode != EmissionMode::None)
     emission = readFloatGrid(f, file, em.grid,
-                             em.mode == EmissionMode::Grid ? "volume.emission.grid" : "volume.emission.temperature_grid");
+                             em.mode == EmissionMode::Grid ? "volume.emission.grid" : "volume.emission.temperature_grid",
+                             spec.levelSet, warn);
   if (emission.grid && !(emission.grid->transform() == density.grid->transform()))
     throw InputError(fmt::format("{}: grids \"{}\" and \"{}\" have different transforms (resampling is not supported)",
                                  file.string(), density.name, emission.name));
 
-  field.worldFromIndex = spec.worldFromVdbWorld *
+  field.worldFromIndex = glm::dmat4(spec.worldFromVdbWorld) *
                          toGlm(density.grid->transform().baseMap()->getAffineMap()->getMat4());
 
   // Union of the brick topologies of both grids: every leaf and every non-zero tile.
   openvdb::CoordBBox bbox = density.grid->evalActiveVoxelBoundingBox();
   if (emission.grid) bbox.expand(emission.grid->evalActiveVoxelBoundingBox());
-  if (bbox.empty())
-    throw InputError(fmt::format("{}: grid \"{}\" has no active voxels (an empty volume renders black)", file.string(),
-                                 density.name));
+  if (bbox.empty()) {
+    // The first frames of a simulation are empty: render them black rather than stop a sequence.
+    warn(fmt::format("{}: grid \"{}\" has no active voxels: the volume is empty and renders black (or the environment)",
+                     file.string(), density.name));
+    return field;
+  }
   field.voxelMin = {bbox.min().x(), bbox.min().y(), bbox.min().z()};
   field.voxelMax = {bbox.max().x(), bbox.max().y(), bbox.max().z()};
 

@@ -12,7 +12,10 @@
 namespace ember {
 
 struct GridSummary {
-  std::string name, type;
+  std::string name;       // as a scene names it (duplicates: "density[1]")
+  std::string type, gridClass;  // value type; "fog volume", "level set", ...
+  bool empty = true;      // no active voxels (the bounds below are then meaningless)
+  double voxelSize = 0;   // world length of a voxel along x
   glm::ivec3 voxelMin{0}, voxelMax{-1};
   uint64_t activeVoxels = 0, leafNodes = 0;
 };

@@ -5,7 +5,7 @@ namespace ember {
 VolumeField makeVolumeField(glm::ivec3 dims, const std::function<glm::vec4(glm::ivec3)>& value,
                             const glm::mat4& worldFromIndex) {
   VolumeField f;
-  f.worldFromIndex = worldFromIndex;
+  f.worldFromIndex = glm::dmat4(worldFromIndex);
   f.voxelMin = glm::ivec3(0);
   f.voxelMax = dims - 1;
   glm::ivec3 nb = (dims + 7) / 8;

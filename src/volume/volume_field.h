@@ -30,7 +30,9 @@ struct IVec3Less {
 struct VolumeField {
   // Bricks not listed are zero. Key: brick coordinate = floor(VDB index / 8).
   std::map<glm::ivec3, SourceBrick, IVec3Less> bricks;
-  glm::mat4 worldFromIndex{1.0f};   // VDB index space (voxel centres at integers) to scene world
+  // VDB index space (voxel centres at integers) to scene world, in double: index
+  // coordinates of 4e7 (a volume far from the VDB origin) lose whole voxels in float.
+  glm::dmat4 worldFromIndex{1.0};
   // Source facts for `ember info`.
   glm::ivec3 voxelMin{0}, voxelMax{-1};  // active voxel bounding box, inclusive
   std::vector<std::string> gridNames;    // every grid in the file

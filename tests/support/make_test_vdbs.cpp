@@ -1,7 +1,12 @@
 // Writes VDB files with defects for the bad-input tests: nan.vdb (one NaN
 // density voxel), negative.vdb (small negative densities), vec.vdb (a vector
-// grid named "density").
+// grid named "density"); and VDBs as simulation tools write them
+// (tests/cli/vdb_inputs_test.cpp): levelset.vdb (a level-set sphere named
+// density), double.vdb (box.vdb's grids in double), empty.vdb (a first frame:
+// no active voxels), far.vdb (the box at index 4e7, moved back to the origin
+// by its transform), duplicate.vdb (two grids named density).
 #include <openvdb/openvdb.h>
+#include <openvdb/tools/LevelSetSphere.h>
 
 #include <cmath>
 #include <iostream>
@@ -36,6 +41,55 @@ int main(int argc, char** argv) {
     g->tree().setValue(openvdb::Coord(1, 1, 1), -0.01f);
     g->tree().setValue(openvdb::Coord(2, 1, 1), -0.25f);
     openvdb::io::File(dir + "/negative.vdb").write({g, e});
+  }
+  {
+    auto ls = openvdb::tools::createLevelSetSphere<openvdb::FloatGrid>(0.3f, openvdb::Vec3f(0.5f), 1.0f / 32);
+    ls->setName("density");
+    auto e = openvdb::FloatGrid::create(0.0f);
+    e->setName("emission");
+    e->setTransform(ls->transform().copy());
+    e->tree().denseFill(openvdb::CoordBBox(openvdb::Coord(0), openvdb::Coord(31)), 1.0f, true);
+    openvdb::io::File(dir + "/levelset.vdb").write({ls, e});
+  }
+  {
+    auto d = openvdb::DoubleGrid::create(0.0);
+    d->setName("density");
+    d->setTransform(openvdb::math::Transform::createLinearTransform(1.0 / 16));
+    d->tree().denseFill(openvdb::CoordBBox(openvdb::Coord(0), openvdb::Coord(15)), 0.75, true);
+    auto e = openvdb::DoubleGrid::create(0.0);
+    e->setName("emission");
+    e->setTransform(d->transform().copy());
+    e->tree().denseFill(openvdb::CoordBBox(openvdb::Coord(0), openvdb::Coord(15)), 1.0, true);
+    openvdb::io::File(dir + "/double.vdb").write({d, e});
+    auto [g, fe] = box(0.75f);
+    openvdb::io::File(dir + "/box-075.vdb").write({g, fe});  // the same in float
+  }
+  {
+    auto g = openvdb::FloatGrid::create(0.0f);
+    g->setName("density");
+    auto e = openvdb::FloatGrid::create(0.0f);
+    e->setName("emission");
+    openvdb::io::File(dir + "/empty.vdb").write({g, e});
+  }
+  {
+    // Index 4e7 is a multiple of 8: the same bricks as box-075.vdb, far away in index space.
+    const int far = 40000000;
+    auto tf = openvdb::math::Transform::createLinearTransform(1.0 / 16);
+    tf->postTranslate(openvdb::Vec3d(-far / 16.0));
+    auto [g, e] = box(0.75f);
+    auto fg = openvdb::FloatGrid::create(0.0f), fe = openvdb::FloatGrid::create(0.0f);
+    fg->setName("density");
+    fe->setName("emission");
+    fg->setTransform(tf);
+    fe->setTransform(tf->copy());
+    fg->tree().denseFill(openvdb::CoordBBox(openvdb::Coord(far), openvdb::Coord(far + 15)), 0.75f, true);
+    fe->tree().denseFill(openvdb::CoordBBox(openvdb::Coord(far), openvdb::Coord(far + 15)), 1.0f, true);
+    openvdb::io::File(dir + "/far.vdb").write({fg, fe});
+  }
+  {
+    auto [g, e] = box(1.0f);
+    auto [g2, e2] = box(0.5f);
+    openvdb::io::File(dir + "/duplicate.vdb").write({g, e, g2});
   }
   {
     auto v = openvdb::Vec3SGrid::create();

@@ -1,0 +1,148 @@
+// VDB files as simulation tools write them (issue 13): level sets, double
+// grids, empty first frames, volumes far from the index origin, duplicate grid
+// names. Written by tests/support/make_test_vdbs.cpp.
+#include <gtest/gtest.h>
+
+#include <fmt/format.h>
+
+#include <cstring>
+#include <filesystem>
+
+#include "io/exr.h"
+#include "support/cli_runner.h"
+#include "volume/brick_grid.h"
+#include "volume/vdb_loader.h"
+
+using namespace ember;
+using namespace ember::test;
+namespace fs = std::filesystem;
+
+namespace {
+
+const fs::path kScenes = EMBER_TEST_SCENES;
+
+VolumeSpec spec(const std::string& file, LevelSetMode levelSet = LevelSetMode::Refuse) {
+  VolumeSpec s;
+  s.file = kScenes / file;
+  s.emission.mode = EmissionMode::Grid;
+  s.emission.grid = "emission";
+  s.levelSet = levelSet;
+  return s;
+}
+
+struct Loaded {
+  VolumeField field;
+  std::vector<std::string> warnings;
+};
+
+Loaded load(const VolumeSpec& s) {
+  Loaded l;
+  l.field = loadVolumeField(s, [&](const std::string& w) { l.warnings.push_back(w); });
+  return l;
+}
+
+bool mentions(const std::vector<std::string>& lines, const std::string& text) {
+  for (auto& l : lines)
+    if (l.find(text) != std::string::npos) return true;
+  return false;
+}
+
+std::string sceneJson(const std::string& vdb, const std::string& volumeExtra = "") {
+  return fmt::format(R"({{"camera": {{"position": [0.5, 0.5, 3.0], "look_at": [0.5, 0.5, 0.5]}},
+    "film": {{"width": 16, "height": 16}},
+    "volume": {{"file": "{}", "emission": {{"grid": "emission"}}{}}}}})",
+                     (kScenes / vdb).string(), volumeExtra);
+}
+
+}  // namespace
+
+// A level set is not a density: refused by default (bad_input_test), and with
+// volume.level_set "fog" it becomes OpenVDB's fog volume: 1 inside the
+// surface, 0 outside, so the sphere's centre is dense and the box's corners empty.
+TEST(VdbInputs, LevelSetBecomesFogWhenAsked) {
+  EXPECT_THROW(load(spec("levelset.vdb")), InputError);
+  Loaded l = load(spec("levelset.vdb", LevelSetMode::Fog));
+  EXPECT_TRUE(mentions(l.warnings, "converted to fog")) << (l.warnings.empty() ? "" : l.warnings[0]);
+  BrickGrid g = buildBrickGrid(l.field, EMBER_STORAGE_FLOAT);
+  // Voxel size 1/32, centre (0.5, 0.5, 0.5) = index 16; radius 0.3 = 9.6 voxels.
+  auto sigmaAt = [&](glm::ivec3 vdbIndex) { return g.voxel(vdbIndex - g.originVoxel).x; };
+  EXPECT_FLOAT_EQ(sigmaAt(glm::ivec3(16)), 1.0f) << "the inside is density 1";
+  EXPECT_FLOAT_EQ(sigmaAt(glm::ivec3(16 + 5, 16, 16)), 1.0f) << "deeper than the 3-voxel band: 1";
+  // 2.6 voxels inside the surface, in the inner band of 3 voxels: the ramp reads 2.6 / 3.
+  EXPECT_NEAR(sigmaAt(glm::ivec3(16 + 7, 16, 16)), 2.6f / 3.0f, 1e-3f);
+  EXPECT_EQ(sigmaAt(glm::ivec3(16 + 11, 16, 16)), 0.0f) << "outside the surface is empty";
+  EXPECT_EQ(sigmaAt(glm::ivec3(16 + 8, 16 + 8, 16 + 8)), 0.0f) << "a corner of the bounds is empty (no haze)";
+}
+
+// Double grids are converted to float and say so; the volume equals the float file's.
+TEST(VdbInputs, DoubleGridsLoadAsFloat) {
+  Loaded d = load(spec("double.vdb")), f = load(spec("box-075.vdb"));
+  EXPECT_TRUE(mentions(d.warnings, "double values: converted to float"));
+  BrickGrid gd = buildBrickGrid(d.field, EMBER_STORAGE_FLOAT), gf = buildBrickGrid(f.field, EMBER_STORAGE_FLOAT);
+  ASSERT_EQ(gd.voxels.size(), gf.voxels.size());
+  EXPECT_EQ(std::memcmp(gd.voxels.data(), gf.voxels.data(), gd.voxels.size() * 4), 0);
+}
+
+// Index coordinates of 4e7 (past float's 2^24): composed in double, the volume
+// lands where box-075.vdb's does, to float rounding of small numbers.
+TEST(VdbInputs, FarIndexCoordinatesDoNotShiftTheVolume) {
+  BrickGrid far = buildBrickGrid(load(spec("far.vdb")).field, EMBER_STORAGE_FLOAT);
+  BrickGrid near = buildBrickGrid(load(spec("box-075.vdb")).field, EMBER_STORAGE_FLOAT);
+  EXPECT_EQ(far.originVoxel - near.originVoxel, glm::ivec3(40000000));
+  for (const glm::vec3 world : {glm::vec3(0.0f), glm::vec3(0.5f), glm::vec3(1.0f, 0.25f, 0.75f)}) {
+    glm::vec3 a = glm::vec3(far.info.index_from_world * glm::vec4(world, 1.0f));
+    glm::vec3 b = glm::vec3(near.info.index_from_world * glm::vec4(world, 1.0f));
+    EXPECT_NEAR(glm::length(a - b), 0.0f, 1e-4f) << "local index of world (" << world.x << ", " << world.y << ", " << world.z << ")";
+  }
+  ASSERT_EQ(far.voxels.size(), near.voxels.size());
+  EXPECT_EQ(std::memcmp(far.voxels.data(), near.voxels.data(), far.voxels.size() * 4), 0);
+  // The rendered images agree too.
+  fs::path dir = freshWorkDir("ember_vdb_inputs", "far");
+  writeText(dir / "far.json", sceneJson("far.vdb"));
+  writeText(dir / "near.json", sceneJson("box-075.vdb"));
+  ASSERT_EQ(runEmber("render far.json -o far.exr --spp 4 --quiet --no-preview", dir).exitCode, 0);
+  ASSERT_EQ(runEmber("render near.json -o near.exr --spp 4 --quiet --no-preview", dir).exitCode, 0);
+  Image a = readExr(dir / "far.exr"), b = readExr(dir / "near.exr");
+  ASSERT_EQ(a.rgb.size(), b.rgb.size());
+  double maxDiff = 0, mean = 0;
+  for (size_t i = 0; i < a.rgb.size(); ++i) {
+    maxDiff = std::max(maxDiff, double(glm::length(a.rgb[i] - b.rgb[i])));
+    mean += b.rgb[i].x / double(a.rgb.size());
+  }
+  EXPECT_GT(mean, 0.0);
+  EXPECT_LT(maxDiff, 1e-4 * std::max(1.0, mean));
+}
+
+// The first frames of a simulation are empty: the render is black with a
+// warning and exit 0, and info says "empty" instead of bounds.
+TEST(VdbInputs, EmptyGridRendersBlackWithAWarning) {
+  fs::path dir = freshWorkDir("ember_vdb_inputs", "empty");
+  writeText(dir / "s.json", sceneJson("empty.vdb"));
+  CliResult r = runEmber("render s.json -o e.exr --spp 2 --quiet --no-preview", dir);
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_NE(r.err.find("no active voxels"), std::string::npos) << r.err;
+  Image img = readExr(dir / "e.exr");
+  for (auto& p : img.rgb) ASSERT_EQ(p, glm::vec3(0.0f));
+  CliResult info = runEmber("info s.json", dir);
+  EXPECT_EQ(info.exitCode, 0) << info.err;
+  EXPECT_NE(info.out.find("empty"), std::string::npos) << info.out;
+  EXPECT_EQ(info.out.find("2147483647"), std::string::npos) << info.out;
+}
+
+// Two grids named density: info prints the names the scene can use, "density"
+// takes the first with a warning, "density[1]" the second.
+TEST(VdbInputs, InfoNamesDuplicateGridsAsTheSceneMustUseThem) {
+  fs::path dir = freshWorkDir("ember_vdb_inputs", "duplicate");
+  writeText(dir / "s.json", sceneJson("duplicate.vdb"));
+  CliResult info = runEmber("info s.json", dir);
+  ASSERT_EQ(info.exitCode, 0) << info.err;
+  EXPECT_NE(info.out.find("grid \"density[0]\""), std::string::npos) << info.out;
+  EXPECT_NE(info.out.find("grid \"density[1]\""), std::string::npos) << info.out;
+  CliResult first = runEmber("render s.json -o d.exr --spp 1 --quiet --no-preview", dir);
+  EXPECT_EQ(first.exitCode, 0) << first.err;
+  EXPECT_NE(first.err.find("2 grids are named \"density\"; using the first"), std::string::npos) << first.err;
+  writeText(dir / "second.json", sceneJson("duplicate.vdb", R"(, "density_grid": "density[1]")"));
+  CliResult second = runEmber("render second.json -o d.exr --spp 1 --quiet --no-preview", dir);
+  EXPECT_EQ(second.exitCode, 0) << second.err;
+  EXPECT_EQ(second.err.find("warning"), std::string::npos) << second.err;
+}
