@@ -47,8 +47,13 @@ void run(const InfoArgs& a) {
   for (auto& g : listVdbGrids(scene.volume.file)) {
     const std::string bounds = g.empty ? "empty" : fmt::format("bbox [{} {} {}]..[{} {} {}]", g.voxelMin.x, g.voxelMin.y,
                                                                g.voxelMin.z, g.voxelMax.x, g.voxelMax.y, g.voxelMax.z);
-    std::cout << fmt::format("  grid \"{}\" ({}, {}, voxel {:.4g}): {} active voxels, {} leaves, {}\n", g.name, g.type,
-                             g.gridClass, g.voxelSize, g.activeVoxels, g.leafNodes, bounds);
+    const char* use = g.name == field.densityGrid ? "used as volume.density_grid"
+                      : g.name == field.emissionGrid
+                          ? (scene.volume.emission.mode == EmissionMode::Grid ? "used as volume.emission.grid"
+                                                                              : "used as volume.emission.temperature_grid")
+                          : "ignored";
+    std::cout << fmt::format("  grid \"{}\" ({}, {}, voxel {:.4g}): {} active voxels, {} leaves, {}; {}\n", g.name, g.type,
+                             g.gridClass, g.voxelSize, g.activeVoxels, g.leafNodes, bounds, use);
   }
   std::cout << fmt::format("bricks: {} in the table ({}x{}x{}), {} with voxels, {} constant, {} empty\n", s.bricksTotal,
                            grid.info.brick_dims.x, grid.info.brick_dims.y, grid.info.brick_dims.z, s.bricksWithVoxels,

@@ -96,9 +96,12 @@ void run(const RenderArgs& a) {
   auto environment = loadEnvironment(scene.path, scene.environment, warn);
   // An empty grid (a simulation's first frames) was warned about and renders
   // black; a volume that has voxels but emits nothing is a scene mistake.
-  if (!field.bricks.empty() && std::max(st.maxValue[1], std::max(st.maxValue[2], st.maxValue[3])) <= 0.0f && !environment)
-    throw InputError(scene.path.string() +
-                     ": the scene has no emission (volume.emission absent or zero) and no environment: it renders black");
+  const bool emits = std::max(st.maxValue[1], std::max(st.maxValue[2], st.maxValue[3])) > 0.0f;
+  const std::string whyDark = emits ? "" : explainNoEmission(scene.volume, field);
+  if (!field.bricks.empty() && !emits && !environment)
+    throw InputError(scene.path.string() + ": the scene has no emission (volume.emission absent or zero) and no environment: it "
+                     "renders black" + (whyDark.empty() ? "" : "; " + whyDark));
+  if (!whyDark.empty()) warn(scene.path.string() + ": nothing emits: " + whyDark);
 
   vkx::ContextOptions co;
   co.device = a.device;

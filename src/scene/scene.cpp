@@ -199,7 +199,10 @@ const char* storageName(uint32_t s) {
 //                            luminance `scale` per unit length;
 //                            both with "weighting" "none" (default: k_e = Le, Cycles' Principled Volume) |
 //                            "absorption" (k_e = sigma_a Le with sigma_a = sigma_t (1 - albedo), pbrt-v4's media):
-//                            docs/design.md, "Emission conventions", says which tool does which
+//                            docs/design.md, "Emission conventions", says which tool does which;
+//                            "convention": "ember" (default) | "blender" (temperature_scale 1000: Cycles multiplies
+//                            its Temperature, 1000 K, by the grid, whose values run about 0..2) | "pbrt"
+//                            (offset_then_scale, temperature_cutoff 100, weighting absorption) sets those defaults
 // volume.filter   string     "trilinear" (default) | "nearest"
 // volume.storage  string     "float" (default) | "u16" | "u8": per-brick quantisation of voxel values
 // volume.level_set string    what a level-set grid (signed distance, as Houdini's and Blender's SDFs) becomes:
@@ -298,7 +301,21 @@ Scene loadScene(const std::filesystem::path& path) {
       bool grid = e.has("grid"), temp = e.has("temperature_grid");
       if (grid == temp) e.fail("volume.emission needs exactly one of grid, temperature_grid");
       em.scale = float(e.number("scale", em.scale, 0.0, 1e30));
-      std::string weighting = e.string("weighting", "none");
+      // A tool's conventions by name: the defaults of the keys below (explicit keys still win).
+      const std::string convention = e.string("convention", "ember");
+      std::string weightingDefault = "none", mappingDefault = "scale_then_offset";
+      if (convention == "blender") {
+        // Cycles' Principled Volume: T = Temperature (1000 K by default) x the temperature attribute.
+        em.temperatureScale = 1000.0f;
+      } else if (convention == "pbrt") {
+        // pbrt-v4's nanovdb medium: (grid - temperatureoffset) * temperaturescale, nothing below 100 K, Le scaled by sigma_a.
+        mappingDefault = "offset_then_scale";
+        em.temperatureCutoff = 100.0f;
+        weightingDefault = "absorption";
+      } else if (convention != "ember") {
+        e.fail(fmt::format("volume.emission.convention = \"{}\", must be one of ember, blender, pbrt", convention));
+      }
+      std::string weighting = e.string("weighting", weightingDefault);
       if (weighting == "none") em.weighting = EmissionWeighting::None;
       else if (weighting == "absorption") em.weighting = EmissionWeighting::Absorption;
       else e.fail(fmt::format("volume.emission.weighting = \"{}\", must be one of none, absorption", weighting));
@@ -313,7 +330,7 @@ Scene loadScene(const std::filesystem::path& path) {
         em.temperatureOffset = float(e.number("temperature_offset", em.temperatureOffset, -1e9, 1e9));
         em.referenceKelvin = float(e.number("reference_kelvin", em.referenceKelvin, 100.0, 1e6));
         em.temperatureCutoff = float(e.number("temperature_cutoff", em.temperatureCutoff, 0.0, 1e6));
-        std::string mapping = e.string("temperature_mapping", "scale_then_offset");
+        std::string mapping = e.string("temperature_mapping", mappingDefault);
         if (mapping == "scale_then_offset") em.temperatureMapping = TemperatureMapping::ScaleThenOffset;
         else if (mapping == "offset_then_scale") em.temperatureMapping = TemperatureMapping::OffsetThenScale;
         else

@@ -3,6 +3,8 @@
 #include <fmt/format.h>
 #include <openvdb/openvdb.h>
 #include <openvdb/tools/Count.h>
+#include <openvdb/tools/GridTransformer.h>
+#include <openvdb/tools/Interpolation.h>
 #include <openvdb/tools/LevelSetUtil.h>
 
 #include <sys/resource.h>
@@ -137,8 +139,8 @@ Channel readFloatGrid(openvdb::io::File& f, const std::filesystem::path& file, c
     warn(fmt::format("{}: grid \"{}\" holds double values: converted to float", file.string(), name));
   }
   if (!grid)
-    throw InputError(fmt::format("{}: grid \"{}\" ({}) has type {}, must be a float (or double) grid", file.string(), name,
-                                 field, base->valueType()));
+    throw InputError(fmt::format("{}: grid \"{}\" ({}) has type {}, must be a float grid (or double, converted)",
+                                 file.string(), name, field, base->valueType()));
   if (grid->getGridClass() == openvdb::GRID_LEVEL_SET) {
     if (levelSet != LevelSetMode::Fog)
       throw InputError(fmt::format("{}: grid \"{}\" ({}) is a level set (signed distance, negative inside), not a density; "
@@ -156,18 +158,48 @@ Channel readFloatGrid(openvdb::io::File& f, const std::filesystem::path& file, c
   return {grid, name};
 }
 
-// Values of one grid over the 512 voxels of brick `b` (x fastest), or a constant.
-bool fetchBrick(const openvdb::FloatGrid& grid, const openvdb::Coord& origin, std::vector<float>& out, float& constant) {
+// Whether two grids share one index space: their index-to-world matrices agree
+// to a millionth of a voxel, wherever in the world the grids lie (a relative
+// test; OpenVDB's == is absolute).
+bool sameIndexSpace(const openvdb::FloatGrid& a, const openvdb::FloatGrid& b) {
+  const openvdb::Mat4d ma = a.transform().baseMap()->getAffineMap()->getMat4();
+  const openvdb::Mat4d mb = b.transform().baseMap()->getAffineMap()->getMat4();
+  const double tolerance = 1e-6 * std::min(a.voxelSize()[0], std::min(a.voxelSize()[1], a.voxelSize()[2]));
+  for (int i = 0; i < 4; ++i)
+    for (int j = 0; j < 4; ++j)
+      if (std::abs(ma(i, j) - mb(i, j)) > tolerance) return false;
+  return true;
+}
+
+// Values of one grid over the 512 voxels of brick `b` (x fastest), or a
+// constant. Inactive voxels read as `background` inside the active bounds
+// `bounds` and 0 outside them, whatever the file stores there.
+bool fetchBrick(const openvdb::FloatGrid& grid, const openvdb::Coord& origin, const openvdb::CoordBBox& bounds,
+                float background, std::vector<float>& out, float& constant) {
   const auto* leaf = grid.tree().probeConstLeaf(origin);
+  const openvdb::CoordBBox brick(origin, origin.offsetBy(7));
+  const bool inside = bounds.isInside(brick);
   if (!leaf) {
-    constant = grid.tree().getValue(origin);  // tile or background: constant over the brick
-    return false;
+    // A tile or the background: constant over the brick where it lies inside the bounds.
+    const bool active = grid.tree().isValueOn(origin);
+    const float v = active ? grid.tree().getValue(origin) : background;
+    if (inside || v == 0.0f) {
+      constant = v;
+      return false;
+    }
   }
   out.resize(512);
   // OpenVDB leaf offset = x << 6 | y << 3 | z; bricks are x-fastest.
   for (int x = 0; x < 8; ++x)
     for (int y = 0; y < 8; ++y)
-      for (int z = 0; z < 8; ++z) out[size_t(x + 8 * (y + 8 * z))] = leaf->getValue(unsigned(x << 6 | y << 3 | z));
+      for (int z = 0; z < 8; ++z) {
+        const openvdb::Coord c = origin.offsetBy(x, y, z);
+        const unsigned o = unsigned(x << 6 | y << 3 | z);
+        const bool on = leaf ? leaf->isValueOn(o) : grid.tree().isValueOn(origin);
+        float v = on ? (leaf ? leaf->getValue(o) : grid.tree().getValue(origin)) : background;
+        if (!on && !bounds.isInside(c)) v = 0.0f;
+        out[size_t(x + 8 * (y + 8 * z))] = v;
+      }
   return true;
 }
 
@@ -217,6 +249,20 @@ VolumeField loadVolumeField(const VolumeSpec& spec, const std::function<void(con
   }
 }
 
+std::string explainNoEmission(const VolumeSpec& spec, const VolumeField& field) {
+  const EmissionSpec& em = spec.emission;
+  if (em.mode != EmissionMode::Blackbody || field.bricks.empty()) return "";
+  const float kelvin = temperatureKelvin(em, field.temperatureMax);
+  std::string s = fmt::format("temperature grid \"{}\" reaches at most {:.4g}, which maps to {:.4g} K (temperature_scale {:g}, "
+                              "temperature_offset {:g}{})",
+                              em.grid, field.temperatureMax, kelvin, em.temperatureScale, em.temperatureOffset,
+                              em.temperatureCutoff > 0 ? fmt::format(", temperature_cutoff {:g} K", em.temperatureCutoff) : "");
+  if (field.temperatureMax > 0.0f && field.temperatureMax < 50.0f)
+    s += "; a relative grid (Blender's fluid temperature runs about 0..2) needs volume.emission.convention \"blender\" "
+         "(kelvin = 1000 x grid) or a temperature_scale";
+  return s;
+}
+
 float temperatureKelvin(const EmissionSpec& em, float grid) {
   return em.temperatureMapping == TemperatureMapping::OffsetThenScale ? (grid - em.temperatureOffset) * em.temperatureScale
                                                                        : grid * em.temperatureScale + em.temperatureOffset;
@@ -236,16 +282,36 @@ static VolumeField loadVolumeFieldOf(const VolumeSpec& spec, const std::function
     emission = readFloatGrid(f, file, em.grid,
                              em.mode == EmissionMode::Grid ? "volume.emission.grid" : "volume.emission.temperature_grid",
                              spec.levelSet, warn);
-  if (emission.grid && !(emission.grid->transform() == density.grid->transform()))
-    throw InputError(fmt::format("{}: grids \"{}\" and \"{}\" have different transforms (resampling is not supported)",
-                                 file.string(), density.name, emission.name));
+  if (emission.grid && !sameIndexSpace(*emission.grid, *density.grid)) {
+    // Tools write temperature or emission at another resolution than density:
+    // resample it trilinearly onto the density grid's voxels (OpenVDB's resampleToMatch).
+    auto resampled = openvdb::FloatGrid::create(emission.grid->background());
+    resampled->setTransform(density.grid->transform().copy());
+    resampled->setGridClass(emission.grid->getGridClass());
+    openvdb::tools::resampleToMatch<openvdb::tools::BoxSampler>(*emission.grid, *resampled);
+    warn(fmt::format("{}: grid \"{}\" (voxel {:.4g}) resampled trilinearly onto grid \"{}\"'s voxels ({:.4g})",
+                     file.string(), emission.name, emission.grid->voxelSize()[0], density.name,
+                     density.grid->voxelSize()[0]));
+    emission.grid = resampled;
+  }
 
   field.worldFromIndex = glm::dmat4(spec.worldFromVdbWorld) *
                          toGlm(density.grid->transform().baseMap()->getAffineMap()->getMat4());
 
   // Union of the brick topologies of both grids: every leaf and every non-zero tile.
-  openvdb::CoordBBox bbox = density.grid->evalActiveVoxelBoundingBox();
-  if (emission.grid) bbox.expand(emission.grid->evalActiveVoxelBoundingBox());
+  field.densityGrid = density.name;
+  field.emissionGrid = emission.grid ? emission.name : "";
+  const openvdb::CoordBBox densityBounds = density.grid->evalActiveVoxelBoundingBox();
+  const openvdb::CoordBBox emissionBounds = emission.grid ? emission.grid->evalActiveVoxelBoundingBox() : openvdb::CoordBBox();
+  openvdb::CoordBBox bbox = densityBounds;
+  if (emission.grid) bbox.expand(emissionBounds);
+  // A background is the value of every inactive voxel; ember reads it inside
+  // the grid's active bounds only (outside them space is empty, not filled).
+  for (const Channel* c : {&density, &emission})
+    if (c->grid && c->grid->background() != 0.0f)
+      warn(fmt::format("{}: grid \"{}\" has background {:g}: its inactive voxels read as {:g} inside its active bounds "
+                       "and 0 outside them",
+                       file.string(), c->name, c->grid->background(), c->grid->background()));
   if (bbox.empty()) {
     // The first frames of a simulation are empty: render them black rather than stop a sequence.
     warn(fmt::format("{}: grid \"{}\" has no active voxels: the volume is empty and renders black (or the environment)",
@@ -262,8 +328,11 @@ static VolumeField loadVolumeFieldOf(const VolumeSpec& spec, const std::function
   if (em.mode == EmissionMode::Blackbody) {
     auto range = openvdb::tools::minMax(emission.grid->tree());
     float lo = range.min(), hi = range.max();
+    if (emission.grid->background() != 0.0f)  // inactive voxels inside the bounds read as it
+      lo = std::min(lo, emission.grid->background()), hi = std::max(hi, emission.grid->background());
     if (!std::isfinite(hi) || !std::isfinite(lo))
       throw InputError(fmt::format("{}: grid \"{}\" holds NaN or infinite values", file.string(), emission.name));
+    field.temperatureMax = hi;
     kelvinMax = std::max(0.0f, temperatureKelvin(em, hi));  // both mappings increase with the grid value
     if (kelvinMax > 1e6f)
       throw InputError(fmt::format("{}: grid \"{}\" reaches {} K (volume.emission.temperature_scale too large?)",
@@ -295,8 +364,10 @@ static VolumeField loadVolumeFieldOf(const VolumeSpec& spec, const std::function
       for (int bx = floor8(lo.x()); bx <= floor8(hi.x()); ++bx) {
         openvdb::Coord origin(bx * 8, by * 8, bz * 8);
         float dc = 0.0f, ec = 0.0f;
-        bool dLeaf = fetchBrick(*density.grid, origin, dv, dc);
-        bool eLeaf = emission.grid ? fetchBrick(*emission.grid, origin, ev, ec) : false;
+        bool dLeaf = fetchBrick(*density.grid, origin, densityBounds, density.grid->background(), dv, dc);
+        bool eLeaf = emission.grid
+                         ? fetchBrick(*emission.grid, origin, emissionBounds, emission.grid->background(), ev, ec)
+                         : false;
         auto densityAt = [&](size_t i) { return dLeaf ? dv[i] : dc; };
         auto emissionAt = [&](size_t i) { return eLeaf ? ev[i] : ec; };
         auto channels = [&](size_t i) {

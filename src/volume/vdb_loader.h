@@ -26,6 +26,11 @@ std::vector<GridSummary> listVdbGrids(const std::filesystem::path& file);
 // Kelvin of a temperature grid value under the scene's mapping (before the cutoff).
 float temperatureKelvin(const EmissionSpec& em, float grid);
 
+// Why a blackbody volume emits nothing ("" when it is not that): the grid's
+// largest value and the Kelvin it maps to, and the likely fix (a relative
+// grid, as Blender's, needs "convention": "blender" or a temperature_scale).
+std::string explainNoEmission(const VolumeSpec& spec, const VolumeField& field);
+
 // `warn` receives warnings (one line each, e.g. clamped negative densities).
 VolumeField loadVolumeField(const VolumeSpec& spec, const std::function<void(const std::string&)>& warn);
 

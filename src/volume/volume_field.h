@@ -36,6 +36,8 @@ struct VolumeField {
   // Source facts for `ember info`.
   glm::ivec3 voxelMin{0}, voxelMax{-1};  // active voxel bounding box, inclusive
   std::vector<std::string> gridNames;    // every grid in the file
+  std::string densityGrid, emissionGrid;  // the grids used, as the file names them ("" : none)
+  float temperatureMax = 0.0f;           // blackbody emission: the temperature grid's largest value (before mapping)
   uint64_t fileBytes = 0;
 };
 

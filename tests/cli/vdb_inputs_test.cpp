@@ -11,6 +11,7 @@
 #include "io/exr.h"
 #include "support/cli_runner.h"
 #include "volume/brick_grid.h"
+#include "scene/scene.h"
 #include "volume/vdb_loader.h"
 
 using namespace ember;
@@ -138,6 +139,8 @@ TEST(VdbInputs, InfoNamesDuplicateGridsAsTheSceneMustUseThem) {
   ASSERT_EQ(info.exitCode, 0) << info.err;
   EXPECT_NE(info.out.find("grid \"density[0]\""), std::string::npos) << info.out;
   EXPECT_NE(info.out.find("grid \"density[1]\""), std::string::npos) << info.out;
+  EXPECT_NE(info.out.find("leaves, bbox [0 0 0]..[15 15 15]; used as volume.density_grid"), std::string::npos) << info.out;
+  EXPECT_NE(info.out.find("ignored"), std::string::npos) << info.out;
   CliResult first = runEmber("render s.json -o d.exr --spp 1 --quiet --no-preview", dir);
   EXPECT_EQ(first.exitCode, 0) << first.err;
   EXPECT_NE(first.err.find("2 grids are named \"density\"; using the first"), std::string::npos) << first.err;
@@ -145,4 +148,67 @@ TEST(VdbInputs, InfoNamesDuplicateGridsAsTheSceneMustUseThem) {
   CliResult second = runEmber("render second.json -o d.exr --spp 1 --quiet --no-preview", dir);
   EXPECT_EQ(second.exitCode, 0) << second.err;
   EXPECT_EQ(second.err.find("warning"), std::string::npos) << second.err;
+}
+
+// Emission written at another resolution than density is resampled
+// trilinearly onto the density's voxels, and says so: a ramp in world x
+// stays that ramp (trilinear interpolation reproduces linear functions).
+TEST(VdbInputs, GridsOfOtherResolutionsAreResampled) {
+  Loaded l = load(spec("coarse-emission.vdb"));
+  EXPECT_TRUE(mentions(l.warnings, "resampled trilinearly")) << (l.warnings.empty() ? "" : l.warnings[0]);
+  BrickGrid g = buildBrickGrid(l.field, EMBER_STORAGE_FLOAT);
+  for (int x = 0; x <= 14; ++x) {
+    const glm::vec4 v = g.voxel(glm::ivec3(x, 4, 4) - g.originVoxel);
+    EXPECT_NEAR(v.y, x / 16.0f, 1e-5f) << "fine voxel " << x << ": world x " << x / 16.0f;
+  }
+  // A transform that differs by far less than a voxel (5e-9 world units, voxel 1/16) is the same index space.
+  Loaded nudged = load(spec("nudged.vdb"));
+  EXPECT_FALSE(mentions(nudged.warnings, "resampled"));
+}
+
+// A non-zero background is what inactive voxels hold inside the grid's active
+// bounds (a stored inactive value is not data); outside the bounds space is
+// empty. A warning says so.
+TEST(VdbInputs, BackgroundAppliesInsideTheActiveBoundsOnly) {
+  Loaded l = load(spec("background.vdb"));
+  EXPECT_TRUE(mentions(l.warnings, "background 0.1")) << (l.warnings.empty() ? "" : l.warnings[0]);
+  BrickGrid g = buildBrickGrid(l.field, EMBER_STORAGE_FLOAT);
+  auto sigmaAt = [&](glm::ivec3 i) { return g.voxel(i - g.originVoxel).x; };
+  EXPECT_FLOAT_EQ(sigmaAt(glm::ivec3(1, 1, 1)), 1.0f);
+  EXPECT_FLOAT_EQ(sigmaAt(glm::ivec3(5, 5, 5)), 0.1f) << "an inactive voxel inside the bounds reads the background, not 7";
+  EXPECT_EQ(sigmaAt(glm::ivec3(13, 13, 13)), 0.0f) << "outside the active bounds space is empty";
+  EXPECT_EQ(sigmaAt(glm::ivec3(-3, 2, 2)), 0.0f);
+}
+
+// Blender's relative temperature (about 0..2) glows with nothing under the
+// defaults: the refusal names the grid's range, the Kelvin it maps to and the
+// fix; "convention": "blender" (kelvin = 1000 x grid, as Cycles) renders it.
+TEST(VdbInputs, BlenderTemperatureNamesTheCauseAndThePreset) {
+  fs::path dir = freshWorkDir("ember_vdb_inputs", "blender");
+  auto scene = [&](const std::string& emission) {
+    return fmt::format(R"({{"camera": {{"position": [0.5, 0.5, 3.0], "look_at": [0.5, 0.5, 0.5]}},
+      "film": {{"width": 16, "height": 16}}, "volume": {{"file": "{}", "emission": {}}}}})",
+                       (kScenes / "blender.vdb").string(), emission);
+  };
+  writeText(dir / "default.json", scene(R"({"temperature_grid": "temperature"})"));
+  CliResult dark = runEmber("render default.json -o d.exr --spp 1 --quiet --no-preview", dir);
+  EXPECT_EQ(dark.exitCode, 1);
+  ASSERT_EQ(dark.errLines().size(), 1u) << dark.err;
+  for (const char* m : {"temperature", "1.8", "convention", "blender"})
+    EXPECT_NE(dark.err.find(m), std::string::npos) << m << " in " << dark.err;
+  EXPECT_FALSE(fs::exists(dir / "d.exr"));
+  writeText(dir / "blender.json", scene(R"({"temperature_grid": "temperature", "convention": "blender"})"));
+  CliResult lit = runEmber("render blender.json -o b.exr --spp 1 --quiet --no-preview", dir);
+  ASSERT_EQ(lit.exitCode, 0) << lit.err;
+  Image img = readExr(dir / "b.exr");
+  double sum = 0;
+  for (auto& p : img.rgb) sum += p.x;
+  EXPECT_GT(sum, 0.0);
+  // The presets set defaults; explicit keys win.
+  writeText(dir / "pbrt.json", scene(R"({"temperature_grid": "temperature", "convention": "pbrt", "temperature_cutoff": 50})"));
+  Scene pbrt = loadScene(dir / "pbrt.json");
+  EXPECT_EQ(pbrt.volume.emission.temperatureMapping, TemperatureMapping::OffsetThenScale);
+  EXPECT_EQ(pbrt.volume.emission.weighting, EmissionWeighting::Absorption);
+  EXPECT_EQ(pbrt.volume.emission.temperatureCutoff, 50.0f);
+  EXPECT_EQ(loadScene(dir / "blender.json").volume.emission.temperatureScale, 1000.0f);
 }

@@ -92,6 +92,47 @@ int main(int argc, char** argv) {
     openvdb::io::File(dir + "/duplicate.vdb").write({g, e, g2});
   }
   {
+    // Emission at half the density's resolution, a linear ramp in world x
+    // (value = x), which trilinear resampling reproduces exactly inside.
+    auto [g, unused] = box(1.0f);
+    auto e = openvdb::FloatGrid::create(0.0f);
+    e->setName("emission");
+    e->setTransform(openvdb::math::Transform::createLinearTransform(1.0 / 8));
+    for (int x = 0; x < 8; ++x)
+      for (int y = 0; y < 8; ++y)
+        for (int z = 0; z < 8; ++z) e->tree().setValue(openvdb::Coord(x, y, z), float(x) / 8.0f);
+    openvdb::io::File(dir + "/coarse-emission.vdb").write({g, e});
+    // The same resolution, the emission's transform off by 5e-9 world units (a tool's rounding).
+    auto [g2, e2] = box(1.0f);
+    auto t = openvdb::math::Transform::createLinearTransform(1.0 / 16);
+    t->postTranslate(openvdb::Vec3d(5e-9, 0, 0));
+    e2->setTransform(t);
+    openvdb::io::File(dir + "/nudged.vdb").write({g2, e2});
+  }
+  {
+    // Background 0.1 around an active 12^3 box; one inactive voxel inside the
+    // box stores 7 (not data), and the leaves reach past the box to 15.
+    auto g = openvdb::FloatGrid::create(0.1f);
+    g->setName("density");
+    g->setTransform(openvdb::math::Transform::createLinearTransform(1.0 / 16));
+    g->tree().denseFill(openvdb::CoordBBox(openvdb::Coord(0), openvdb::Coord(11)), 1.0f, true);
+    g->tree().setValueOff(openvdb::Coord(5, 5, 5), 7.0f);
+    auto e = openvdb::FloatGrid::create(0.0f);
+    e->setName("emission");
+    e->setTransform(g->transform().copy());
+    e->tree().denseFill(openvdb::CoordBBox(openvdb::Coord(0), openvdb::Coord(11)), 1.0f, true);
+    openvdb::io::File(dir + "/background.vdb").write({g, e});
+  }
+  {
+    // Blender's fluid cache: a relative temperature grid (about 0..2).
+    auto [g, e] = box(1.0f);
+    auto t = openvdb::FloatGrid::create(0.0f);
+    t->setName("temperature");
+    t->setTransform(g->transform().copy());
+    t->tree().denseFill(openvdb::CoordBBox(openvdb::Coord(0), openvdb::Coord(15)), 1.8f, true);
+    openvdb::io::File(dir + "/blender.vdb").write({g, t});
+  }
+  {
     auto v = openvdb::Vec3SGrid::create();
     v->setName("density");
     v->tree().setValue(openvdb::Coord(0), openvdb::Vec3s(1, 2, 3));
