@@ -5,6 +5,7 @@ add_library(ember_core STATIC
   vk/pipeline_cache.cpp
   scene/scene.cpp
   scene/effects.cpp
+  scene/frame_pattern.cpp
   volume/volume_field.cpp
   volume/blackbody.cpp
   volume/vdb_loader.cpp

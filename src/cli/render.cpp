@@ -16,6 +16,7 @@
 #include "render/render_identity.h"
 #include "render/renderer.h"
 #include "scene/effects.h"
+#include "scene/frame_pattern.h"
 #include "scene/scene.h"
 #include "volume/brick_grid.h"
 #include "volume/vdb_loader.h"
@@ -27,7 +28,7 @@ std::atomic<bool> gStop{false};
 extern "C" void onSignal(int) { gStop.store(true); }
 
 struct RenderArgs {
-  std::string scene, out, estimator, combinedWeight, technique, device, statsJson, kernel = "compacted", exact, resume;
+  std::string scene, out, estimator, combinedWeight, technique, device, statsJson, kernel = "compacted", exact, resume, frames;
   int64_t spp = -1, width = -1, height = -1, seed = -1, wavePaths = -1;  // -1: not given
   double time = 0.0, writeEvery = 10.0, exposure = 0.0;
   bool quiet = false, noPreview = false, withError = false, allowOldDriver = false, generalKernel = false;
@@ -49,10 +50,8 @@ void checkOutputPath(const std::filesystem::path& out) {
   if (std::filesystem::is_directory(out, ec)) throw OutputError(out.string() + ": is a directory");
 }
 
-void run(const RenderArgs& a) {
-  // From here on Ctrl-C / SIGTERM ask the render to stop and write what it has.
-  std::signal(SIGINT, onSignal);
-  std::signal(SIGTERM, onSignal);
+// The scene with the command line's overrides applied.
+Scene prepareScene(const RenderArgs& a) {
   Scene scene = loadScene(a.scene);
   const std::string where = "command line";
   if (a.spp >= 0) checkSpp(where + " --spp", a.spp), scene.integrator.spp = uint32_t(a.spp);
@@ -83,6 +82,11 @@ void run(const RenderArgs& a) {
   }
   if (a.time < 0 || !std::isfinite(a.time)) throw InputError("--time must be >= 0 seconds");
   if (a.writeEvery <= 0 || !std::isfinite(a.writeEvery)) throw InputError("--write-every must be > 0 seconds");
+  return scene;
+}
+
+// One image: `a`'s paths and `scene`'s volume file are this frame's.
+void renderFrame(const RenderArgs& a, const Scene& scene) {
   std::filesystem::path out = !a.out.empty()    ? std::filesystem::path(a.out)
                               : !a.resume.empty() ? std::filesystem::path(a.resume)
                                                   : std::filesystem::path(scene.path.stem().string() + ".exr");
@@ -266,6 +270,43 @@ void run(const RenderArgs& a) {
   if (r.stopped) gExitCode = 130;
 }
 
+void run(const RenderArgs& a) {
+  // From here on Ctrl-C / SIGTERM ask the render to stop and write what it has.
+  std::signal(SIGINT, onSignal);
+  std::signal(SIGTERM, onSignal);
+  const Scene scene = prepareScene(a);
+  const std::string file = scene.volume.file.string();
+  if (!hasFramePattern(file)) {
+    if (!a.frames.empty())
+      throw InputError(fmt::format("--frames {}: {}: volume.file {} has no frame pattern (a run of #, e.g. fire.####.vdb)",
+                                   a.frames, scene.path.string(), file));
+    renderFrame(a, scene);
+    return;
+  }
+  if (a.frames.empty())
+    throw InputError(fmt::format("{}: volume.file {} is a frame sequence: give --frames FIRST-LAST (or one frame)",
+                                 scene.path.string(), file));
+  const auto [first, last] = parseFrameRange("--frames", a.frames);
+  // Each frame writes its own image: OUT, the resumed image and the stats need a # run too.
+  const std::string out = !a.out.empty()      ? a.out
+                          : !a.resume.empty() ? a.resume
+                                              : scene.path.stem().string() + ".####.exr";
+  for (const std::string* p : {&out, &a.resume, &a.statsJson})
+    if (!p->empty() && first != last && !hasFramePattern(*p))
+      throw InputError(fmt::format("{}: renders frames {}-{}: it needs a frame pattern (a run of #, e.g. out.####.exr)", *p,
+                                   first, last));
+  for (int f = first; f <= last && !gStop.load(); ++f) {
+    RenderArgs fa = a;
+    fa.out = substituteFrame(out, f);
+    fa.resume = substituteFrame(a.resume, f);
+    fa.statsJson = substituteFrame(a.statsJson, f);
+    Scene frame = scene;
+    frame.volume.file = substituteFrame(file, f);
+    if (!a.quiet) std::cerr << fmt::format("ember: frame {} ({})\n", f, frame.volume.file.string());
+    renderFrame(fa, frame);
+  }
+}
+
 }  // namespace
 
 void addRenderCommand(CLI::App& app) {
@@ -295,6 +336,8 @@ void addRenderCommand(CLI::App& app) {
   c->add_option("--wave-paths", a->wavePaths,
                 "Path slots a wave aims for (default 65536; fewer where the device's buffer limits say so). "
                 "The image does not depend on it");
+  c->add_option("--frames", a->frames,
+                "FIRST-LAST or N: render these frames of a volume.file sequence (fire.####.vdb) to OUT.####.exr");
   c->add_flag("--general-kernel", a->generalKernel, "Pipelines for every effect instead of the scene's (for comparison)");
   c->callback([a] { run(*a); });
 }

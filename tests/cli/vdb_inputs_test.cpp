@@ -212,3 +212,35 @@ TEST(VdbInputs, BlenderTemperatureNamesTheCauseAndThePreset) {
   EXPECT_EQ(pbrt.volume.emission.temperatureCutoff, 50.0f);
   EXPECT_EQ(loadScene(dir / "blender.json").volume.emission.temperatureScale, 1000.0f);
 }
+
+// A simulation cache as a sequence (fire.####.vdb): --frames renders one image
+// per frame, and an empty first frame renders black instead of stopping it.
+TEST(VdbInputs, SequenceWithAnEmptyFirstFrameRendersEveryFrame) {
+  fs::path dir = freshWorkDir("ember_vdb_inputs", "sequence");
+  fs::copy_file(kScenes / "empty.vdb", dir / "seq.0001.vdb");
+  fs::copy_file(kScenes / "box-075.vdb", dir / "seq.0002.vdb");
+  fs::copy_file(kScenes / "box.vdb", dir / "seq.0003.vdb");
+  writeText(dir / "s.json", R"({"camera": {"position": [0.5, 0.5, 3.0], "look_at": [0.5, 0.5, 0.5]},
+    "film": {"width": 16, "height": 16}, "volume": {"file": "seq.####.vdb", "emission": {"grid": "emission"}}})");
+  CliResult r = runEmber("render s.json --frames 1-3 -o out.####.exr --spp 1 --quiet --no-preview", dir);
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_NE(r.err.find("seq.0001.vdb: grid \"density\" has no active voxels"), std::string::npos) << r.err;
+  double sums[3] = {0, 0, 0};
+  for (int f = 1; f <= 3; ++f) {
+    Image img = readExr(dir / fmt::format("out.{:04d}.exr", f));
+    for (auto& p : img.rgb) sums[f - 1] += p.x;
+  }
+  EXPECT_EQ(sums[0], 0.0);
+  EXPECT_GT(sums[1], 0.0);
+  // k_e 1 in both: (1 - exp(-sigma d)) / sigma is less at density 1 than at 0.75, so frame 3 is darker.
+  EXPECT_LT(sums[2], sums[1]) << "each frame reads its own file";
+  // A sequence needs --frames, and several frames need an output pattern: one line each.
+  CliResult noFrames = runEmber("render s.json -o x.exr --quiet", dir);
+  EXPECT_EQ(noFrames.exitCode, 1);
+  EXPECT_EQ(noFrames.errLines().size(), 1u) << noFrames.err;
+  EXPECT_NE(noFrames.err.find("--frames"), std::string::npos) << noFrames.err;
+  CliResult noPattern = runEmber("render s.json --frames 1-3 -o x.exr --quiet", dir);
+  EXPECT_EQ(noPattern.exitCode, 1);
+  EXPECT_NE(noPattern.err.find("x.exr: renders frames 1-3"), std::string::npos) << noPattern.err;
+  EXPECT_FALSE(fs::exists(dir / "x.exr"));
+}
