@@ -6,9 +6,9 @@
 
 #include "light/environment_light.h"
 #include "render/image.h"
+#include "render/wave_plan.h"
 #include "scene/scene.h"
 #include "volume/brick_grid.h"
-#include "render/wave_plan.h"
 #include "vk/compute_passes.h"
 #include "vk/context.h"
 
