@@ -74,6 +74,10 @@ void run(const InfoArgs& a) {
                              s.maxValue[c]);
   std::cout << "effects:\n";
   for (auto& e : sceneEffects(scene, s, environment.get())) std::cout << "  " << formatEffect(e) << "\n";
+  if (std::max(s.maxValue[1], std::max(s.maxValue[2], s.maxValue[3])) <= 0.0f) {
+    const std::string why = explainNoEmission(scene.volume, field);
+    if (!why.empty()) std::cout << "  warning: nothing emits: " << why << "\n";
+  }
   // What `ember render` would hold for this film (default kernel), and whether it fits.
   RenderSettings rs = settingsFromScene(scene, environment);
   const WavePlan plan = planWaves(rs, deviceLimits(ctx), sceneUploadBytes(grid, environment.get()));

@@ -197,6 +197,10 @@ TEST(VdbInputs, BlenderTemperatureNamesTheCauseAndThePreset) {
   for (const char* m : {"temperature", "1.8", "convention", "blender"})
     EXPECT_NE(dark.err.find(m), std::string::npos) << m << " in " << dark.err;
   EXPECT_FALSE(fs::exists(dir / "d.exr"));
+  CliResult info = runEmber("info default.json", dir);
+  EXPECT_EQ(info.exitCode, 0) << info.err;
+  EXPECT_NE(info.out.find("warning: nothing emits: temperature grid \"temperature\" reaches at most 1.8"), std::string::npos)
+      << info.out;
   writeText(dir / "blender.json", scene(R"({"temperature_grid": "temperature", "convention": "blender"})"));
   CliResult lit = runEmber("render blender.json -o b.exr --spp 1 --quiet --no-preview", dir);
   ASSERT_EQ(lit.exitCode, 0) << lit.err;
