@@ -67,12 +67,7 @@ std::string fileName(const std::string& label) {
 
 void run(const ConvergeArgs& a) {
   Scene scene = loadScene(a.scene);
-  if (a.width >= 0 || a.height >= 0) {
-    int64_t w = a.width >= 0 ? a.width : scene.width, h = a.height >= 0 ? a.height : scene.height;
-    checkFilmSize("command line", w, h);
-    scene.width = uint32_t(w);
-    scene.height = uint32_t(h);
-  }
+  overrideFilmSize(scene, "command line", a.width, a.height);
   if (!(a.budget > 0) || !std::isfinite(a.budget)) throw InputError("--budget must be > 0 seconds");
   if (a.repeats < 1 || a.repeats > 1000) throw InputError("--repeats must lie in [1, 1000]");
   if (a.referenceSpp < 1) throw InputError("--reference-spp must be >= 1");

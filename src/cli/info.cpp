@@ -26,12 +26,7 @@ struct InfoArgs {
 void run(const InfoArgs& a) {
   const std::string& device = a.device;
   Scene scene = loadScene(a.scene);
-  if (a.width >= 0 || a.height >= 0) {
-    int64_t w = a.width >= 0 ? a.width : scene.width, h = a.height >= 0 ? a.height : scene.height;
-    checkFilmSize("command line", w, h);
-    scene.width = uint32_t(w);
-    scene.height = uint32_t(h);
-  }
+  overrideFilmSize(scene, "command line", a.width, a.height);
   auto warn = [](const std::string& m) { std::cout << "warning: " << m << "\n"; };
   VolumeField field = loadVolumeField(scene.volume, warn);
   auto environment = loadEnvironment(scene.path, scene.environment, warn);

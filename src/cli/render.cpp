@@ -55,12 +55,7 @@ Scene prepareScene(const RenderArgs& a) {
   Scene scene = loadScene(a.scene);
   const std::string where = "command line";
   if (a.spp >= 0) checkSpp(where + " --spp", a.spp), scene.integrator.spp = uint32_t(a.spp);
-  if (a.width >= 0 || a.height >= 0) {
-    int64_t w = a.width >= 0 ? a.width : scene.width, h = a.height >= 0 ? a.height : scene.height;
-    checkFilmSize(where, w, h);
-    scene.width = uint32_t(w);
-    scene.height = uint32_t(h);
-  }
+  overrideFilmSize(scene, where, a.width, a.height);
   if (!a.estimator.empty()) {
     scene.integrator.estimator = parseEstimator("--estimator", a.estimator);
     // An explicit stochastic estimator on the command line is what the user wants to see.

@@ -110,6 +110,14 @@ void checkFilmSize(const std::string& where, int64_t width, int64_t height) {
     throw InputError(fmt::format("{}: film {}x{} has more than 2^26 pixels", where, width, height));
 }
 
+void overrideFilmSize(Scene& scene, const std::string& where, int64_t width, int64_t height) {
+  if (width < 0 && height < 0) return;
+  const int64_t w = width >= 0 ? width : scene.width, h = height >= 0 ? height : scene.height;
+  checkFilmSize(where, w, h);
+  scene.width = uint32_t(w);
+  scene.height = uint32_t(h);
+}
+
 void checkSpp(const std::string& where, int64_t spp) {
   if (spp < 1 || spp > (int64_t(1) << 31))
     throw InputError(fmt::format("{}: integrator.spp = {}, must lie in [1, 2^31]", where, spp));

@@ -113,6 +113,8 @@ Scene loadScene(const std::filesystem::path& path);
 
 // Validation shared by the scene file and command-line overrides; `where` names the source.
 void checkFilmSize(const std::string& where, int64_t width, int64_t height);
+// Command-line --width / --height (-1: not given) over the scene's film, checked as the file's are.
+void overrideFilmSize(Scene& scene, const std::string& where, int64_t width, int64_t height);
 void checkSpp(const std::string& where, int64_t spp);
 uint32_t parseEstimator(const std::string& where, const std::string& value);
 uint32_t parseCombinedWeight(const std::string& where, const std::string& value);

@@ -13,6 +13,24 @@
 #include <limits>
 #include <string>
 
+namespace {
+
+// A grid named `name` with `transform`, its voxels [first, last]^3 active at
+// `value` (none when last < first), `background` elsewhere.
+template <class GridT>
+typename GridT::Ptr filledGrid(const std::string& name, const openvdb::math::Transform::Ptr& transform, int first, int last,
+                               typename GridT::ValueType value, typename GridT::ValueType background = 0) {
+  auto g = GridT::create(background);
+  g->setName(name);
+  g->setTransform(transform->copy());
+  if (last >= first) g->tree().denseFill(openvdb::CoordBBox(openvdb::Coord(first), openvdb::Coord(last)), value, true);
+  return g;
+}
+
+openvdb::math::Transform::Ptr voxels(double size) { return openvdb::math::Transform::createLinearTransform(size); }
+
+}  // namespace
+
 int main(int argc, char** argv) {
   if (argc != 2) {
     std::cerr << "usage: ember_make_test_vdbs OUTDIR\n";
@@ -21,15 +39,8 @@ int main(int argc, char** argv) {
   std::string dir = argv[1];
   openvdb::initialize();
   auto box = [](float value) {
-    auto g = openvdb::FloatGrid::create(0.0f);
-    g->setName("density");
-    g->setTransform(openvdb::math::Transform::createLinearTransform(1.0 / 16));
-    g->tree().denseFill(openvdb::CoordBBox(openvdb::Coord(0), openvdb::Coord(15)), value, true);
-    auto e = openvdb::FloatGrid::create(0.0f);
-    e->setName("emission");
-    e->setTransform(g->transform().copy());
-    e->tree().denseFill(openvdb::CoordBBox(openvdb::Coord(0), openvdb::Coord(15)), 1.0f, true);
-    return std::make_pair(g, e);
+    return std::make_pair(filledGrid<openvdb::FloatGrid>("density", voxels(1.0 / 16), 0, 15, value),
+                          filledGrid<openvdb::FloatGrid>("emission", voxels(1.0 / 16), 0, 15, 1.0f));
   };
   {
     auto [g, e] = box(1.0f);
@@ -45,45 +56,28 @@ int main(int argc, char** argv) {
   {
     auto ls = openvdb::tools::createLevelSetSphere<openvdb::FloatGrid>(0.3f, openvdb::Vec3f(0.5f), 1.0f / 32);
     ls->setName("density");
-    auto e = openvdb::FloatGrid::create(0.0f);
-    e->setName("emission");
-    e->setTransform(ls->transform().copy());
-    e->tree().denseFill(openvdb::CoordBBox(openvdb::Coord(0), openvdb::Coord(31)), 1.0f, true);
+    auto e = filledGrid<openvdb::FloatGrid>("emission", ls->transform().copy(), 0, 31, 1.0f);
     openvdb::io::File(dir + "/levelset.vdb").write({ls, e});
   }
   {
-    auto d = openvdb::DoubleGrid::create(0.0);
-    d->setName("density");
-    d->setTransform(openvdb::math::Transform::createLinearTransform(1.0 / 16));
-    d->tree().denseFill(openvdb::CoordBBox(openvdb::Coord(0), openvdb::Coord(15)), 0.75, true);
-    auto e = openvdb::DoubleGrid::create(0.0);
-    e->setName("emission");
-    e->setTransform(d->transform().copy());
-    e->tree().denseFill(openvdb::CoordBBox(openvdb::Coord(0), openvdb::Coord(15)), 1.0, true);
+    auto d = filledGrid<openvdb::DoubleGrid>("density", voxels(1.0 / 16), 0, 15, 0.75);
+    auto e = filledGrid<openvdb::DoubleGrid>("emission", voxels(1.0 / 16), 0, 15, 1.0);
     openvdb::io::File(dir + "/double.vdb").write({d, e});
     auto [g, fe] = box(0.75f);
     openvdb::io::File(dir + "/box-075.vdb").write({g, fe});  // the same in float
   }
   {
-    auto g = openvdb::FloatGrid::create(0.0f);
-    g->setName("density");
-    auto e = openvdb::FloatGrid::create(0.0f);
-    e->setName("emission");
+    auto g = filledGrid<openvdb::FloatGrid>("density", voxels(1.0), 0, -1, 0.0f);
+    auto e = filledGrid<openvdb::FloatGrid>("emission", voxels(1.0), 0, -1, 0.0f);
     openvdb::io::File(dir + "/empty.vdb").write({g, e});
   }
   {
     // Index 4e7 is a multiple of 8: the same bricks as box-075.vdb, far away in index space.
     const int far = 40000000;
-    auto tf = openvdb::math::Transform::createLinearTransform(1.0 / 16);
+    auto tf = voxels(1.0 / 16);
     tf->postTranslate(openvdb::Vec3d(-far / 16.0));
-    auto [g, e] = box(0.75f);
-    auto fg = openvdb::FloatGrid::create(0.0f), fe = openvdb::FloatGrid::create(0.0f);
-    fg->setName("density");
-    fe->setName("emission");
-    fg->setTransform(tf);
-    fe->setTransform(tf->copy());
-    fg->tree().denseFill(openvdb::CoordBBox(openvdb::Coord(far), openvdb::Coord(far + 15)), 0.75f, true);
-    fe->tree().denseFill(openvdb::CoordBBox(openvdb::Coord(far), openvdb::Coord(far + 15)), 1.0f, true);
+    auto fg = filledGrid<openvdb::FloatGrid>("density", tf, far, far + 15, 0.75f);
+    auto fe = filledGrid<openvdb::FloatGrid>("emission", tf, far, far + 15, 1.0f);
     openvdb::io::File(dir + "/far.vdb").write({fg, fe});
   }
   {
@@ -95,16 +89,14 @@ int main(int argc, char** argv) {
     // Emission at half the density's resolution, a linear ramp in world x
     // (value = x), which trilinear resampling reproduces exactly inside.
     auto [g, unused] = box(1.0f);
-    auto e = openvdb::FloatGrid::create(0.0f);
-    e->setName("emission");
-    e->setTransform(openvdb::math::Transform::createLinearTransform(1.0 / 8));
+    auto e = filledGrid<openvdb::FloatGrid>("emission", voxels(1.0 / 8), 0, -1, 0.0f);
     for (int x = 0; x < 8; ++x)
       for (int y = 0; y < 8; ++y)
         for (int z = 0; z < 8; ++z) e->tree().setValue(openvdb::Coord(x, y, z), float(x) / 8.0f);
     openvdb::io::File(dir + "/coarse-emission.vdb").write({g, e});
     // The same resolution, the emission's transform off by 5e-9 world units (a tool's rounding).
     auto [g2, e2] = box(1.0f);
-    auto t = openvdb::math::Transform::createLinearTransform(1.0 / 16);
+    auto t = voxels(1.0 / 16);
     t->postTranslate(openvdb::Vec3d(5e-9, 0, 0));
     e2->setTransform(t);
     openvdb::io::File(dir + "/nudged.vdb").write({g2, e2});
@@ -112,24 +104,15 @@ int main(int argc, char** argv) {
   {
     // Background 0.1 around an active 12^3 box; one inactive voxel inside the
     // box stores 7 (not data), and the leaves reach past the box to 15.
-    auto g = openvdb::FloatGrid::create(0.1f);
-    g->setName("density");
-    g->setTransform(openvdb::math::Transform::createLinearTransform(1.0 / 16));
-    g->tree().denseFill(openvdb::CoordBBox(openvdb::Coord(0), openvdb::Coord(11)), 1.0f, true);
+    auto g = filledGrid<openvdb::FloatGrid>("density", voxels(1.0 / 16), 0, 11, 1.0f, 0.1f);
     g->tree().setValueOff(openvdb::Coord(5, 5, 5), 7.0f);
-    auto e = openvdb::FloatGrid::create(0.0f);
-    e->setName("emission");
-    e->setTransform(g->transform().copy());
-    e->tree().denseFill(openvdb::CoordBBox(openvdb::Coord(0), openvdb::Coord(11)), 1.0f, true);
+    auto e = filledGrid<openvdb::FloatGrid>("emission", voxels(1.0 / 16), 0, 11, 1.0f);
     openvdb::io::File(dir + "/background.vdb").write({g, e});
   }
   {
     // Blender's fluid cache: a relative temperature grid (about 0..2).
     auto [g, e] = box(1.0f);
-    auto t = openvdb::FloatGrid::create(0.0f);
-    t->setName("temperature");
-    t->setTransform(g->transform().copy());
-    t->tree().denseFill(openvdb::CoordBBox(openvdb::Coord(0), openvdb::Coord(15)), 1.8f, true);
+    auto t = filledGrid<openvdb::FloatGrid>("temperature", voxels(1.0 / 16), 0, 15, 1.8f);
     openvdb::io::File(dir + "/blender.vdb").write({g, t});
   }
   {
