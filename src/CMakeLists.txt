@@ -8,6 +8,7 @@ add_library(ember_core STATIC
   scene/frame_pattern.cpp
   volume/volume_field.cpp
   volume/blackbody.cpp
+  volume/grid_names.cpp
   volume/vdb_loader.cpp
   volume/brick_grid.cpp
   sampling/alias_table.cpp

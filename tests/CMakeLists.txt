@@ -14,7 +14,8 @@ add_executable(ember_unit_tests
   unit/wave_plan_test.cpp
   unit/render_identity_test.cpp
   unit/contract_test.cpp
-  unit/frame_pattern_test.cpp)
+  unit/frame_pattern_test.cpp
+  unit/grid_names_test.cpp)
 target_include_directories(ember_unit_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(ember_unit_tests PRIVATE ember_core GTest::gtest_main)
 gtest_discover_tests(ember_unit_tests DISCOVERY_MODE PRE_TEST PROPERTIES LABELS unit TIMEOUT 120)
@@ -55,7 +56,7 @@ add_test(NAME make_test_scenes
 set_tests_properties(make_test_scenes PROPERTIES FIXTURES_SETUP test_scenes LABELS cli TIMEOUT 300)
 
 add_executable(ember_cli_tests cli/bad_input_test.cpp cli/render_test.cpp cli/converge_test.cpp cli/faults_test.cpp
-  cli/fuzz_input_test.cpp cli/vdb_inputs_test.cpp)
+  cli/fuzz_input_test.cpp cli/vdb_inputs_test.cpp support/reference_ray.cpp)
 target_link_libraries(ember_cli_tests PRIVATE ember_core GTest::gtest_main)
 target_include_directories(ember_cli_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(ember_cli_tests PRIVATE

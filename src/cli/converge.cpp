@@ -107,6 +107,7 @@ void run(const ConvergeArgs& a) {
   std::filesystem::create_directories(dir / "images");
 
   auto warn = [](const std::string& m) { std::cerr << "ember: warning: " << m << "\n"; };
+  for (auto& c : resolveGridNames(scene.volume)) std::cerr << "ember: " << c << "\n";
   VolumeField field = loadVolumeField(scene.volume, warn);
   auto environment = loadEnvironment(scene.path, scene.environment, warn);
   std::map<uint32_t, BrickGrid> grids;

@@ -10,6 +10,7 @@
 #include "scene/effects.h"
 #include "scene/scene.h"
 #include "volume/brick_grid.h"
+#include "volume/grid_names.h"
 #include "volume/vdb_loader.h"
 #include "vk/context.h"
 
@@ -23,11 +24,31 @@ struct InfoArgs {
   int64_t width = -1, height = -1;  // -1: the scene's film
 };
 
+// What the render does with grid `name` of the file, and why a grid that a
+// tool's name gives a role is left out.
+std::string gridUse(const VolumeSpec& spec, const VolumeField& field, const std::string& name) {
+  const EmissionSpec& em = spec.emission;
+  if (name == field.densityGrid) return "used as volume.density_grid";
+  if (name == field.emissionGrid)
+    return em.mode == EmissionMode::Grid ? "used as volume.emission.grid" : "used as volume.emission.temperature_grid";
+  switch (gridRoleOf(name)) {
+    case GridRole::Temperature:
+    case GridRole::Flame:
+      if (em.mode == EmissionMode::None)
+        return fmt::format("ignored: a {} grid, but the scene has no volume.emission (\"emission\": {{}} renders it)",
+                           gridRoleName(gridRoleOf(name)));
+      return fmt::format("ignored: emission comes from \"{}\"", field.emissionGrid);
+    case GridRole::Velocity: return "ignored: a velocity grid (ember does not render motion blur yet)";
+    default: return "ignored";
+  }
+}
+
 void run(const InfoArgs& a) {
   const std::string& device = a.device;
   Scene scene = loadScene(a.scene);
   overrideFilmSize(scene, "command line", a.width, a.height);
   auto warn = [](const std::string& m) { std::cout << "warning: " << m << "\n"; };
+  const std::vector<std::string> gridChoices = resolveGridNames(scene.volume);
   VolumeField field = loadVolumeField(scene.volume, warn);
   auto environment = loadEnvironment(scene.path, scene.environment, warn);
   BrickGrid grid = buildBrickGrid(field, scene.volume.storage);
@@ -39,14 +60,11 @@ void run(const InfoArgs& a) {
   vkx::Context ctx(co);
   std::cout << fmt::format("device: {} ({})\n", ctx.deviceName(), ctx.driverInfo());
   std::cout << fmt::format("volume: {} ({})\n", scene.volume.file.string(), mib(double(field.fileBytes)));
+  for (auto& c : gridChoices) std::cout << "  " << c << "\n";
   for (auto& g : listVdbGrids(scene.volume.file)) {
     const std::string bounds = g.empty ? "empty" : fmt::format("bbox [{} {} {}]..[{} {} {}]", g.voxelMin.x, g.voxelMin.y,
                                                                g.voxelMin.z, g.voxelMax.x, g.voxelMax.y, g.voxelMax.z);
-    const char* use = g.name == field.densityGrid ? "used as volume.density_grid"
-                      : g.name == field.emissionGrid
-                          ? (scene.volume.emission.mode == EmissionMode::Grid ? "used as volume.emission.grid"
-                                                                              : "used as volume.emission.temperature_grid")
-                          : "ignored";
+    const std::string use = gridUse(scene.volume, field, g.name);
     std::cout << fmt::format("  grid \"{}\" ({}, {}, voxel {:.4g}): {} active voxels, {} leaves, {}; {}\n", g.name, g.type,
                              g.gridClass, g.voxelSize, g.activeVoxels, g.leafNodes, bounds, use);
   }

@@ -81,7 +81,9 @@ Scene prepareScene(const RenderArgs& a) {
 }
 
 // One image: `a`'s paths and `scene`'s volume file are this frame's.
-void renderFrame(const RenderArgs& a, const Scene& scene) {
+void renderFrame(const RenderArgs& a, const Scene& frameScene) {
+  Scene scene = frameScene;
+  const std::vector<std::string> gridChoices = resolveGridNames(scene.volume);
   std::filesystem::path out = !a.out.empty()    ? std::filesystem::path(a.out)
                               : !a.resume.empty() ? std::filesystem::path(a.resume)
                                                   : std::filesystem::path(scene.path.stem().string() + ".exr");
@@ -111,6 +113,7 @@ void renderFrame(const RenderArgs& a, const Scene& scene) {
   if (!a.quiet) {
     std::cerr << fmt::format("ember: {} ({}), {}x{}, {} spp, estimator {}\n", ctx.deviceName(), ctx.driverInfo(),
                              scene.width, scene.height, scene.integrator.spp, estimatorName(rs.estimator));
+    for (auto& c : gridChoices) std::cerr << "ember: " << c << "\n";
     for (auto& e : sceneEffects(scene, grid.stats, environment.get())) std::cerr << "ember: " << formatEffect(e) << "\n";
   }
   if (a.kernel != "wavefront" && a.kernel != "compacted" && a.kernel != "megakernel")

@@ -16,8 +16,6 @@ namespace {
 std::string value(float v) { return fmt::format("{}", v); }
 std::string value(uint32_t v) { return fmt::format("{}", v); }
 std::string value(bool v) { return v ? "true" : "false"; }
-std::string value(const std::string& v) { return v; }
-std::string value(const char* v) { return v; }
 std::string value(const glm::vec3& v) { return fmt::format("{} {} {}", v.x, v.y, v.z); }
 std::string value(const glm::mat4& m) {
   std::string s;
@@ -27,7 +25,7 @@ std::string value(const glm::mat4& m) {
 }
 
 const char* emissionModeName(EmissionMode m) {
-  return m == EmissionMode::None ? "none" : m == EmissionMode::Grid ? "grid" : "blackbody";
+  return m == EmissionMode::None ? "none" : m == EmissionMode::Grid ? "grid" : m == EmissionMode::Blackbody ? "blackbody" : "auto";
 }
 
 // Streams several arrays into one XXH3 hash.

@@ -193,7 +193,8 @@ const char* storageName(uint32_t s) {
 // film.jitter    boolean    default true: primary rays jitter over the pixel (box filter); false: through pixel
 //                            centres, so an exactly integrated (albedo 0) image has no noise at all
 // volume.file     string     required; VDB path relative to the scene file
-// volume.density_grid string float grid name, default "density"
+// volume.density_grid string float grid name; default: "density", or the file's only scalar grid
+//                            that no tool's name gives another role (volume/grid_names.h)
 // volume.sigma_t_scale number sigma_t = density * this, 1/world unit, [0, 1e12], default 1
 // volume.albedo   [3]|number in [0,1] per channel, default 0: sigma_s = albedo * sigma_t; > 0 turns scattering on
 // volume.phase_g  number     Henyey-Greenstein asymmetry in [-0.99, 0.99], default 0 (isotropic)
@@ -205,7 +206,10 @@ const char* storageName(uint32_t s) {
 //                            100): colder voxels emit nothing, "reference_kelvin" (1500), "scale" (1)}: blackbody,
 //                            Le = scale * B_rgb(T) / Y(B(reference_kelvin)), i.e. a voxel at reference_kelvin emits
 //                            luminance `scale` per unit length;
-//                            both with "weighting" "none" (default: k_e = Le, Cycles' Principled Volume) |
+//                            or {} naming neither grid: the file's "temperature" or "heat" grid as a blackbody,
+//                            else its "flame" or "flames" grid (as Houdini, Blender and EmberGen name them), keys of
+//                            both forms allowed;
+//                            all with "weighting" "none" (default: k_e = Le, Cycles' Principled Volume) |
 //                            "absorption" (k_e = sigma_a Le with sigma_a = sigma_t (1 - albedo), pbrt-v4's media):
 //                            docs/design.md, "Emission conventions", says which tool does which;
 //                            "convention": "ember" (default) | "blender" (temperature_scale 1000: Cycles multiplies
@@ -300,6 +304,7 @@ Scene loadScene(const std::filesystem::path& path) {
     vol.file = std::filesystem::path(f).is_absolute() ? std::filesystem::path(f) : path.parent_path() / f;
     vol.sceneFile = path;
     vol.densityGrid = v.string("density_grid", vol.densityGrid);
+    if (v.has("density_grid") && vol.densityGrid.empty()) v.fail("volume.density_grid is empty (leave it out to pick \"density\")");
     vol.sigmaTScale = float(v.number("sigma_t_scale", vol.sigmaTScale, 0.0, 1e12));
     vol.albedo = v.vec3("albedo", vol.albedo, 0.0, 1.0);
     vol.phaseG = float(v.number("phase_g", vol.phaseG, -0.99, 0.99));
@@ -307,7 +312,7 @@ Scene loadScene(const std::filesystem::path& path) {
       Reader e = v.object("emission");
       EmissionSpec& em = vol.emission;
       bool grid = e.has("grid"), temp = e.has("temperature_grid");
-      if (grid == temp) e.fail("volume.emission needs exactly one of grid, temperature_grid");
+      if (grid && temp) e.fail("volume.emission names both grid and temperature_grid; it takes one");
       em.scale = float(e.number("scale", em.scale, 0.0, 1e30));
       // A tool's conventions by name: the defaults of the keys below (explicit keys still win).
       const std::string convention = e.string("convention", "ember");
@@ -327,13 +332,15 @@ Scene loadScene(const std::filesystem::path& path) {
       if (weighting == "none") em.weighting = EmissionWeighting::None;
       else if (weighting == "absorption") em.weighting = EmissionWeighting::Absorption;
       else e.fail(fmt::format("volume.emission.weighting = \"{}\", must be one of none, absorption", weighting));
-      if (grid) {
-        em.mode = EmissionMode::Grid;
+      // Neither grid named: Auto, resolved against the file (temperature, then flame);
+      // the keys of both modes are read then.
+      em.mode = grid ? EmissionMode::Grid : temp ? EmissionMode::Blackbody : EmissionMode::Auto;
+      if (em.mode != EmissionMode::Blackbody) {
         em.grid = e.string("grid", "");
         em.color = e.vec3("color", em.color, 0.0, 1e30);
-      } else {
-        em.mode = EmissionMode::Blackbody;
-        em.grid = e.string("temperature_grid", "");
+      }
+      if (em.mode != EmissionMode::Grid) {
+        if (temp) em.grid = e.string("temperature_grid", "");
         em.temperatureScale = float(e.number("temperature_scale", em.temperatureScale, 0.0, 1e9));
         em.temperatureOffset = float(e.number("temperature_offset", em.temperatureOffset, -1e9, 1e9));
         em.referenceKelvin = float(e.number("reference_kelvin", em.referenceKelvin, 100.0, 1e6));
@@ -345,7 +352,7 @@ Scene loadScene(const std::filesystem::path& path) {
           e.fail(fmt::format("volume.emission.temperature_mapping = \"{}\", must be one of scale_then_offset, offset_then_scale",
                              mapping));
       }
-      if (em.grid.empty()) e.fail("volume.emission grid name is empty");
+      if (em.mode != EmissionMode::Auto && em.grid.empty()) e.fail("volume.emission grid name is empty");
     }
     vol.filter = v.enumeration("filter", vol.filter, parseFilter);
     vol.storage = v.enumeration("storage", vol.storage, parseStorage);

@@ -27,7 +27,9 @@ struct CameraSpec {
   float orthoHeight = 2.0f;  // world units, orthographic only
 };
 
-enum class EmissionMode { None, Grid, Blackbody };
+// Auto: volume.emission names no grid; the loader picks temperature or flame
+// by the names tools write (volume/grid_names.h) and sets Grid or Blackbody.
+enum class EmissionMode { None, Grid, Blackbody, Auto };
 
 // How the emission grid's value becomes k_e (docs/design.md, "Emission conventions").
 enum class EmissionWeighting {
@@ -68,7 +70,7 @@ enum class LevelSetMode {
 struct VolumeSpec {
   std::filesystem::path file;       // absolute (resolved against the scene file's folder)
   std::filesystem::path sceneFile;  // the scene that names it: loading errors start with it
-  std::string densityGrid = "density";
+  std::string densityGrid;          // "": picked from the file by name (volume/grid_names.h)
   float sigmaTScale = 1.0f;         // sigma_t = density * sigmaTScale, 1/world unit
   glm::vec3 albedo{0, 0, 0};
   float phaseG = 0.0f;              // Henyey-Greenstein asymmetry

@@ -17,6 +17,7 @@
 #include <string>
 
 #include "volume/blackbody.h"
+#include "volume/grid_names.h"
 
 namespace ember {
 namespace {
@@ -232,7 +233,7 @@ std::vector<GridSummary> listVdbGrids(const std::filesystem::path& file) {
     }
     s.activeVoxels = g->activeVoxelCount();
     s.voxelSize = g->voxelSize()[0];
-    if (auto fg = openvdb::gridPtrCast<openvdb::FloatGrid>(g)) s.leafNodes = fg->tree().leafCount();
+    s.leafNodes = g->baseTree().leafCount();
     out.push_back(s);
   }
   return out;
@@ -240,7 +241,37 @@ std::vector<GridSummary> listVdbGrids(const std::filesystem::path& file) {
 
 static VolumeField loadVolumeFieldOf(const VolumeSpec& spec, const std::function<void(const std::string&)>& warn);
 
-VolumeField loadVolumeField(const VolumeSpec& spec, const std::function<void(const std::string&)>& warn) {
+// Names and value types from the file's header (no voxels are read).
+static std::vector<GridNameType> gridNamesAndTypes(const std::filesystem::path& file) {
+  auto f = openFile(file);
+  openvdb::GridPtrVecPtr grids;
+  try {
+    ReadMemoryCap cap(file);
+    grids = f.readAllGridMetadata();
+  } catch (const std::exception& e) {
+    throw InputError(fmt::format("{}: grids cannot be read ({})", file.string(), readFailure(e)));
+  }
+  std::vector<std::string> names;  // "density[1]" for duplicates, as a scene names them
+  for (auto it = f.beginName(); it != f.endName(); ++it) names.push_back(it.gridName());
+  std::vector<GridNameType> out;
+  for (size_t i = 0; i < grids->size(); ++i)
+    out.push_back({names.size() == grids->size() ? names[i] : (*grids)[i]->getName(), (*grids)[i]->valueType()});
+  return out;
+}
+
+std::vector<std::string> resolveGridNames(VolumeSpec& spec) {
+  if (!spec.densityGrid.empty() && spec.emission.mode != EmissionMode::Auto) return {};
+  try {
+    return chooseGrids(spec, gridNamesAndTypes(spec.file), spec.file.string());
+  } catch (const InputError& e) {
+    if (spec.sceneFile.empty()) throw;
+    throw InputError(fmt::format("{}: volume.file: {}", spec.sceneFile.string(), e.what()));
+  }
+}
+
+VolumeField loadVolumeField(const VolumeSpec& given, const std::function<void(const std::string&)>& warn) {
+  VolumeSpec spec = given;
+  resolveGridNames(spec);
   try {
     return loadVolumeFieldOf(spec, warn);
   } catch (const InputError& e) {

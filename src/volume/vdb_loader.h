@@ -31,7 +31,13 @@ float temperatureKelvin(const EmissionSpec& em, float grid);
 // grid, as Blender's, needs "convention": "blender" or a temperature_scale).
 std::string explainNoEmission(const VolumeSpec& spec, const VolumeField& field);
 
+// Fills in the grids `spec` leaves to the file (volume/grid_names.h) from the
+// names and types in its header; returns what was chosen and why, one line each.
+std::vector<std::string> resolveGridNames(VolumeSpec& spec);
+
 // `warn` receives warnings (one line each, e.g. clamped negative densities).
+// Grids the scene leaves unnamed are resolved on a copy of `spec`; callers that
+// state the choice or key renders by it call resolveGridNames first.
 VolumeField loadVolumeField(const VolumeSpec& spec, const std::function<void(const std::string&)>& warn);
 
 }  // namespace ember

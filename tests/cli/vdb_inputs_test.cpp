@@ -9,7 +9,10 @@
 #include <filesystem>
 
 #include "io/exr.h"
+#include "light/environment_light.h"
+#include "render/renderer.h"
 #include "support/cli_runner.h"
+#include "support/reference_ray.h"
 #include "volume/brick_grid.h"
 #include "scene/scene.h"
 #include "volume/vdb_loader.h"
@@ -73,6 +76,40 @@ TEST(VdbInputs, LevelSetBecomesFogWhenAsked) {
   EXPECT_NEAR(sigmaAt(glm::ivec3(16 + 7, 16, 16)), 2.6f / 3.0f, 1e-3f);
   EXPECT_EQ(sigmaAt(glm::ivec3(16 + 11, 16, 16)), 0.0f) << "outside the surface is empty";
   EXPECT_EQ(sigmaAt(glm::ivec3(16 + 8, 16 + 8, 16 + 8)), 0.0f) << "a corner of the bounds is empty (no haze)";
+}
+
+// The expected image of the fog sphere: rendered by the CLI (exact integrator,
+// pixel centres) against the double-precision line integral of the same bricks
+// (support/reference_ray.h), with the hard-case tolerance. Its centre is dense
+// (a shell, as max(phi, 0) made it, would let 0.874 of the light through).
+TEST(VdbInputs, LevelSetFogMatchesItsExpectedImage) {
+  fs::path dir = freshWorkDir("ember_vdb_inputs", "levelset-image");
+  writeText(dir / "s.json", fmt::format(R"({{"camera": {{"position": [0.5, 0.5, 3.0], "look_at": [0.5, 0.5, 0.5],
+      "projection": "orthographic", "ortho_height": 1.0}},
+    "film": {{"width": 17, "height": 17, "jitter": false}}, "environment": {{"radiance": 1}},
+    "volume": {{"file": "{}", "level_set": "fog", "sigma_t_scale": 4, "emission": {{"grid": "emission", "scale": 0.25}}}}}})",
+                                        (kScenes / "levelset.vdb").string()));
+  CliResult r = runEmber("render s.json -o fog.exr --spp 1 --quiet --no-preview", dir);
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  Image img = readExr(dir / "fog.exr");
+  Scene scene = loadScene(dir / "s.json");
+  auto environment = loadEnvironment(scene.path, scene.environment, [](const std::string&) {});
+  BrickGrid grid = buildBrickGrid(loadVolumeField(scene.volume, [](const std::string&) {}), scene.volume.storage);
+  RenderSettings rs = settingsFromScene(scene, environment);
+  const std::vector<test::RayReference> ref = test::referenceImage(grid, rs, 1.0);
+  ASSERT_EQ(img.rgb.size(), ref.size());
+  double maxRef = 0;
+  for (auto& p : ref) maxRef = std::max(maxRef, p.radiance);
+  size_t bad = 0;
+  for (size_t i = 0; i < ref.size(); ++i)
+    if (std::fabs(img.rgb[i].x - ref[i].radiance) > 1e-5 * ref[i].radiance + std::ldexp(maxRef, -23) + ref[i].floatSensitivity)
+      EXPECT_LT(++bad, 4u) << "pixel " << i << ": " << img.rgb[i].x << " against " << ref[i].radiance;
+  EXPECT_EQ(bad, 0u);
+  // The centre ray crosses the sphere's diameter: optical depth 4 x (2 x 0.20625 of density 1 + the two 3-voxel ramps,
+  // 2 x 0.09375 / 2) = 2.025, to a voxel's worth of interpolation at the ramp's ends.
+  const test::RayReference& centre = ref[8 * 17 + 8];
+  EXPECT_NEAR(centre.opticalDepth, 2.025, 4.0 * 2.0 / 32.0 * 0.25);
+  EXPECT_LT(std::exp(-centre.opticalDepth), 0.2) << "the inside is dense, not an empty shell";
 }
 
 // Double grids are converted to float and say so; the volume equals the float file's.
@@ -247,4 +284,64 @@ TEST(VdbInputs, SequenceWithAnEmptyFirstFrameRendersEveryFrame) {
   EXPECT_EQ(noPattern.exitCode, 1);
   EXPECT_NE(noPattern.err.find("x.exr: renders frames 1-3"), std::string::npos) << noPattern.err;
   EXPECT_FALSE(fs::exists(dir / "x.exr"));
+}
+
+// Scenes that name no grid get the ones tools write: density, then temperature
+// (or heat) as a blackbody, else flame(s); the image equals the one of a scene
+// naming them, and info says which grids are used and why the rest are not.
+TEST(VdbInputs, GridsAreFoundByTheNamesToolsWrite) {
+  fs::path dir = freshWorkDir("ember_vdb_inputs", "grid-names");
+  auto scene = [&](const std::string& vdb, const std::string& volume) {
+    return fmt::format(R"({{"camera": {{"position": [0.5, 0.5, 3.0], "look_at": [0.5, 0.5, 0.5]}},
+      "film": {{"width": 16, "height": 16}}, "volume": {{"file": "{}"{}}}}})",
+                       (kScenes / vdb).string(), volume);
+  };
+  writeText(dir / "auto.json", scene("houdini-pyro.vdb", R"(, "emission": {})"));
+  writeText(dir / "named.json", scene("houdini-pyro.vdb", R"(, "density_grid": "density", "emission": {"temperature_grid": "temperature"})"));
+  CliResult a = runEmber("render auto.json -o auto.exr --spp 2 --no-preview", dir);
+  ASSERT_EQ(a.exitCode, 0) << a.err;
+  EXPECT_NE(a.err.find("blackbody of temperature grid \"temperature\" (volume.emission names no grid"), std::string::npos) << a.err;
+  ASSERT_EQ(runEmber("render named.json -o named.exr --spp 2 --quiet --no-preview", dir).exitCode, 0);
+  Image ia = readExr(dir / "auto.exr"), in = readExr(dir / "named.exr");
+  ASSERT_EQ(ia.rgb.size(), in.rgb.size());
+  EXPECT_EQ(std::memcmp(ia.rgb.data(), in.rgb.data(), ia.rgb.size() * sizeof(glm::vec3)), 0);
+  double sum = 0;
+  for (auto& p : ia.rgb) sum += p.x;
+  EXPECT_GT(sum, 0.0);
+
+  CliResult info = runEmber("info auto.json", dir);
+  ASSERT_EQ(info.exitCode, 0) << info.err;
+  for (const char* m : {"density grid \"density\" (volume.density_grid names none", "; used as volume.density_grid",
+                        "; used as volume.emission.temperature_grid", "grid \"flame\"", "ignored: emission comes from \"temperature\"",
+                        "ignored: a velocity grid"})
+    EXPECT_NE(info.out.find(m), std::string::npos) << m << " in " << info.out;
+  // Without volume.emission the temperature grid is left out, and info says how to use it.
+  writeText(dir / "dark.json", scene("houdini-pyro.vdb", R"(}, "environment": {"radiance": 1)"));
+  CliResult dark = runEmber("info dark.json", dir);
+  ASSERT_EQ(dark.exitCode, 0) << dark.err;
+  EXPECT_NE(dark.out.find("ignored: a temperature grid, but the scene has no volume.emission"), std::string::npos) << dark.out;
+
+  // EmberGen's flames (no temperature) is an emission grid; Blender's heat a temperature.
+  writeText(dir / "embergen.json", scene("embergen.vdb", R"(, "emission": {})"));
+  CliResult e = runEmber("info embergen.json", dir);
+  ASSERT_EQ(e.exitCode, 0) << e.err;
+  EXPECT_NE(e.out.find("grid \"flames\" (float"), std::string::npos) << e.out;
+  EXPECT_NE(e.out.find("; used as volume.emission.grid"), std::string::npos) << e.out;
+  writeText(dir / "blender.json", scene("blender-heat.vdb", R"(, "emission": {"convention": "blender"})"));
+  CliResult b = runEmber("render blender.json -o b.exr --spp 1 --no-preview", dir);
+  ASSERT_EQ(b.exitCode, 0) << b.err;
+  EXPECT_NE(b.err.find("temperature grid \"heat\""), std::string::npos) << b.err;
+
+  // A file of one other scalar grid: that is the density. Two: a one-line error naming the key.
+  writeText(dir / "lone.json", scene("lone-grid.vdb", R"(}, "environment": {"radiance": 1)"));
+  CliResult lone = runEmber("render lone.json -o l.exr --spp 1 --no-preview", dir);
+  ASSERT_EQ(lone.exitCode, 0) << lone.err;
+  EXPECT_NE(lone.err.find("density grid \"cloud\""), std::string::npos) << lone.err;
+  writeText(dir / "two.json", scene("two-unnamed.vdb", R"(}, "environment": {"radiance": 1)"));
+  CliResult two = runEmber("render two.json -o t.exr --spp 1 --no-preview", dir);
+  EXPECT_EQ(two.exitCode, 1);
+  ASSERT_EQ(two.errLines().size(), 1u) << two.err;
+  for (const char* m : {"two.json", "two-unnamed.vdb", "volume.density_grid", "\"cloud\"", "\"smoke\""})
+    EXPECT_NE(two.err.find(m), std::string::npos) << m << " in " << two.err;
+  EXPECT_FALSE(fs::exists(dir / "t.exr"));
 }

@@ -19,7 +19,10 @@ TEST_F(GpuTest, LongShaderLoopCountsExactly) {
   }
   vkx::ComputePasses passes(ctx, bound);
   ctx.submitAndWait([&](vk::CommandBuffer cb) {
-    passes.dispatch(cb, "loop_canary", {}, {iterations, invocations}, invocations);
+    gpu::PushConstants pc{};
+    pc.sample_index = iterations;
+    pc.path_count = invocations;
+    passes.dispatch(cb, "loop_canary", {}, pc, invocations);
     vkx::ComputePasses::hostBarrier(cb);
   });
   const uint32_t* counts = buffers[EMBER_BINDING_COUNTERS].as<uint32_t>();

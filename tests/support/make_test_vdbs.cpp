@@ -4,7 +4,9 @@
 // (tests/cli/vdb_inputs_test.cpp): levelset.vdb (a level-set sphere named
 // density), double.vdb (box.vdb's grids in double), empty.vdb (a first frame:
 // no active voxels), far.vdb (the box at index 4e7, moved back to the origin
-// by its transform), duplicate.vdb (two grids named density).
+// by its transform), duplicate.vdb (two grids named density), houdini-pyro.vdb,
+// embergen.vdb, blender-heat.vdb, lone-grid.vdb, two-unnamed.vdb (grid names
+// as tools write them, for scenes that name none).
 #include <openvdb/openvdb.h>
 #include <openvdb/tools/LevelSetSphere.h>
 
@@ -114,6 +116,25 @@ int main(int argc, char** argv) {
     auto [g, e] = box(1.0f);
     auto t = filledGrid<openvdb::FloatGrid>("temperature", voxels(1.0 / 16), 0, 15, 1.8f);
     openvdb::io::File(dir + "/blender.vdb").write({g, t});
+  }
+  {
+    // Grids under the names tools write, none named as a scene would by default:
+    // Houdini's pyro (density, temperature in Kelvin, flame, vel), EmberGen's
+    // (flames and no temperature), Blender's (heat), and a lone grid of another name.
+    auto tf = voxels(1.0 / 16);
+    auto density = filledGrid<openvdb::FloatGrid>("density", tf, 0, 15, 1.0f);
+    openvdb::GridBase::Ptr vel = filledGrid<openvdb::Vec3SGrid>("vel", tf, 0, 15, openvdb::Vec3s(1, 0, 0), openvdb::Vec3s(0));
+    auto kelvin = filledGrid<openvdb::FloatGrid>("temperature", tf, 4, 11, 1500.0f);
+    auto flame = filledGrid<openvdb::FloatGrid>("flame", tf, 4, 11, 0.5f);
+    openvdb::io::File(dir + "/houdini-pyro.vdb").write(openvdb::GridPtrVec{density, kelvin, flame, vel});
+    auto flames = filledGrid<openvdb::FloatGrid>("flames", tf, 4, 11, 0.5f);
+    openvdb::io::File(dir + "/embergen.vdb").write({density, flames});
+    auto heat = filledGrid<openvdb::FloatGrid>("heat", tf, 4, 11, 1.5f);
+    openvdb::io::File(dir + "/blender-heat.vdb").write(openvdb::GridPtrVec{density, heat, vel});
+    auto cloud = filledGrid<openvdb::FloatGrid>("cloud", tf, 0, 15, 1.0f);
+    openvdb::io::File(dir + "/lone-grid.vdb").write(openvdb::GridPtrVec{cloud, vel});
+    auto other = filledGrid<openvdb::FloatGrid>("smoke", tf, 0, 15, 1.0f);
+    openvdb::io::File(dir + "/two-unnamed.vdb").write({cloud, other});
   }
   {
     auto v = openvdb::Vec3SGrid::create();
