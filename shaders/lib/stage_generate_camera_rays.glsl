@@ -6,9 +6,12 @@
 PathState generate_camera_ray(uint pixel, uint sample_index) {
   uvec2 size = frame.film_size;
   uint x = pixel % size.x, y = pixel / size.x;
-  Rng rng = rng_make(pixel, sample_index, frame.seed, 0u);
-  float jx = rng_next(rng), jy = rng_next(rng);
-  if (frame.pixel_jitter == 0u) jx = jy = 0.5;
+  // The sub-pixel position from the pixel's scrambled (0,2)-sequence
+  // (shared/pixel_sequence.h); the path's own draws start at dimension 2, where
+  // they started when the jitter took the first two.
+  Rng rng = rng_make(pixel, sample_index, frame.seed, 2u);
+  vec2 j = frame.pixel_jitter != 0u ? pixel_sample_position(pixel, sample_index, frame.seed) : vec2(0.5);
+  float jx = j.x, jy = j.y;
   float sx = 2.0 * (float(x) + jx) / float(size.x) - 1.0;  // -1 left .. +1 right
   float sy = 1.0 - 2.0 * (float(y) + jy) / float(size.y);  // +1 top .. -1 bottom
   CameraParams cam = frame.camera;
