@@ -16,68 +16,92 @@ bool brick_inside(ivec3 b) {
   return all(greaterThanEqual(b, ivec3(0))) && all(lessThan(b, ivec3(frame.grid.brick_dims)));
 }
 
-// Channel c of voxel v of a brick with voxels, decoded.
-float brick_decode(BrickHeader h, uint channel, uint v) {
-  uint word = brick_voxels[h.voxel_offset + brick_voxel_word(SPEC_STORAGE, v, channel)];
-  if (SPEC_STORAGE == EMBER_STORAGE_FLOAT) return uintBitsToFloat(word);
-  uint q = (word >> brick_voxel_shift(SPEC_STORAGE, channel)) & brick_quant_mask(SPEC_STORAGE);
-  return quant_decode(h.value_min[channel], h.value_step[channel], q);
+// Lookups read one brick: its block holds its voxels and a one-voxel apron
+// (shared/brick_layout.h), and a brick without a block (constant, e.g. empty)
+// holds its value in value_min. The block is read either way and the value
+// selected, without a branch: lanes of lavapipe's SIMD rows in stored and
+// constant bricks would otherwise run both sides. Offset 0 is a valid block
+// (the pool always holds one).
+
+// sigma_t of block voxel i (brick_apron_index) of brick header h, decoded.
+float brick_sigma_t(BrickHeader h, uint i) {
+  bool stored = h.voxel_offset != EMBER_BRICK_NO_VOXELS;
+  uint word = brick_voxels[(stored ? h.voxel_offset : 0u) + brick_voxel_word(SPEC_STORAGE, i, 0u)];
+  if (SPEC_STORAGE == EMBER_STORAGE_FLOAT) return stored ? uintBitsToFloat(word) : h.value_min.x;
+  uint q = (word >> brick_voxel_shift(SPEC_STORAGE, 0u)) & brick_quant_mask(SPEC_STORAGE);
+  return stored ? quant_decode(h.value_min.x, h.value_step.x, q) : h.value_min.x;
 }
 
-// sigma_t of one voxel (1/world unit); 0 outside the table.
+// All channels (sigma_t, k_e.rgb) of block voxel i of brick header h, decoded.
+vec4 brick_voxel_all(BrickHeader h, uint i) {
+  bool stored = h.voxel_offset != EMBER_BRICK_NO_VOXELS;
+  uint offset = stored ? h.voxel_offset : 0u;
+  if (SPEC_STORAGE == EMBER_STORAGE_FLOAT) {
+    vec4 v = uintBitsToFloat(brick_voxels4[(offset >> 2u) + i]);
+    return stored ? v : h.value_min;
+  }
+  uvec4 q;
+  if (SPEC_STORAGE == EMBER_STORAGE_U16) {
+    uvec2 w = brick_voxels2[(offset >> 1u) + i];
+    q = uvec4(w.x & 0xFFFFu, w.x >> 16u, w.y & 0xFFFFu, w.y >> 16u);
+  } else {
+    uint w = brick_voxels[offset + i];
+    q = uvec4(w & 0xFFu, (w >> 8u) & 0xFFu, (w >> 16u) & 0xFFu, w >> 24u);
+  }
+  return stored ? h.value_min + vec4(q) * h.value_step : h.value_min;
+}
+
+// The brick whose region [8b-0.5, 8b+7.5] holds local index-space position p
+// (for nearest filtering also the brick that owns voxel round(p)).
+ivec3 region_brick(vec3 p) { return ivec3(floor(p + 0.5)) >> 3; }
+
+// Block position of voxel v read through brick b (v - 8b + 1, in [0, 9] for
+// voxels of b's region's lookups).
+ivec3 apron_position(ivec3 b, ivec3 v) { return v - EMBER_BRICK_SIZE * b + 1; }
+
+// sigma_t of one voxel (1/world unit), through the brick that owns it; 0 outside the table.
 float voxel_sigma_t(ivec3 v) {
   ivec3 b = v >> 3;
   if (!brick_inside(b)) return 0.0;
-  BrickHeader h = brick_headers[brick_index(b)];
-  if (h.voxel_offset == EMBER_BRICK_NO_VOXELS) return h.value_min.x;
-  ivec3 l = v & 7;
-  return brick_decode(h, 0u, uint(l.x + 8 * (l.y + 8 * l.z)));
+  return brick_sigma_t(brick_headers[brick_index(b)], brick_apron_index(apron_position(b, v)));
 }
 
-// All channels (sigma_t, k_e.rgb) of the voxel at brick-local position l of a brick.
-vec4 brick_voxel_all(BrickHeader h, ivec3 l) {
-  if (h.voxel_offset == EMBER_BRICK_NO_VOXELS) return h.value_min;
-  uint i = uint(l.x + 8 * (l.y + 8 * l.z));
-  if (SPEC_STORAGE == EMBER_STORAGE_FLOAT) return uintBitsToFloat(brick_voxels4[(h.voxel_offset >> 2u) + i]);
-  uvec4 q;
-  if (SPEC_STORAGE == EMBER_STORAGE_U16) {
-    uvec2 w = brick_voxels2[(h.voxel_offset >> 1u) + i];
-    q = uvec4(w.x & 0xFFFFu, w.x >> 16u, w.y & 0xFFFFu, w.y >> 16u);
-  } else {
-    uint w = brick_voxels[h.voxel_offset + i];
-    q = uvec4(w & 0xFFu, (w >> 8u) & 0xFFu, (w >> 16u) & 0xFFu, w >> 24u);
-  }
-  return h.value_min + vec4(q) * h.value_step;
-}
-
-// All channels of one voxel: (sigma_t, k_e.rgb).
+// All channels of one voxel: (sigma_t, k_e.rgb), through the brick that owns it.
 vec4 voxel_all(ivec3 v) {
   ivec3 b = v >> 3;
   if (!brick_inside(b)) return vec4(0.0);
-  return brick_voxel_all(brick_headers[brick_index(b)], v & 7);
+  return brick_voxel_all(brick_headers[brick_index(b)], brick_apron_index(apron_position(b, v)));
 }
+
+// Block index of the low corner of the trilinear cell at p in its region's brick b,
+// and the offsets of the other seven corners.
+const uint EMBER_CORNER_OFFSET[8] = uint[8](0u, 1u, 10u, 11u, 100u, 101u, 110u, 111u);
 
 // Filtered sigma_t at local index-space position p.
 float grid_sigma_t(vec3 p) {
   if (SPEC_FILTER == EMBER_FILTER_NEAREST) return voxel_sigma_t(ivec3(floor(p + 0.5)));
+  ivec3 b = region_brick(p);
+  if (!brick_inside(b)) return 0.0;
+  BrickHeader h = brick_headers[brick_index(b)];
   vec3 c = floor(p);
   vec3 f = p - c;
-  ivec3 i = ivec3(c);
+  uint base = brick_apron_index(apron_position(b, ivec3(c)));
   float s = 0.0;
-  for (uint k = 0u; k < 8u; ++k)
-    s += trilinear_weight(f, k) * voxel_sigma_t(i + ivec3(k & 1u, (k >> 1u) & 1u, (k >> 2u) & 1u));
+  for (uint k = 0u; k < 8u; ++k) s += trilinear_weight(f, k) * brick_sigma_t(h, base + EMBER_CORNER_OFFSET[k]);
   return s;
 }
 
 // Filtered (sigma_t, k_e.rgb) at local index-space position p.
 vec4 grid_all(vec3 p) {
   if (SPEC_FILTER == EMBER_FILTER_NEAREST) return voxel_all(ivec3(floor(p + 0.5)));
+  ivec3 b = region_brick(p);
+  if (!brick_inside(b)) return vec4(0.0);
+  BrickHeader h = brick_headers[brick_index(b)];
   vec3 c = floor(p);
   vec3 f = p - c;
-  ivec3 i = ivec3(c);
+  uint base = brick_apron_index(apron_position(b, ivec3(c)));
   vec4 s = vec4(0.0);
-  for (uint k = 0u; k < 8u; ++k)
-    s += trilinear_weight(f, k) * voxel_all(i + ivec3(k & 1u, (k >> 1u) & 1u, (k >> 2u) & 1u));
+  for (uint k = 0u; k < 8u; ++k) s += trilinear_weight(f, k) * brick_voxel_all(h, base + EMBER_CORNER_OFFSET[k]);
   return s;
 }
 

@@ -35,13 +35,16 @@ struct CellValues {
   vec4 corner[8];  // (sigma_t, k_e.rgb); nearest uses corner[0]
 };
 
-CellValues cell_fetch(ivec3 cell) {
+// The values of lattice cell `cell` of brick b's region (header h): one block,
+// no neighbour (the apron holds the corners beyond the brick's own voxels).
+CellValues cell_fetch(BrickHeader h, ivec3 b, ivec3 cell) {
   CellValues c;
   c.cell = cell;
+  uint base = brick_apron_index(apron_position(b, cell));
   if (SPEC_FILTER == EMBER_FILTER_NEAREST) {
-    c.corner[0] = voxel_all(cell);
+    c.corner[0] = brick_voxel_all(h, base);
   } else {
-    for (uint k = 0u; k < 8u; ++k) c.corner[k] = voxel_all(cell + ivec3(k & 1u, (k >> 1u) & 1u, (k >> 2u) & 1u));
+    for (uint k = 0u; k < 8u; ++k) c.corner[k] = brick_voxel_all(h, base + EMBER_CORNER_OFFSET[k]);
   }
   return c;
 }
@@ -125,7 +128,7 @@ vec3 line_integral(vec3 o, vec3 d, float s_end, float d_exit, float majorant_dep
         float piece_end = min(dda_piece_end(v), brick_end);  // the full piece, independent of s_end
         float mid = 0.5 * (v.t + piece_end);
         ++steps;
-        CellValues c = cell_fetch(v.cell);
+        CellValues c = cell_fetch(h, b.cell, v.cell);
         float u = point ? 1.0 : 0.0;
         if (weighted) {
           float depth_to_exit = max(majorant_depth_total - depth_before - h.sigma_t_majorant * (mid - b.t), 0.0);
@@ -182,7 +185,7 @@ vec3 residual_estimate(vec3 o, vec3 d, float t, bool collided, float d_exit, ino
         float mid_r = 0.5 * (piece_lo + piece_hi);
         vec3 g = coarse_radiance(coarse, mid_r - r_a, beyond);
         ++steps;
-        CellValues c = cell_fetch(v.cell);
+        CellValues c = cell_fetch(h, b.cell, v.cell);
         vec4 I = cell_integral(c, o_r, d_r, v.t, piece_hi);  // over the part before s_end
         sum += I.yzw - g * I.x;
         if (v.t <= r_start) g_end = g;  // this piece holds s_end

@@ -132,7 +132,7 @@ vec3 exact_radiance(vec3 o, vec3 d, float d_exit, inout uint steps, out float T_
       while (v.t < brick_end && T >= EMBER_EXACT_T_MIN) {
         float piece_end = min(dda_piece_end(v), brick_end);
         ++steps;
-        exact_piece(cell_fetch(v.cell), o, d, v.t, piece_end, L, T);
+        exact_piece(cell_fetch(h, b.cell, v.cell), o, d, v.t, piece_end, L, T);
         dda_advance(v);
       }
     }

@@ -86,6 +86,11 @@
 #define EMBER_BRICK_VACUUM_EMISSION (1u << 30u)
 #define EMBER_BRICK_SIZE 8
 #define EMBER_BRICK_VOXELS 512
+// A brick's stored block: voxels 8b-1 .. 8b+8 per axis (its own 8 and an apron
+// of one voxel each side), every voxel its region's trilinear lookups read, so a
+// lookup needs one brick header and no neighbour (docs/design.md, "Bricks with an apron").
+#define EMBER_BRICK_APRON_SIZE 10
+#define EMBER_BRICK_APRON_VOXELS 1000
 // Channels stored per brick: sigma_t, k_e.r, k_e.g, k_e.b.
 #define EMBER_CHANNELS 4
 

@@ -1,4 +1,5 @@
-// Where a voxel's channels live inside a brick's block of the voxel pool.
+// Where a voxel's channels live inside a brick's block of the voxel pool: a
+// block holds the brick's voxels and their apron, 10^3 voxels x fastest.
 // Channels are interleaved per voxel (sigma_t, k_e.r, k_e.g, k_e.b), so one
 // voxel's four values are adjacent: float 4 words, u16 2 words, u8 1 word.
 #ifndef EMBER_BRICK_LAYOUT_H
@@ -12,7 +13,14 @@ EMBER_INLINE uint brick_words_per_voxel(uint storage) {
   return storage == EMBER_STORAGE_FLOAT ? 4u : (storage == EMBER_STORAGE_U16 ? 2u : 1u);
 }
 
-// Word of channel c of voxel i (x + 8y + 64z), relative to the brick's block.
+// Index in a brick's block of the voxel at apron position a (voxel 8b - 1 + a), a in [0, 9]^3.
+EMBER_INLINE uint brick_apron_index(ivec3 a) {
+  return uint(a.x + EMBER_BRICK_APRON_SIZE * (a.y + EMBER_BRICK_APRON_SIZE * a.z));
+}
+
+EMBER_INLINE uint brick_block_words(uint storage) { return uint(EMBER_BRICK_APRON_VOXELS) * brick_words_per_voxel(storage); }
+
+// Word of channel c of block voxel i (brick_apron_index), relative to the brick's block.
 EMBER_INLINE uint brick_voxel_word(uint storage, uint i, uint c) {
   if (storage == EMBER_STORAGE_FLOAT) return i * 4u + c;
   if (storage == EMBER_STORAGE_U16) return i * 2u + (c >> 1u);

@@ -32,7 +32,7 @@ RenderSettings settingsFromScene(const Scene& scene, std::shared_ptr<const Envir
 
 void checkGridFitsDevice(const vkx::Context& ctx, const BrickGrid& grid, const std::string& volumeFile) {
   const uint64_t limit = ctx.maxStorageBufferBytes();
-  auto bytesIn = [&](uint32_t storage) { return grid.stats.bricksWithVoxels * 512ull * gpu::brick_words_per_voxel(storage) * 4ull; };
+  auto bytesIn = [&](uint32_t storage) { return grid.stats.bricksWithVoxels * uint64_t(gpu::brick_block_words(storage)) * 4ull; };
   auto mib = [](uint64_t b) { return fmt::format("{:.1f} MiB", double(b) / (1 << 20)); };
   const uint64_t need = uint64_t(grid.voxels.size()) * 4;
   if (need <= limit) return;

@@ -1,6 +1,7 @@
 // Sparse brick grid: the VolumeField compressed for the GPU. One brick per
-// 8^3 voxels (one per OpenVDB leaf); bricks that are constant need no voxel
-// storage; a dense brick table (with one empty brick of margin per side) maps
+// 8^3 voxels (one per OpenVDB leaf), stored as a block of 10^3 voxels (its own
+// and a one-voxel apron, so a lookup reads one brick); bricks whose block is
+// constant need no voxel storage; a dense brick table (with one empty brick of margin per side) maps
 // brick coordinates to headers holding the quantisation range and the majorant.
 #pragma once
 #include <array>
@@ -38,8 +39,13 @@ struct BrickGrid {
   bool hasVacuumEmission(uint32_t filter) const { return stats.bricksVacuumEmission[filter] > 0; }
   float brickWorldVolume = 0.0f;
 
-  // Decoded value of one voxel (local index), as the shader reads it; 0 outside.
+  // Decoded value of one voxel (local index) through the brick that owns it, as
+  // the shaders' voxel lookups read it; 0 outside.
   glm::vec4 voxel(glm::ivec3 local) const;
+  // The same through brick b's block (b's own voxels and its one-voxel apron):
+  // what lookups in b's region read. With quantised storage a voxel of the
+  // apron decodes in b's range, so it may differ from voxel() by a quantisation step.
+  glm::vec4 voxelThrough(glm::ivec3 b, glm::ivec3 local) const;
 };
 
 // `majorantScale` < 1 deliberately breaks the majorant bound (negative-control tests only).

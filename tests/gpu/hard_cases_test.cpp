@@ -214,8 +214,8 @@ TEST_F(GpuTest, HardCaseVolumeOfOneVoxelAndFarCamera) {
 namespace {
 
 // 32^3 voxels (4^3 bricks) centred so that the brick corner at index (15.5)^3 is
-// the world origin. Bricks are empty (majorant 0), constant tiles, or varying
-// voxels; brick (1,2,1) holds a single non-empty, strongly emitting voxel.
+// the world origin. Bricks are empty (majorant 0), constant tiles (stored, as
+// their aprons differ), or varying voxels; brick (1,2,1) holds a single non-empty, strongly emitting voxel.
 BrickGrid structuredGrid(uint32_t storage) {
   const float h = 1.0f / 32;
   VolumeField field = makeVolumeField(glm::ivec3(32), [](glm::ivec3 v) {
@@ -240,7 +240,9 @@ BrickGrid structuredGrid(uint32_t storage) {
 TEST_F(GpuTest, HardCaseBrickStructureMatchesReference) {
   BrickGrid grid = structuredGrid(EMBER_STORAGE_FLOAT);
   EXPECT_GT(grid.stats.bricksEmpty, 0u);
-  EXPECT_GT(grid.stats.bricksConstant, 0u);
+  // Constant tiles are stored: their blocks' aprons see the neighbours (bricks
+  // without a block are covered by HardCaseVolumeOfConstantTiles' uniform box).
+  EXPECT_EQ(grid.stats.bricksConstant, 0u);
   const float h = 1.0f / 32;
   for (uint32_t filter : {uint32_t(EMBER_FILTER_NEAREST), uint32_t(EMBER_FILTER_TRILINEAR)}) {
     // Rays along -z (direction components exactly 0) through voxel centres, including the single voxel.
@@ -301,21 +303,31 @@ TEST_F(GpuTest, HardCaseVolumeOfConstantTiles) {
     float s = float(2.0 + 40.0 * hash01(b, 10)), e = float(3.0 * hash01(b, 11));
     return glm::vec4(s, e, 0.5f * e, 0.25f * e);
   }, worldFromIndex(1.0f / 24, 11.5f));
+  // Each tile's block (its voxels and the one-voxel apron) sees its neighbours'
+  // values, so every brick is stored; a uniform 40^3 box has 27 inner bricks
+  // whose blocks are constant: those store nothing and the shaders select the
+  // header's value (lib/brick_grid.glsl).
+  VolumeField uniform = makeVolumeField(glm::ivec3(40), [](glm::ivec3) { return glm::vec4(6.0f, 2.0f, 1.0f, 0.5f); },
+                                        worldFromIndex(1.0f / 40, 19.5f));
   for (uint32_t storage : {uint32_t(EMBER_STORAGE_FLOAT), uint32_t(EMBER_STORAGE_U8)}) {
     BrickGrid grid = buildBrickGrid(field, storage);
-    EXPECT_EQ(grid.stats.bricksWithVoxels, 0u);
-    EXPECT_EQ(grid.stats.bricksConstant, 27u);
+    EXPECT_EQ(grid.stats.bricksConstant, 0u);
+    BrickGrid box = buildBrickGrid(uniform, storage);
+    EXPECT_EQ(box.stats.bricksConstant, 27u);
     for (uint32_t filter : {uint32_t(EMBER_FILTER_NEAREST), uint32_t(EMBER_FILTER_TRILINEAR)}) {
       expectMatchesReference(grid, orthoAlong({2.0f, 2.0f, 2.0f}, 17, 1.6f, filter),
                              fmt::format("constant tiles, diagonal, {}, {}", storageName(storage), filterName(filter)));
       expectMatchesReference(grid, orthoAlong({0.0f, 0.0f, 3.0f}, 16, 1.2f, filter),
                              fmt::format("constant tiles, axis, {}, {}", storageName(storage), filterName(filter)));
+      expectMatchesReference(box, orthoAlong({2.0f, 2.0f, 2.0f}, 17, 1.6f, filter),
+                             fmt::format("uniform box with constant bricks, diagonal, {}, {}", storageName(storage),
+                                         filterName(filter)));
     }
   }
 }
 
-// Emission spread thinly over a large volume: 128^3 voxels (4096 bricks with
-// voxels, 32 MiB), sigma_t about 1e-3 and k_e about 1e-6 per unit.
+// Emission spread thinly over a large volume: 128^3 voxels (5832 stored bricks
+// of 10^3 voxels, 89 MiB), sigma_t about 1e-3 and k_e about 1e-6 per unit.
 TEST_F(GpuTest, HardCaseThinEmissionOverALargeVolume) {
   const float h = 4.0f / 128;
   VolumeField field = makeVolumeField(glm::ivec3(128), [](glm::ivec3 v) {
@@ -323,7 +335,7 @@ TEST_F(GpuTest, HardCaseThinEmissionOverALargeVolume) {
     return glm::vec4(s, e, 0.5f * e, 0.25f * e);
   }, worldFromIndex(h, 63.5f));
   BrickGrid grid = buildBrickGrid(field, EMBER_STORAGE_FLOAT);
-  EXPECT_EQ(grid.stats.bricksWithVoxels, 4096u);
+  EXPECT_EQ(grid.stats.bricksWithVoxels, 18u * 18u * 18u) << "the 16^3 bricks and the margin their aprons reach";
   RenderSettings s;
   s.width = s.height = 16;
   s.camera.position = {1.0f, 3.0f, 9.0f};

@@ -16,9 +16,10 @@ constexpr double kFar = std::numeric_limits<double>::infinity();
 struct Cell {
   glm::dvec3 base;
   glm::dvec2 corner[8];
-  Cell(const BrickGrid& g, glm::ivec3 b) : base(b) {
+  // `region`: the brick whose region holds the piece; its block is what the shaders read.
+  Cell(const BrickGrid& g, glm::ivec3 region, glm::ivec3 b) : base(b) {
     for (int k = 0; k < 8; ++k) {
-      glm::dvec4 v(g.voxel(b + glm::ivec3(k & 1, (k >> 1) & 1, (k >> 2) & 1)));
+      glm::dvec4 v(g.voxelThrough(region, b + glm::ivec3(k & 1, (k >> 1) & 1, (k >> 2) & 1)));
       corner[k] = glm::dvec2(v.x, v.y);
     }
   }
@@ -72,6 +73,20 @@ RayReference referenceRadiance(const BrickGrid& g, uint32_t filter, glm::dvec3 o
         }
         cell[a] = c;
       }
+      // Trilinear pieces also end at brick regions' faces (8k - 0.5): each region
+      // reads its own block, whose apron decodes in its own quantisation range.
+      if (filter != EMBER_FILTER_NEAREST)
+        for (int a = 0; a < 3; ++a) {
+          const double q = (p[a] + 0.5) / 8.0;
+          double c = std::floor(q);
+          if (d[a] > 0.0) {
+            if (q - c >= 1.0 - 1e-12) c += 1.0;
+            tEnd = std::min(tEnd, t + 8.0 * (c + 1.0 - q) / d[a]);
+          } else if (d[a] < 0.0) {
+            if (q - c <= 1e-12) c -= 1.0;
+            tEnd = std::min(tEnd, t + 8.0 * (c - q) / d[a]);
+          }
+        }
       tEnd = std::max(tEnd, t + 1e-12 * std::max(1.0, std::fabs(t)));  // always progress
       tEnd = std::min(tEnd, t1);
       const double len = tEnd - t;
@@ -85,7 +100,9 @@ RayReference referenceRadiance(const BrickGrid& g, uint32_t filter, glm::dvec3 o
         T *= std::exp(-s * len);
       } else {
         // Sub-pieces of optical depth <= 1/32.
-        const Cell c3(g, glm::ivec3(cell));
+        const glm::dvec3 mid = o + 0.5 * (t + tEnd) * d;
+        const glm::ivec3 region(glm::floor((mid + 0.5) / 8.0));
+        const Cell c3(g, region, glm::ivec3(cell));
         double sMax = 0.0;
         for (const glm::dvec2& v : c3.corner) sMax = std::max(sMax, v.x);
         const double g2[2] = {-1.0 / std::sqrt(3.0), 1.0 / std::sqrt(3.0)};

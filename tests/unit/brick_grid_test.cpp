@@ -36,12 +36,13 @@ glm::vec4 sourceVoxel(const VolumeField& f, glm::ivec3 v) {
   return it->second.voxels[size_t(l.x + 8 * (l.y + 8 * l.z))];
 }
 
-// Trilinear value at local index position p, as the shader computes it.
-glm::vec4 trilinear(const BrickGrid& g, glm::vec3 p) {
+// Trilinear value at local index position p of brick `region`'s region, as the
+// shader computes it (through that brick's block).
+glm::vec4 trilinear(const BrickGrid& g, glm::vec3 p, glm::ivec3 region) {
   glm::vec3 c = glm::floor(p), f = p - c;
   glm::vec4 s(0.0f);
   for (uint32_t k = 0; k < 8; ++k)
-    s += gpu::trilinear_weight(f, k) * g.voxel(glm::ivec3(c) + glm::ivec3(k & 1, (k >> 1) & 1, (k >> 2) & 1));
+    s += gpu::trilinear_weight(f, k) * g.voxelThrough(region, glm::ivec3(c) + glm::ivec3(k & 1, (k >> 1) & 1, (k >> 2) & 1));
   return s;
 }
 
@@ -95,8 +96,9 @@ TEST_P(BrickGridStorage, MajorantBoundsEveryFilteredValue) {
           glm::vec3 t(u(rng), u(rng), u(rng));
           if (s < 8) t = glm::vec3(s & 1, (s >> 1) & 1, (s >> 2) & 1);
           glm::vec3 p = glm::vec3(bx, by, bz) * 8.0f - 0.5f + 8.0f * t;
-          glm::vec4 tri = trilinear(g, p);
-          glm::vec4 near = g.voxel(glm::ivec3(glm::floor(p + 0.5f)));
+          const glm::ivec3 region(bx, by, bz);
+          glm::vec4 tri = trilinear(g, p, region);
+          glm::vec4 near = g.voxelThrough(region, glm::ivec3(glm::floor(p + 0.5f)));
           ASSERT_LE(tri.x, h.sigma_t_majorant) << "brick " << bx << "," << by << "," << bz;
           ASSERT_LE(near.x, h.sigma_t_majorant);
           ASSERT_LE(gpu::max_component(glm::vec3(tri.y, tri.z, tri.w)), h.emission_bound);
@@ -109,13 +111,23 @@ INSTANTIATE_TEST_SUITE_P(AllStorages, BrickGridStorage,
                          ::testing::Values(EMBER_STORAGE_FLOAT, EMBER_STORAGE_U16, EMBER_STORAGE_U8));
 
 TEST(BrickGrid, ConstantAndEmptyBricksHaveNoVoxelStorage) {
-  // A 24^3 constant box: every brick constant, none with voxels.
-  BrickGrid g = buildBrickGrid(makeVolumeField(glm::ivec3(24), [](glm::ivec3) { return glm::vec4(2, 1, 1, 1); }),
+  // A 40^3 constant box: a brick is stored when its block (own voxels and
+  // apron) is not constant, so the 3^3 bricks whose blocks lie inside the box
+  // are constant, the box's outer bricks and the margin around it are stored.
+  BrickGrid g = buildBrickGrid(makeVolumeField(glm::ivec3(40), [](glm::ivec3) { return glm::vec4(2, 1, 1, 1); }),
                                EMBER_STORAGE_U8);
-  EXPECT_EQ(g.stats.bricksWithVoxels, 0u);
   EXPECT_EQ(g.stats.bricksConstant, 27u);
-  EXPECT_EQ(g.stats.bricksEmpty, g.stats.bricksTotal - 27u);
-  EXPECT_TRUE(g.voxels.empty());
+  EXPECT_EQ(g.stats.bricksTotal, 7u * 7u * 7u);
+  EXPECT_EQ(g.stats.bricksWithVoxels + g.stats.bricksEmpty, g.stats.bricksTotal - 27u);
+  EXPECT_EQ(g.stats.voxelBytes, g.stats.bricksWithVoxels * uint64_t(EMBER_BRICK_APRON_VOXELS) * 4u);
+  const gpu::BrickHeader& centre = g.headers[size_t(3 + 7 * (3 + 7 * 3))];
+  EXPECT_EQ(centre.voxel_offset, EMBER_BRICK_NO_VOXELS);
+  EXPECT_EQ(centre.value_min, glm::vec4(2, 1, 1, 1));
+  // Two far-apart voxels: bricks between them touch neither and store nothing.
+  BrickGrid sparse = buildBrickGrid(
+      makeVolumeField(glm::ivec3(64, 8, 8), [](glm::ivec3 v) { return glm::vec4(v.x == 0 || v.x == 63 ? 1.0f : 0.0f); }),
+      EMBER_STORAGE_FLOAT);
+  EXPECT_GT(sparse.stats.bricksEmpty, 0u);
 }
 
 TEST(VdbLoader, BoxRoundTripsThroughOpenVdb) {
