@@ -53,9 +53,10 @@ std::vector<uint32_t> parseList(const std::string& flag, const std::string& list
 
 uint32_t parseDepth(const std::string& where, const std::string& v) {
   char* end = nullptr;
-  long d = std::strtol(v.c_str(), &end, 10);
-  if (!end || *end || d < 1 || d > 1024) throw InputError(fmt::format("{} {}: must be an integer in [1, 1024]", where, v));
-  return uint32_t(d);
+  long long d = std::strtoll(v.c_str(), &end, 10);
+  if (!end || *end || !(d == -1 || (d >= 1 && d < (long long)kUnboundedDepth)))
+    throw InputError(fmt::format("{} {}: must be -1 (unbounded) or an integer >= 1", where, v));
+  return d == -1 ? kUnboundedDepth : uint32_t(d);
 }
 
 std::string fileName(const std::string& label) {

@@ -221,19 +221,73 @@ void Renderer::renderWave(vk::CommandBuffer cb, Wave w) {
       compactPaths(cb, w);  // most paths end here (escape); RR ends a few in scatter
       listed = true;
     }
-    if (settings_.technique != EMBER_TECHNIQUE_PT && settings_.technique != EMBER_TECHNIQUE_FNEE_CONNECTED)
-      integrateNextEvents(cb, w, listed);
-    scatter(cb, w, listed);
+    scatterStep(cb, w, listed);
   }
   accumulateFilm(cb, w);
+}
+
+void Renderer::scatterStep(vk::CommandBuffer cb, Wave w, bool listed) {
+  if (settings_.technique != EMBER_TECHNIQUE_PT && settings_.technique != EMBER_TECHNIQUE_FNEE_CONNECTED)
+    integrateNextEvents(cb, w, listed);
+  scatter(cb, w, listed);
+}
+
+// The same passes as renderWave, cut into submits of kBouncesPerSubmit bounces.
+// Each submit ends with a compaction whose count the host reads: none alive,
+// and the wave is accumulated without recording the bounces that would do nothing.
+void Renderer::renderDeepWave(Wave w) {
+  const uint32_t bounces = settings_.maxDepth;  // kUnboundedDepth: until every path has ended
+  uint32_t depth = 0;
+  bool done = false;
+  for (bool first = true; !done; first = false) {
+    ctx_.submitAndWait([&](vk::CommandBuffer cb) {
+      if (first) {
+        generateCameraRays(cb, w);
+      } else {
+        scatterStep(cb, w, true);  // the last batch stopped after listing depth's live paths
+        ++depth;
+      }
+      for (uint32_t k = 0;; ++k) {
+        trackSegments(cb, w, !first || k > 0);
+        if (depth == bounces) {
+          accumulateFilm(cb, w);
+          done = true;
+          break;
+        }
+        compactPaths(cb, w);
+        if (k + 1 == kBouncesPerSubmit) break;
+        scatterStep(cb, w, true);
+        ++depth;
+      }
+      vkx::ComputePasses::hostBarrier(cb);
+    });
+    if (!done && pathList_.as<gpu::PathListHeader>()->count == 0) {
+      ctx_.submitAndWait([&](vk::CommandBuffer cb) {
+        accumulateFilm(cb, w);
+        vkx::ComputePasses::hostBarrier(cb);
+      });
+      done = true;
+    }
+  }
 }
 
 void Renderer::renderSamples(uint32_t firstSample, uint32_t count) {
   const uint32_t end = firstSample + count;
   // One submit per film chunk bounds a submit's length on large films; within
   // it, pixel ranges of the plan, each with as many samples a wave as its slots hold.
+  // Paths deeper than one submit's bounces: each wave in batches (renderDeepWave).
+  const bool deep = !settings_.megakernel && settings_.scatters() && settings_.maxDepth > kBouncesPerSubmit;
   for (uint32_t chunk = 0; chunk < plan_.chunks; ++chunk) {
     const uint32_t c0 = chunk * plan_.chunkPixels, c1 = std::min(plan_.filmPixels, c0 + plan_.chunkPixels);
+    if (deep) {
+      for (uint32_t r = c0; r < c1; r += plan_.rangePixels) {
+        const uint32_t n = std::min(plan_.rangePixels, c1 - r);
+        const uint32_t perWave = std::max(1u, plan_.pathSlots / n);
+        for (uint32_t s = firstSample; s < end; s += perWave)
+          renderDeepWave(Wave{s, std::min(perWave, end - s) * n, r, n, chunk, c0});
+      }
+      continue;
+    }
     ctx_.submitAndWait([&](vk::CommandBuffer cb) {
       for (uint32_t r = c0; r < c1; r += plan_.rangePixels) {
         const uint32_t n = std::min(plan_.rangePixels, c1 - r);

@@ -31,7 +31,7 @@ struct RenderSettings {
   uint32_t seed = 1;
   glm::vec3 albedo{0.0f};        // > 0 in any channel: paths scatter
   float phaseG = 0.0f;
-  uint32_t maxDepth = 16;        // scattering events per path
+  uint32_t maxDepth = 16;        // scattering events per path; kUnboundedDepth: no limit
   uint32_t rrDepth = 3;          // Russian roulette from this depth on
   uint32_t technique = EMBER_TECHNIQUE_PT;
   bool megakernel = false;       // one fused pass per wave instead of the wavefront passes
@@ -108,6 +108,9 @@ class Renderer {
   double pipelineSeconds() const { return passes_->pipelineSeconds(); }
 
  private:
+  // Deeper paths are rendered in submits of this many bounces, the live-path
+  // count read between them (renderDeepWave); shallower ones in one submit a chunk.
+  static constexpr uint32_t kBouncesPerSubmit = 64;
   // One wave: path slots `paths` over film pixels [firstPixel, firstPixel +
   // rangePixels) of film chunk `chunk`, samples from `firstSample` on.
   struct Wave {
@@ -116,6 +119,11 @@ class Renderer {
   };
   template <class F> void forEachFilmPixel(F&& f) const;
   void renderWave(vk::CommandBuffer cb, Wave w);
+  // Next events (when the technique has them) and the scatter of one bounce.
+  void scatterStep(vk::CommandBuffer cb, Wave w, bool listed);
+  // A wave of deep or unbounded paths: bounces in batches of kBouncesPerSubmit,
+  // one submit each, until no path is alive (the live-path count read between).
+  void renderDeepWave(Wave w);
   void runPass(vk::CommandBuffer cb, const char* pass, Wave w, bool listed);
   void compactPaths(vk::CommandBuffer cb, Wave w);
   void generateCameraRays(vk::CommandBuffer cb, Wave w);

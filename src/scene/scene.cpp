@@ -242,7 +242,8 @@ const char* storageName(uint32_t s) {
 //                            delta-tracked segment by the chosen estimator, MIS) | "fnee-connected" (one ray per vertex:
 //                            direction from the mixture 0.5 p_ph + 0.5 p_e, whose segment also continues the path);
 //                            matters only when the volume scatters
-// integrator.max_depth integer [1, 1024], default 16: scattering events per path
+// integrator.max_depth integer >= 1 or -1, default 16: scattering events per path; -1: unbounded (paths end
+//                            by escaping or Russian roulette; bounces run until none is alive)
 // integrator.spp  integer [1, 2^31], default 64
 // integrator.seed integer [0, 2^32), default 1
 Scene loadScene(const std::filesystem::path& path) {
@@ -399,8 +400,9 @@ Scene loadScene(const std::filesystem::path& path) {
     in.exact = g.boolean("exact", in.exact);
     in.technique = g.enumeration("technique", in.technique, parseTechnique);
     int64_t depth = g.integer("max_depth", in.maxDepth);
-    if (depth < 1 || depth > 1024) g.fail(fmt::format("integrator.max_depth = {}, must lie in [1, 1024]", depth));
-    in.maxDepth = uint32_t(depth);
+    if (depth != -1 && (depth < 1 || depth >= int64_t(kUnboundedDepth)))
+      g.fail(fmt::format("integrator.max_depth = {}, must be -1 (unbounded) or lie in [1, 2^32 - 1)", depth));
+    in.maxDepth = depth == -1 ? kUnboundedDepth : uint32_t(depth);
     int64_t spp = g.integer("spp", in.spp);
     checkSpp(file, spp);
     in.spp = uint32_t(spp);

@@ -82,12 +82,16 @@ struct VolumeSpec {
   bool scatters() const { return albedoScatters(albedo); }
 };
 
+// integrator.max_depth -1: paths end only by escaping or by Russian roulette
+// (as Mitsuba's -1); the renderer runs bounces until no path is alive.
+constexpr uint32_t kUnboundedDepth = 0xFFFFFFFFu;
+
 struct IntegratorSpec {
   // Defaults measured best on the explosion scenes (docs/performance.md).
   uint32_t estimator = EMBER_ESTIMATOR_COMBINED;
   uint32_t combinedWeight = EMBER_WEIGHT_RESIDUAL;
   uint32_t technique = EMBER_TECHNIQUE_PT;
-  uint32_t maxDepth = 16;
+  uint32_t maxDepth = 16;           // scattering events per path; kUnboundedDepth: no limit
   uint32_t spp = 64;
   uint32_t seed = 1;
   bool exact = true;                // a non-scattering volume is integrated exactly (no random walk)

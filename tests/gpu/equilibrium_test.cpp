@@ -11,9 +11,11 @@
 #include <numeric>
 #include <vector>
 
+#include <fmt/format.h>
 #include <glm/gtc/matrix_transform.hpp>
 
 #include "support/gpu_fixture.h"
+#include "support/reference_ray.h"
 #include "volume/brick_grid.h"
 
 using namespace ember;
@@ -105,4 +107,53 @@ TEST_F(GpuTest, EquilibriumInAHeterogeneousTrilinearMedium) {
     const auto [mean, se] = equilibriumRuns(grid, c, albedo, EMBER_FILTER_TRILINEAR, -0.2f, 900u);
     EXPECT_NEAR(mean, exact, 4.0 * se + floatTolerance(exact)) << c.name << ", standard error " << se;
   }
+}
+
+// Depth without a cap: at albedo 0.999 a path scatters about 1000 times before
+// roulette ends it (survival = throughput = 1 - 1/1000 a bounce), so only
+// unbounded depth reaches the equilibrium Le; the renderer runs its bounces in
+// submits of 64 until no path is alive. The walls are 500 optical depths away,
+// 16 times the ~32 a path diffuses. One wave of 16x16 pixels x 32 spp; the
+// standard error from the pixels' own spreads (pixels are independent).
+// Negative control: max depth 64 (one submit) reads Le (1 - 0.999^65) = 0.063 Le.
+// The megakernel loops until each path ends and must agree.
+TEST_F(GpuTest, EquilibriumAtAlbedo0999WithUnboundedDepth) {
+  const double sigmaT = 1.0, Le = 1.0, albedo = 0.999;
+  const float ke = float(sigmaT * (1.0 - albedo) * Le);
+  BrickGrid grid = buildBrickGrid(
+      makeVolumeField(glm::ivec3(64), [&](glm::ivec3) { return glm::vec4(float(sigmaT), ke, ke, ke); },
+                      glm::scale(glm::mat4(1.0f), glm::vec3(float(kSize / 64)))),
+      EMBER_STORAGE_FLOAT);
+  auto run = [&](uint32_t estimator, uint32_t weight, uint32_t maxDepth, bool megakernel) {
+    RenderSettings s;
+    s.width = s.height = 16;
+    s.camera.position = glm::vec3(float(kSize / 2));
+    s.camera.lookAt = s.camera.position + glm::vec3(1, 0.3f, 0.2f);
+    s.camera.fovDeg = 60;
+    s.estimator = estimator;
+    s.technique = EMBER_TECHNIQUE_PT;
+    s.combinedWeight = weight;
+    s.filter = EMBER_FILTER_NEAREST;
+    s.albedo = glm::vec3(float(albedo));
+    s.maxDepth = maxDepth;
+    s.megakernel = megakernel;
+    s.seed = 700;
+    Renderer r(test::gpuContext(), grid, s);
+    r.renderSamples(0, 32);
+    EXPECT_EQ(r.totals().nonFinite, 0u);
+    return test::imageMean(r);
+  };
+  // About 1/(1 - albedo) segment terms a path, each rounded in float.
+  const double tolerance = 16.0 * 1000.0 * std::ldexp(1.0, -24) * Le;
+  for (uint32_t estimator : {uint32_t(EMBER_ESTIMATOR_LINE), uint32_t(EMBER_ESTIMATOR_COMBINED)}) {
+    const char* name = estimator == EMBER_ESTIMATOR_LINE ? "pt/line" : "pt/combined residual";
+    const auto [mean, se] = run(estimator, EMBER_WEIGHT_RESIDUAL, kUnboundedDepth, false);
+    EXPECT_NEAR(mean, Le, 4.0 * se + tolerance) << name << ", standard error " << se;
+    RecordProperty(std::string(name) + " unbounded", fmt::format("{} +- {}", mean, se));
+    const auto [capped, cse] = run(estimator, EMBER_WEIGHT_RESIDUAL, 64, false);
+    EXPECT_NEAR(capped, Le * (1.0 - std::pow(albedo, 65.0)), 4.0 * cse + tolerance) << name << ", max depth 64";
+    EXPECT_GT(std::fabs(mean - capped), 10.0 * (se + cse)) << "the cap must show";
+  }
+  const auto [mega, mse] = run(EMBER_ESTIMATOR_LINE, 0, kUnboundedDepth, true);
+  EXPECT_NEAR(mega, Le, 4.0 * mse + tolerance) << "megakernel, standard error " << mse;
 }

@@ -75,12 +75,30 @@ TEST(Scene, ParsesEmissionConventions) {
   EXPECT_EQ(loadScene(dir / "d.json").volume.emission.weighting, EmissionWeighting::None);  // the default stays
 }
 
+TEST(Scene, MaxDepthMinusOneIsUnbounded) {
+  EXPECT_EQ(loadScene(writeScene("deep.json", R"({"volume": {"file": "v.vdb"}, "integrator": {"max_depth": -1}})"))
+                .integrator.maxDepth,
+            kUnboundedDepth);
+  EXPECT_EQ(loadScene(writeScene("deep2.json", R"({"volume": {"file": "v.vdb"}, "integrator": {"max_depth": 5000}})"))
+                .integrator.maxDepth,
+            5000u) << "no cap at 1024 any more";
+  // A volume.emission naming no grid leaves the choice to the file (volume/grid_names.h).
+  Scene a = loadScene(writeScene("auto.json", R"({"volume": {"file": "v.vdb", "emission": {"convention": "blender"}}})"));
+  EXPECT_EQ(a.volume.emission.mode, EmissionMode::Auto);
+  EXPECT_EQ(a.volume.emission.temperatureScale, 1000.0f);
+  EXPECT_TRUE(a.volume.densityGrid.empty());
+}
+
 TEST(Scene, ErrorsNameTheFileAndTheField) {
   struct Case { const char* json; const char* field; };
   const Case cases[] = {
       {R"({"volume": {"file": "v.vdb"}, "film": {"width": 0}})", "film.width"},
       {R"({"volume": {"file": "v.vdb"}, "film": {"height": 100000}})", "film.height"},
       {R"({"volume": {"file": "v.vdb"}, "integrator": {"spp": 0}})", "integrator.spp"},
+      {R"({"volume": {"file": "v.vdb"}, "integrator": {"max_depth": 0}})", "integrator.max_depth"},
+      {R"({"volume": {"file": "v.vdb"}, "integrator": {"max_depth": -2}})", "integrator.max_depth"},
+      {R"({"volume": {"file": "v.vdb", "density_grid": ""}})", "volume.density_grid"},
+      {R"({"volume": {"file": "v.vdb", "emission": {"grid": "e", "temperature_grid": "t"}}})", "volume.emission"},
       {R"({"volume": {"file": "v.vdb"}, "integrator": {"estimator": "pointy"}})", "integrator.estimator"},
       {R"({"volume": {"file": "v.vdb", "filter": "cubic"}})", "volume.filter"},
       {R"({"volume": {"file": "v.vdb", "storage": "u4"}})", "volume.storage"},

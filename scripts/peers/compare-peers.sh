@@ -1,0 +1,219 @@
+#!/usr/bin/env bash
+# Peers side by side (issue 14 item 4): ember against pbrt-v4 (CPU) and Mitsuba 3 (llvm_ad_rgb) on two scenes.
+# A benchmark, not a test: CI does not run it. Always exits 0 when a peer or a Python module is missing
+# (it says how to get it: /work/peers/README-peers.md).
+#
+#   "grid"  ("pbrt grid"): ember's `mkvol explosion --res 64` density plus a grey per-voxel Le grid
+#           (temperature / 3000), sigma_t = 3 * density, albedo 0.5, isotropic, emission k_e = sigma_a Le
+#           (ember weighting "absorption" = pbrt-v4's media), no other light, max depth 16.
+#           ember pt and fnee (default combined/residual estimator) vs pbrt-v4 volpath on a uniformgrid medium.
+#   "cloud" : a procedural 64^3 cloud (numpy; ember's mkvol has no cloud), sigma_t = 6 * density, albedo 0.8,
+#           constant environment radiance 1, no emission, max depth 16.
+#           ember pt and nee vs Mitsuba 3 volpath on a heterogeneous medium (Mitsuba has no emissive media).
+#
+# For each renderer/technique at equal spp: wall clock of the render command and the renderer's own render
+# time, MSE against that renderer's own long reference (PEERS_REF_FACTOR x the spp, cached), efficiency
+# 1 / (MSE * time), ember/peer ratios, and a check that ember's and the peer's references agree.
+#
+# Environment (defaults in brackets):
+#   PEERS_OUT [out/peers]   cache and output folder (scenes, references, renders, table.md)
+#   PEERS_RES [256]         film width = height      PEERS_SPP [64]       spp of the timed renders
+#   PEERS_REF_FACTOR [16]   reference spp = this x PEERS_SPP             PEERS_GRID_RES [64]  voxels across
+#   PEERS_THREADS [2]       threads for every renderer (pbrt --nthreads, dr.set_thread_count, LP_NUM_THREADS)
+#   PEERS_NICE [10]         nice level of every render   PEERS_SCENES ["grid cloud"]
+#   EMBER [build/ember]  PBRT [/work/peers/pbrt-v4-src/build/pbrt]  MITSUBA_PYTHON [/work/peers/mitsuba-python]
+#   PEERS_PYTHON            a Python 3 with numpy and pyopenvdb (default: the first of python3, /usr/bin/python3)
+# Quick try: PEERS_RES=64 PEERS_SPP=4 PEERS_REF_FACTOR=16 scripts/peers/compare-peers.sh
+set -uo pipefail
+here=$(cd "$(dirname "$0")" && pwd)
+root=$(cd "$here/../.." && pwd)
+cd "$root"
+
+OUT=${PEERS_OUT:-out/peers}
+RES=${PEERS_RES:-256}
+SPP=${PEERS_SPP:-64}
+REF_FACTOR=${PEERS_REF_FACTOR:-16}
+GRID_RES=${PEERS_GRID_RES:-64}
+THREADS=${PEERS_THREADS:-2}
+NICE=${PEERS_NICE:-10}
+SCENES=${PEERS_SCENES:-grid cloud}
+EMBER=${EMBER:-build/ember}
+PBRT=${PBRT:-/work/peers/pbrt-v4-src/build/pbrt}
+MITSUBA_PYTHON=${MITSUBA_PYTHON:-/work/peers/mitsuba-python}
+REF_SPP=$((SPP * REF_FACTOR))
+README_PEERS=/work/peers/README-peers.md
+export LP_NUM_THREADS=$THREADS   # lavapipe's thread count (ember's default device on these machines)
+
+say() { printf '%s\n' "$*" >&2; }
+
+if [ ! -x "$EMBER" ]; then
+  say "compare-peers: no ember binary at $EMBER (build it: cmake --build build), nothing to compare"
+  exit 0
+fi
+EMBER=$(cd "$(dirname "$EMBER")" && pwd)/$(basename "$EMBER")
+
+# A Python with numpy + pyopenvdb builds the scenes (ember's own VDB is read back for the peers' grids).
+PY=""
+for cand in ${PEERS_PYTHON:-} python3 /usr/bin/python3; do
+  if command -v "$cand" >/dev/null 2>&1 && "$cand" -c "import numpy, pyopenvdb" >/dev/null 2>&1; then PY=$cand; break; fi
+done
+if [ -z "$PY" ]; then
+  say "compare-peers: needs a Python 3 with numpy and OpenVDB's module (pyopenvdb) to build the scenes."
+  say "  Debian: apt-get install python3-openvdb python3-numpy   (then /usr/bin/python3 has both), or set PEERS_PYTHON"
+  exit 0
+fi
+
+have_pbrt=0; have_mitsuba=0
+[ -x "$PBRT" ] && have_pbrt=1
+if [ -x "$MITSUBA_PYTHON" ] && "$MITSUBA_PYTHON" -c "import mitsuba as mi; mi.set_variant('llvm_ad_rgb')" >/dev/null 2>&1; then
+  have_mitsuba=1
+fi
+
+mkdir -p "$OUT"
+OUT=$(cd "$OUT" && pwd)
+tag=${RES}x${RES}-g${GRID_RES}
+SC=$OUT/scenes-$tag
+REFS=$OUT/refs
+RUNS=$OUT/runs-$tag-spp$SPP
+mkdir -p "$REFS" "$RUNS"
+
+# Scenes: rebuilt when missing or older than the generator or ember.
+if [ ! -f "$SC/scenes.json" ] || [ "$here/peers_scenes.py" -nt "$SC/scenes.json" ] || [ "$EMBER" -nt "$SC/scenes.json" ]; then
+  say "compare-peers: building scenes in $SC"
+  rm -rf "$SC"
+  if ! nice -n "$NICE" "$PY" "$here/peers_scenes.py" "$SC" --ember "$EMBER" --grid-res "$GRID_RES" \
+      --width "$RES" --height "$RES" --spp "$SPP" >/dev/null; then
+    say "compare-peers: scene generation failed"; exit 1
+  fi
+fi
+
+RESULTS=$RUNS/results.tsv     # scene renderer technique spp wall_s own_s mse relmse mean ref
+CROSS=$RUNS/cross.tsv         # scene peer ember_ref peer_ref mean_ember mean_peer rmse
+: >"$RESULTS"; : >"$CROSS"
+LECHECK=$RUNS/lecheck.tsv; : >"$LECHECK"
+
+now() { date +%s.%N; }
+elapsed() { awk -v a="$1" -v b="$2" 'BEGIN{printf "%.3f", b - a}'; }
+cmp_field() { "$EMBER" compare "$1" "$2" | awk -v k="$3" '$0 ~ "^"k" " {print $NF}'; }
+
+# render_ember SCENE.json TECHNIQUE SPP OUT.exr SEED -> prints "wall own"
+render_ember() {
+  local t0 t1
+  t0=$(now)
+  nice -n "$NICE" "$EMBER" render "$1" -o "$4" --technique "$2" --spp "$3" --seed "$5" --width "$RES" --height "$RES" \
+    --quiet --no-preview --write-every 100000 --stats-json "$4.json" >"$4.log" 2>&1 || { say "ember failed: $(tail -3 "$4.log")"; return 1; }
+  t1=$(now)
+  rm -f "$4.film"   # the resume state (--resume); not needed here
+  echo "$(elapsed "$t0" "$t1") $("$PY" -c "import json,sys; print(json.load(open(sys.argv[1]))['seconds'])" "$4.json")"
+}
+
+# render_pbrt SCENE.pbrt SPP OUT.exr SEED -> "wall own" (own: pbrt's progress-bar render time, 0.1 s resolution)
+render_pbrt() {
+  local t0 t1 own
+  t0=$(now)
+  nice -n "$NICE" "$PBRT" --nthreads "$THREADS" --spp "$2" --seed "$4" --outfile "$3" "$1" >"$3.log" 2>&1 \
+    || { say "pbrt failed: $(tail -3 "$3.log")"; return 1; }
+  t1=$(now)
+  own=$(tr '\r' '\n' <"$3.log" | grep -o '([0-9.]*s)' | tail -1 | tr -d '()s')
+  echo "$(elapsed "$t0" "$t1") ${own:-nan}"
+}
+
+# render_mitsuba CLOUD.npz SPP OUT.exr SEED -> "wall own" (own: mi.render + evaluation, in process)
+render_mitsuba() {
+  local t0 t1
+  t0=$(now)
+  nice -n "$NICE" "$MITSUBA_PYTHON" "$here/mitsuba_render.py" "$1" "$3" --spp "$2" --seed "$4" --threads "$THREADS" \
+    >"$3.log" 2>&1 || { say "mitsuba failed: $(tail -3 "$3.log")"; return 1; }
+  t1=$(now)
+  echo "$(elapsed "$t0" "$t1") $("$PY" -c "import json,sys; print(json.loads(open(sys.argv[1]).read().strip().splitlines()[-1])['seconds'])" "$3.log")"
+}
+
+# ensure_ref KIND ARGS... : the cached reference (seed 999, REF_SPP), rendered once.
+ensure_ref() {
+  local kind=$1 scene=$2 tech=$3 ref=$4 tmp
+  if [ -f "$ref" ]; then return 0; fi
+  say "compare-peers: reference $(basename "$ref") ($REF_SPP spp; cached in $REFS)"
+  tmp=$REFS/partial-$(basename "$ref")
+  case $kind in
+    ember)   render_ember "$scene" "$tech" "$REF_SPP" "$tmp" 999 >"$ref.time" || return 1 ;;
+    pbrt)    render_pbrt "$scene" "$REF_SPP" "$tmp" 999 >"$ref.time" || return 1 ;;
+    mitsuba) render_mitsuba "$scene" "$REF_SPP" "$tmp" 999 >"$ref.time" || return 1 ;;
+  esac
+  for x in log json; do [ -f "$tmp.$x" ] && mv "$tmp.$x" "$ref.$x"; done
+  mv "$tmp" "$ref"
+}
+
+# measure SCENE RENDERER TECH IMG REF "wall own"
+measure() {
+  local c mse
+  c=$("$EMBER" compare "$4" "$5")
+  mse=$(awk '/^RMSE /{printf "%.6g", $2 * $2}' <<<"$c")
+  printf '%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\n' "$1" "$2" "$3" "$SPP" $6 "$mse" \
+    "$(awk '/^relMSE /{print $2}' <<<"$c")" "$(awk '/^mean A /{print $3}' <<<"$c")" "$(basename "$5")" >>"$RESULTS"
+}
+
+cross() {  # SCENE PEER EMBER_REF PEER_REF
+  local c
+  c=$("$EMBER" compare "$3" "$4")
+  printf '%s\t%s\t%s\t%s\t%s\t%s\t%s\n' "$1" "$2" "$(basename "$3")" "$(basename "$4")" \
+    "$(awk '/^mean A /{print $3}' <<<"$c")" "$(awk '/^mean B /{print $3}' <<<"$c")" "$(awk '/^RMSE /{print $2}' <<<"$c")" >>"$CROSS"
+}
+
+# pbrt's Le normalisation: homogeneous slab, sigma_a 1, thickness 1, rgb Le [1 1 1]; closed form 1 - e^-1.
+if [ $have_pbrt = 1 ]; then
+  if render_pbrt "$SC/lecheck/slab.pbrt" 1024 "$RUNS/slab-pbrt.exr" 0 >/dev/null; then
+    "$PY" - "$EMBER" "$RUNS/slab-pbrt.exr" "$MITSUBA_PYTHON" "$have_mitsuba" >"$LECHECK" <<'EOF'
+import math, subprocess, sys
+ember, exr, mpy, have_mi = sys.argv[1:5]
+closed = 1.0 - math.exp(-1.0)
+out = subprocess.run([ember, "compare", exr, exr], capture_output=True, text=True).stdout
+mean = float([l.split()[-1] for l in out.splitlines() if l.startswith("mean A")][0])
+chan = ""
+if have_mi == "1":  # per-channel means need an EXR reader: Mitsuba's Bitmap
+    r = subprocess.run([mpy, "-c", "import sys, numpy as np, mitsuba as mi; mi.set_variant('scalar_rgb');"
+                        "a = np.array(mi.Bitmap(sys.argv[1]))[..., :3]; print(*(a.mean((0, 1)) / %r))" % closed, exr],
+                       capture_output=True, text=True)
+    chan = r.stdout.strip()
+print("%.5f\t%.5f\t%s" % (mean, mean / closed, chan))
+EOF
+  fi
+fi
+
+for scene in $SCENES; do
+  case $scene in
+    grid)  ejson=$SC/grid/grid.json;   techs="pt fnee"; reftech=fnee; peer=pbrt ;;
+    cloud) ejson=$SC/cloud/cloud.json; techs="pt nee";  reftech=nee;  peer=mitsuba ;;
+    *) say "compare-peers: unknown scene $scene (grid, cloud)"; continue ;;
+  esac
+  # References are cached by the scene's content hash (voxels, parameters, camera, film); delete
+  # $PEERS_OUT/refs to re-render them after changing a renderer.
+  h=$("$PY" -c "import json,sys; print(json.load(open(sys.argv[1]))[sys.argv[2]]['hash'])" "$SC/scenes.json" "$scene")
+  eref=$REFS/$scene-$tag-$h-ember-$reftech-spp$REF_SPP.exr
+  if ensure_ref ember "$ejson" "$reftech" "$eref"; then
+    for t in $techs; do
+      img=$RUNS/$scene-ember-$t.exr
+      if tm=$(render_ember "$ejson" "$t" "$SPP" "$img" 1); then measure "$scene" ember "$t" "$img" "$eref" "$tm"; fi
+    done
+  fi
+  if [ $peer = pbrt ] && [ $have_pbrt = 1 ]; then
+    pref=$REFS/$scene-$tag-$h-pbrt-spp$REF_SPP.exr
+    if ensure_ref pbrt "$SC/grid/grid.pbrt" - "$pref"; then
+      img=$RUNS/$scene-pbrt.exr
+      if tm=$(render_pbrt "$SC/grid/grid.pbrt" "$SPP" "$img" 1); then measure "$scene" pbrt volpath "$img" "$pref" "$tm"; fi
+      [ -f "$eref" ] && cross "$scene" pbrt "$eref" "$pref"
+    fi
+  elif [ $peer = mitsuba ] && [ $have_mitsuba = 1 ]; then
+    pref=$REFS/$scene-$tag-$h-mitsuba-spp$REF_SPP.exr
+    if ensure_ref mitsuba "$SC/cloud/cloud.npz" - "$pref"; then
+      img=$RUNS/$scene-mitsuba.exr
+      if tm=$(render_mitsuba "$SC/cloud/cloud.npz" "$SPP" "$img" 1); then measure "$scene" mitsuba volpath "$img" "$pref" "$tm"; fi
+      [ -f "$eref" ] && cross "$scene" mitsuba "$eref" "$pref"
+    fi
+  fi
+done
+
+"$PY" "$here/peers_table.py" --results "$RESULTS" --cross "$CROSS" --lecheck "$LECHECK" \
+  --res "$RES" --spp "$SPP" --ref-spp "$REF_SPP" --grid-res "$GRID_RES" --threads "$THREADS" \
+  --pixels $((RES * RES)) --ref-factor "$REF_FACTOR" --have-pbrt "$have_pbrt" --have-mitsuba "$have_mitsuba" --pbrt "$PBRT" --mitsuba-python "$MITSUBA_PYTHON" \
+  --readme "$README_PEERS" --scenes "$SCENES" --out "$OUT/table.md"
+exit 0

@@ -1,0 +1,137 @@
+#!/usr/bin/env python3
+"""Markdown table for scripts/peers/compare-peers.sh from its results.tsv / cross.tsv / lecheck.tsv.
+
+Standard library only. Prints the table and writes it to --out.
+"""
+import argparse
+import math
+import os
+
+
+def read_tsv(path):
+    if not path or not os.path.exists(path):
+        return []
+    with open(path) as f:
+        return [line.rstrip("\n").split("\t") for line in f if line.strip()]
+
+
+def num(x):
+    try:
+        return float(x)
+    except (TypeError, ValueError):
+        return float("nan")
+
+
+def g(x, d=4):
+    return "n/a" if x is None or not math.isfinite(x) else ("%.*g" % (d, x))
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    for k in ("results", "cross", "lecheck", "pbrt", "mitsuba-python", "readme", "scenes", "out"):
+        ap.add_argument("--" + k, default="")
+    for k in ("pixels", "ref-factor", "res", "spp", "ref-spp", "grid-res", "threads", "have-pbrt", "have-mitsuba"):
+        ap.add_argument("--" + k, type=int, default=0)
+    a = ap.parse_args()
+
+    rows = []
+    for r in read_tsv(a.results):
+        scene, rend, tech, spp, wall, own, mse, relmse, mean, ref = r
+        wall, own, mse = num(wall), num(own), num(mse)
+        rows.append(dict(scene=scene, rend=rend, tech=tech, spp=int(spp), wall=wall, own=own, mse=mse,
+                         relmse=num(relmse), mean=num(mean), ref=ref,
+                         eff_wall=1.0 / (mse * wall) if mse > 0 and wall > 0 else float("nan"),
+                         eff_own=1.0 / (mse * own) if mse > 0 and own > 0 else float("nan")))
+    L = []
+    L.append("## ember vs peers (scripts/peers/compare-peers.sh)")
+    L.append("")
+    L.append("%dx%d film, %d spp (references %d spp, each renderer its own), %d^3 grids, %d threads for every "
+             "renderer (ember on lavapipe). MSE over all RGB values against the renderer's own reference "
+             "(includes the reference's own variance, ~1/%d of the image's); efficiency = 1 / (MSE x time). "
+             "wall: the render command (load, parse, compile, render, write); own: the renderer's own render time "
+             "(ember --stats-json seconds, pbrt's progress-bar time, Mitsuba mi.render in process)."
+             % (a.res, a.res, a.spp, a.ref_spp, a.grid_res, a.threads, max(1, a.ref_spp // max(1, a.spp))))
+    L.append("")
+    L.append("| scene | renderer | technique | spp | wall s | own s | mean | MSE | relMSE | eff (wall) | eff (own) |")
+    L.append("|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|")
+    for r in rows:
+        L.append("| %s | %s | %s | %d | %s | %s | %s | %s | %s | %s | %s |" % (
+            r["scene"], r["rend"], r["tech"], r["spp"], g(r["wall"], 3), g(r["own"], 3), g(r["mean"], 4),
+            g(r["mse"], 3), g(r["relmse"], 3), g(r["eff_wall"], 3), g(r["eff_own"], 3)))
+    L.append("")
+    # Ratios ember / peer per scene.
+    ratio_lines = []
+    for scene in sorted({r["scene"] for r in rows}):
+        peers = [r for r in rows if r["scene"] == scene and r["rend"] != "ember"]
+        for p in peers:
+            for e in (r for r in rows if r["scene"] == scene and r["rend"] == "ember"):
+                ratio_lines.append("| %s | ember %s / %s | %s | %s | %s | %s | %s |" % (
+                    scene, e["tech"], p["rend"], g(e["wall"] / p["wall"], 3), g(e["own"] / p["own"], 3),
+                    g(e["mse"] / p["mse"], 3), g(e["eff_wall"] / p["eff_wall"], 3), g(e["eff_own"] / p["eff_own"], 3)))
+    if ratio_lines:
+        L.append("Ratios ember / peer (efficiency > 1: ember is better at equal spp):")
+        L.append("")
+        L.append("| scene | ratio | wall time | own time | MSE | eff (wall) | eff (own) |")
+        L.append("|---|---|---:|---:|---:|---:|---:|")
+        L.extend(ratio_lines)
+        L.append("")
+    cross = read_tsv(a.cross)
+    if cross:
+        L.append("Do the scenes match? ember's reference against the peer's (both long renders):")
+        L.append("")
+        L.append("| scene | peer | mean ember | mean peer | rel. diff of means | z of the difference "
+                 "| RMSE between refs | RMSE expected from noise alone |")
+        L.append("|---|---|---:|---:|---:|---:|---:|---:|")
+        for scene, peer, eref, pref, me, mp, rmse in cross:
+            me, mp, rmse = num(me), num(mp), num(rmse)
+            # Noise of each reference: its renderer's MSE at PEERS_SPP over the reference factor (the best
+            # ember technique's, as the ember reference uses it).
+            ember_best = min((r["mse"] for r in rows if r["scene"] == scene and r["rend"] == "ember"),
+                             default=float("nan"))
+            peer_mse = next((r["mse"] for r in rows if r["scene"] == scene and r["rend"] == peer), float("nan"))
+            expect = math.sqrt((ember_best + peer_mse) / max(1, a.ref_factor))
+            # z: the difference of means over its standard error, with pixels as independent samples
+            # (the RGB channels of a grey scene are not independent, so count pixels, not values).
+            se = rmse / math.sqrt(a.pixels) if a.pixels else float("nan")
+            L.append("| %s | %s | %s | %s | %+.3f%% | %s | %s | %s |" % (
+                scene, peer, g(me, 5), g(mp, 5), 100 * (me - mp) / mp if mp else float("nan"),
+                g((me - mp) / se, 2) if se > 0 else "n/a", g(rmse, 3), g(expect, 3)))
+        L.append("")
+        L.append("(RMSE between the references: both references' noise plus any real difference between the "
+                 "scenes; 'expected' is sqrt((MSE_ember + MSE_peer) / ref factor) from the MSE column.)")
+        L.append("")
+    le = read_tsv(a.lecheck)
+    if le:
+        mean, factor = num(le[0][0]), num(le[0][1])
+        chan = le[0][2] if len(le[0]) > 2 and le[0][2] else ""
+        L.append("pbrt Le normalisation: a homogeneous slab (sigma_a 1, thickness 1, `rgb Le [1 1 1]`, 1024 spp) "
+                 "gives %s against the closed form 1 - e^-1 = 0.63212 of k_e = sigma_a Le with Le = 1: "
+                 "factor %s%s, so `Lescale` = ember's Le is passed unscaled." % (
+                     g(mean, 5), g(factor, 4), (" (R G B: %s)" % chan) if chan else ""))
+        L.append("")
+    missing = []
+    scenes = a.scenes.split()
+    if "grid" in scenes and not a.have_pbrt:
+        missing.append("- pbrt-v4 not found at `%s`: build it as in %s section 1 (mirror mmp/pbrt-v4, "
+                       "`apt-get install libopenexr-dev`, `cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release "
+                       "-DGLFW_BUILD_X11=OFF -DGLFW_BUILD_WAYLAND=OFF -DBUILD_TESTING=OFF`, "
+                       "`cmake --build build --target pbrt`), or set PBRT." % (a.pbrt, a.readme))
+    if "cloud" in scenes and not a.have_mitsuba:
+        missing.append("- Mitsuba 3 not usable via `%s`: see %s section 2 (`python3 -m venv /work/peers/mitsuba-venv "
+                       "&& /work/peers/mitsuba-venv/bin/pip install mitsuba numpy`, `apt-get install libllvm19`, "
+                       "`export DRJIT_LIBLLVM_PATH=/usr/lib/x86_64-linux-gnu/libLLVM.so.19.1`), or set "
+                       "MITSUBA_PYTHON." % (a.mitsuba_python, a.readme))
+    if missing:
+        L.append("Peers missing (their rows are left out):")
+        L.append("")
+        L.extend(missing)
+        L.append("")
+    text = "\n".join(L)
+    print(text)
+    if a.out:
+        with open(a.out, "w") as f:
+            f.write(text + "\n")
+
+
+if __name__ == "__main__":
+    main()
