@@ -3,7 +3,8 @@
 # fails the build. SPIR-V is never committed.
 file(GLOB EMBER_PASS_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/passes/*.comp
-  ${CMAKE_CURRENT_SOURCE_DIR}/tests/*.comp)
+  ${CMAKE_CURRENT_SOURCE_DIR}/tests/*.comp
+  ${CMAKE_CURRENT_SOURCE_DIR}/bench/*.comp)
 
 set(EMBER_SPIRV_DIR ${CMAKE_CURRENT_BINARY_DIR}/spirv)
 file(MAKE_DIRECTORY ${EMBER_SPIRV_DIR})

@@ -13,6 +13,7 @@ int main(int argc, char** argv) {
   ember::cli::addMkvolCommand(app);
   ember::cli::addConvergeCommand(app);
   ember::cli::addStudy1dCommand(app);
+  ember::cli::addBenchCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

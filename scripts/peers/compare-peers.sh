@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Peers side by side (issue 14 item 4): ember against pbrt-v4 (CPU) and Mitsuba 3 (llvm_ad_rgb) on two scenes.
 # A benchmark, not a test: CI does not run it. Always exits 0 when a peer or a Python module is missing
-# (it says how to get it: /work/peers/README-peers.md).
+# (it says how to get it: scripts/peers/README.md, "Getting the peers").
 #
 #   "grid"  ("pbrt grid"): ember's `mkvol explosion --res 64` density plus a grey per-voxel Le grid
 #           (temperature / 3000), sigma_t = 3 * density, albedo 0.5, isotropic, emission k_e = sigma_a Le
@@ -22,7 +22,8 @@
 #   PEERS_THREADS [2]       threads for every renderer (pbrt --nthreads, dr.set_thread_count, LP_NUM_THREADS)
 #   PEERS_NICE [10]         nice level of every render   PEERS_SCENES ["grid cloud"]
 #   EMBER [build/ember]  PBRT [/work/peers/pbrt-v4-src/build/pbrt]  MITSUBA_PYTHON [/work/peers/mitsuba-python]
-#   PEERS_PYTHON            a Python 3 with numpy and pyopenvdb (default: the first of python3, /usr/bin/python3)
+#   PEERS_PYTHON            a Python 3 with numpy and pyopenvdb (default: the first of python3, /usr/bin/python3
+#                           that has both)
 # Quick try: PEERS_RES=64 PEERS_SPP=4 PEERS_REF_FACTOR=16 scripts/peers/compare-peers.sh
 set -uo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
@@ -41,7 +42,7 @@ EMBER=${EMBER:-build/ember}
 PBRT=${PBRT:-/work/peers/pbrt-v4-src/build/pbrt}
 MITSUBA_PYTHON=${MITSUBA_PYTHON:-/work/peers/mitsuba-python}
 REF_SPP=$((SPP * REF_FACTOR))
-README_PEERS=/work/peers/README-peers.md
+README_PEERS=scripts/peers/README.md
 export LP_NUM_THREADS=$THREADS   # lavapipe's thread count (ember's default device on these machines)
 
 say() { printf '%s\n' "$*" >&2; }
@@ -54,7 +55,7 @@ EMBER=$(cd "$(dirname "$EMBER")" && pwd)/$(basename "$EMBER")
 
 # A Python with numpy + pyopenvdb builds the scenes (ember's own VDB is read back for the peers' grids).
 PY=""
-for cand in ${PEERS_PYTHON:-} python3 /usr/bin/python3; do
+for cand in ${PEERS_PYTHON:-python3 /usr/bin/python3}; do
   if command -v "$cand" >/dev/null 2>&1 && "$cand" -c "import numpy, pyopenvdb" >/dev/null 2>&1; then PY=$cand; break; fi
 done
 if [ -z "$PY" ]; then

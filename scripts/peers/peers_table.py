@@ -100,6 +100,12 @@ def main():
         L.append("(RMSE between the references: both references' noise plus any real difference between the "
                  "scenes; 'expected' is sqrt((MSE_ember + MSE_peer) / ref factor) from the MSE column.)")
         L.append("")
+    L.append("Known differences between the scenes: in `grid` ember interpolates k_e = sigma_a Le per voxel "
+             "while pbrt multiplies separately interpolated sigma_a and Lescale (ember is ~0.1% brighter on this "
+             "grid; with a constant Le the two agree); pbrt is spectral (4 wavelengths a sample: some colour noise "
+             "in a grey scene); Mitsuba uses its independent sampler and Russian roulette from depth 5, pbrt "
+             "roulette on low throughput, ember none (max_depth bounds paths).")
+    L.append("")
     le = read_tsv(a.lecheck)
     if le:
         mean, factor = num(le[0][0]), num(le[0][1])
@@ -112,12 +118,12 @@ def main():
     missing = []
     scenes = a.scenes.split()
     if "grid" in scenes and not a.have_pbrt:
-        missing.append("- pbrt-v4 not found at `%s`: build it as in %s section 1 (mirror mmp/pbrt-v4, "
+        missing.append("- pbrt-v4 not found at `%s`: build it as in %s, 'Getting the peers' (mirror mmp/pbrt-v4, "
                        "`apt-get install libopenexr-dev`, `cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release "
                        "-DGLFW_BUILD_X11=OFF -DGLFW_BUILD_WAYLAND=OFF -DBUILD_TESTING=OFF`, "
                        "`cmake --build build --target pbrt`), or set PBRT." % (a.pbrt, a.readme))
     if "cloud" in scenes and not a.have_mitsuba:
-        missing.append("- Mitsuba 3 not usable via `%s`: see %s section 2 (`python3 -m venv /work/peers/mitsuba-venv "
+        missing.append("- Mitsuba 3 not usable via `%s`: see %s, 'Getting the peers' (`python3 -m venv /work/peers/mitsuba-venv "
                        "&& /work/peers/mitsuba-venv/bin/pip install mitsuba numpy`, `apt-get install libllvm19`, "
                        "`export DRJIT_LIBLLVM_PATH=/usr/lib/x86_64-linux-gnu/libLLVM.so.19.1`), or set "
                        "MITSUBA_PYTHON." % (a.mitsuba_python, a.readme))

@@ -12,5 +12,6 @@ void addCompareCommand(CLI::App& app);
 void addMkvolCommand(CLI::App& app);
 void addConvergeCommand(CLI::App& app);
 void addStudy1dCommand(CLI::App& app);
+void addBenchCommand(CLI::App& app);
 
 }  // namespace ember::cli

@@ -114,6 +114,19 @@ TEST(DefaultScene, DefaultEstimatorAgreesWithLineReference) {
   EXPECT_LE(zTestFailFraction(combined, readExr(kData / "explosion_64.exr"), 4.5), 0.0025);
 }
 
+// The roofline benchmark runs every bare kernel and the renderer on the scene's
+// grid (tiny sizes: this checks that it works, not how fast).
+TEST(Bench, ReportsEveryKernelAndTheRenderer) {
+  CliResult r = runEmber("bench '" + (kScenes / "explosion.json").string() +
+                             "' --lanes 256 --ops 16 --repeats 1 --width 8 --height 8 --spp 1",
+                         workDir("bench"));
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  for (const char* m : {"brick DDA:", "trilinear 4-channel, bricks:", "trilinear sigma_t, bricks:", "trilinear 4-channel, dense array:",
+                        "trilinear sigma_t, dense array:", "delta tracking (no emission):", "renderer (exact, 8x8, 1 spp)",
+                        "of the 4-channel lookup rate"})
+    EXPECT_NE(r.out.find(m), std::string::npos) << m << " in " << r.out;
+}
+
 TEST(Compare, ReportsMetricsAndGatesOnRelMse) {
   fs::path dir = workDir("compare");
   const fs::path ref = kData / "explosion_64.exr";
