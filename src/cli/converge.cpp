@@ -138,7 +138,7 @@ void run(const ConvergeArgs& a) {
     rs.maxDepth = std::max<uint32_t>(64, deepest);
     rs.seed = 0x5EEDu;
     std::cerr << fmt::format("ember: reference: {} spp, {}/{}, float, trilinear, max depth {}\n", a.referenceSpp,
-                             techniqueName(rs.technique), estimatorName(rs.estimator), rs.maxDepth);
+                             techniqueName(rs.technique), estimatorName(rs.estimator), depthName(rs.maxDepth));
     Renderer r(ctx, grid(EMBER_STORAGE_FLOAT), rs);
     auto t0 = std::chrono::steady_clock::now();
     for (uint32_t done = 0; done < a.referenceSpp;) {

@@ -29,8 +29,7 @@ std::vector<Effect> sceneEffects(const Scene& scene, const BrickGridStats& stats
     e.push_back({"scattering", true,
                  fmt::format("albedo up to {:.3g}, Henyey-Greenstein g = {:.3g}, max depth {} technique {}{}",
                              maxAlbedo, v.phaseG,
-                             scene.integrator.maxDepth == kUnboundedDepth ? std::string("unbounded")
-                                                                           : std::to_string(scene.integrator.maxDepth),
+                             depthName(scene.integrator.maxDepth),
                              techniqueName(technique),
                              (technique == EMBER_TECHNIQUE_NEE || technique == EMBER_TECHNIQUE_NEE_RR) &&
                                      stats.voxelsEmittingInMedium > 0 && maxKe > 0.0f

@@ -85,6 +85,8 @@ struct VolumeSpec {
 // integrator.max_depth -1: paths end only by escaping or by Russian roulette
 // (as Mitsuba's -1); the renderer runs bounces until no path is alive.
 constexpr uint32_t kUnboundedDepth = 0xFFFFFFFFu;
+// A max depth as users write it: the number, or "unbounded".
+inline std::string depthName(uint32_t depth) { return depth == kUnboundedDepth ? "unbounded" : std::to_string(depth); }
 
 struct IntegratorSpec {
   // Defaults measured best on the explosion scenes (docs/performance.md).
