@@ -196,19 +196,16 @@ for scene in $SCENES; do
       if tm=$(render_ember "$ejson" "$t" "$SPP" "$img" 1); then measure "$scene" ember "$t" "$img" "$eref" "$tm"; fi
     done
   fi
-  if [ $peer = pbrt ] && [ $have_pbrt = 1 ]; then
-    pref=$REFS/$scene-$tag-$h-pbrt-spp$REF_SPP.exr
-    if ensure_ref pbrt "$SC/grid/grid.pbrt" - "$pref"; then
-      img=$RUNS/$scene-pbrt.exr
-      if tm=$(render_pbrt "$SC/grid/grid.pbrt" "$SPP" "$img" 1); then measure "$scene" pbrt volpath "$img" "$pref" "$tm"; fi
-      [ -f "$eref" ] && cross "$scene" pbrt "$eref" "$pref"
-    fi
-  elif [ $peer = mitsuba ] && [ $have_mitsuba = 1 ]; then
-    pref=$REFS/$scene-$tag-$h-mitsuba-spp$REF_SPP.exr
-    if ensure_ref mitsuba "$SC/cloud/cloud.npz" - "$pref"; then
-      img=$RUNS/$scene-mitsuba.exr
-      if tm=$(render_mitsuba "$SC/cloud/cloud.npz" "$SPP" "$img" 1); then measure "$scene" mitsuba volpath "$img" "$pref" "$tm"; fi
-      [ -f "$eref" ] && cross "$scene" mitsuba "$eref" "$pref"
+  # The peer's input and renderer, then one path for both peers.
+  input=""
+  if [ $peer = pbrt ] && [ $have_pbrt = 1 ]; then input=$SC/grid/grid.pbrt; fi
+  if [ $peer = mitsuba ] && [ $have_mitsuba = 1 ]; then input=$SC/cloud/cloud.npz; fi
+  if [ -n "$input" ]; then
+    pref=$REFS/$scene-$tag-$h-$peer-spp$REF_SPP.exr
+    if ensure_ref $peer "$input" - "$pref"; then
+      img=$RUNS/$scene-$peer.exr
+      if tm=$(render_$peer "$input" "$SPP" "$img" 1); then measure "$scene" $peer volpath "$img" "$pref" "$tm"; fi
+      [ -f "$eref" ] && cross "$scene" $peer "$eref" "$pref"
     fi
   fi
 done

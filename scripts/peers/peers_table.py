@@ -65,9 +65,11 @@ def main():
         peers = [r for r in rows if r["scene"] == scene and r["rend"] != "ember"]
         for p in peers:
             for e in (r for r in rows if r["scene"] == scene and r["rend"] == "ember"):
+                # A time below the peer's 0.1 s resolution reads 0: its ratios are "-".
+                ratio = lambda k: g(e[k] / p[k], 3) if p[k] else "-"
                 ratio_lines.append("| %s | ember %s / %s | %s | %s | %s | %s | %s |" % (
-                    scene, e["tech"], p["rend"], g(e["wall"] / p["wall"], 3), g(e["own"] / p["own"], 3),
-                    g(e["mse"] / p["mse"], 3), g(e["eff_wall"] / p["eff_wall"], 3), g(e["eff_own"] / p["eff_own"], 3)))
+                    scene, e["tech"], p["rend"], ratio("wall"), ratio("own"), ratio("mse"), ratio("eff_wall"),
+                    ratio("eff_own")))
     if ratio_lines:
         L.append("Ratios ember / peer (efficiency > 1: ember is better at equal spp):")
         L.append("")
