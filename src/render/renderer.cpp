@@ -271,32 +271,31 @@ void Renderer::renderDeepWave(Wave w) {
   }
 }
 
+std::vector<Renderer::Wave> Renderer::chunkWaves(uint32_t chunk, uint32_t firstSample, uint32_t end) const {
+  // Pixel ranges of the plan, each with as many samples a wave as its slots hold.
+  const uint32_t c0 = chunk * plan_.chunkPixels, c1 = std::min(plan_.filmPixels, c0 + plan_.chunkPixels);
+  std::vector<Wave> waves;
+  for (uint32_t r = c0; r < c1; r += plan_.rangePixels) {
+    const uint32_t n = std::min(plan_.rangePixels, c1 - r);
+    const uint32_t perWave = settings_.megakernel ? 1u : std::max(1u, plan_.pathSlots / n);
+    for (uint32_t s = firstSample; s < end; s += perWave) waves.push_back(Wave{s, std::min(perWave, end - s) * n, r, n, chunk, c0});
+  }
+  return waves;
+}
+
 void Renderer::renderSamples(uint32_t firstSample, uint32_t count) {
   const uint32_t end = firstSample + count;
-  // One submit per film chunk bounds a submit's length on large films; within
-  // it, pixel ranges of the plan, each with as many samples a wave as its slots hold.
-  // Paths deeper than one submit's bounces: each wave in batches (renderDeepWave).
+  // One submit per film chunk bounds a submit's length on large films; paths
+  // deeper than one submit's bounces go wave by wave in batches (renderDeepWave).
   const bool deep = !settings_.megakernel && settings_.scatters() && settings_.maxDepth > kBouncesPerSubmit;
   for (uint32_t chunk = 0; chunk < plan_.chunks; ++chunk) {
-    const uint32_t c0 = chunk * plan_.chunkPixels, c1 = std::min(plan_.filmPixels, c0 + plan_.chunkPixels);
+    const std::vector<Wave> waves = chunkWaves(chunk, firstSample, end);
     if (deep) {
-      for (uint32_t r = c0; r < c1; r += plan_.rangePixels) {
-        const uint32_t n = std::min(plan_.rangePixels, c1 - r);
-        const uint32_t perWave = std::max(1u, plan_.pathSlots / n);
-        for (uint32_t s = firstSample; s < end; s += perWave)
-          renderDeepWave(Wave{s, std::min(perWave, end - s) * n, r, n, chunk, c0});
-      }
+      for (const Wave& w : waves) renderDeepWave(w);
       continue;
     }
     ctx_.submitAndWait([&](vk::CommandBuffer cb) {
-      for (uint32_t r = c0; r < c1; r += plan_.rangePixels) {
-        const uint32_t n = std::min(plan_.rangePixels, c1 - r);
-        const uint32_t perWave = settings_.megakernel ? 1u : std::max(1u, plan_.pathSlots / n);
-        for (uint32_t s = firstSample; s < end; s += perWave) {
-          const uint32_t samples = std::min(perWave, end - s);
-          renderWave(cb, Wave{s, samples * n, r, n, chunk, c0});
-        }
-      }
+      for (const Wave& w : waves) renderWave(cb, w);
       vkx::ComputePasses::hostBarrier(cb);
     });
   }

@@ -118,6 +118,8 @@ class Renderer {
     gpu::PushConstants push(bool listed) const;
   };
   template <class F> void forEachFilmPixel(F&& f) const;
+  // The waves of film chunk `chunk` for samples [firstSample, end), in render order.
+  std::vector<Wave> chunkWaves(uint32_t chunk, uint32_t firstSample, uint32_t end) const;
   void renderWave(vk::CommandBuffer cb, Wave w);
   // Next events (when the technique has them) and the scatter of one bounce.
   void scatterStep(vk::CommandBuffer cb, Wave w, bool listed);
