@@ -2,6 +2,7 @@ add_library(ember_core STATIC
   vk/context.cpp
   vk/compute_passes.cpp
   vk/host_memory.cpp
+  vk/pass_profiler.cpp
   vk/pipeline_cache.cpp
   scene/scene.cpp
   scene/effects.cpp

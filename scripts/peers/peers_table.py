@@ -106,7 +106,7 @@ def main():
              "while pbrt multiplies separately interpolated sigma_a and Lescale (ember is ~0.1% brighter on this "
              "grid; with a constant Le the two agree); pbrt is spectral (4 wavelengths a sample: some colour noise "
              "in a grey scene); Mitsuba uses its independent sampler and Russian roulette from depth 5, pbrt "
-             "roulette on low throughput, ember none (max_depth bounds paths).")
+             "roulette on low throughput from depth 2, ember from depth 5 (integrator.rr_depth; survival = throughput).")
     L.append("")
     le = read_tsv(a.lecheck)
     if le:

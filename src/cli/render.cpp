@@ -31,7 +31,7 @@ struct RenderArgs {
   std::string scene, out, estimator, combinedWeight, technique, device, statsJson, kernel = "compacted", exact, resume, frames;
   int64_t spp = -1, width = -1, height = -1, seed = -1, wavePaths = -1;  // -1: not given
   double time = 0.0, writeEvery = 10.0, exposure = 0.0;
-  bool quiet = false, noPreview = false, withError = false, allowOldDriver = false, generalKernel = false;
+  bool quiet = false, noPreview = false, withError = false, allowOldDriver = false, generalKernel = false, profile = false;
 };
 
 std::string formatDuration(double s) {
@@ -168,6 +168,7 @@ void renderFrame(const RenderArgs& a, const Scene& frameScene) {
 
   checkRenderFitsMemory(ctx, rs, grid, scene.path.string());
   Renderer renderer(ctx, grid, rs);
+  if (a.profile) renderer.enableProfiling();
   if (firstSample > 0) {
     renderer.loadFilm(state.pixels);
     state.pixels = {};  // the renderer holds the sums now
@@ -244,6 +245,19 @@ void renderFrame(const RenderArgs& a, const Scene& frameScene) {
     std::cerr << fmt::format("ember: warning: {} tracking walks reached the step limit ({} tentative collisions) and were cut "
                              "short, biasing their samples (an extreme majorant? see docs/design.md)\n",
                              t.cutWalks, rs.maxSteps);
+  nlohmann::json passSeconds = nlohmann::json::object();
+  if (const vkx::PassProfiler* prof = renderer.profiler()) {
+    // Device time per pass: where a sample's time goes (docs/performance.md, "Where the time goes").
+    const double total = prof->totalSeconds();
+    std::cerr << fmt::format("ember: profile: {:.2f} s of device time in passes ({:.0f}% of the render's {:.2f} s)\n", total,
+                             r.seconds > 0 ? 100.0 * total / r.seconds : 0.0, r.seconds);
+    for (const auto& e : prof->entries()) {
+      std::cerr << fmt::format("ember: profile: {:<24} {:>7} dispatches {:>8.3f} s {:>5.1f}%\n", e.pass, e.dispatches, e.seconds,
+                               total > 0 ? 100.0 * e.seconds / total : 0.0);
+      passSeconds[e.pass] = e.seconds;
+    }
+    if (prof->missed()) std::cerr << fmt::format("ember: profile: {} dispatches not timed (too many in one submit)\n", prof->missed());
+  }
   if (!a.statsJson.empty()) {
     nlohmann::json j = {{"spp", r.spp},
                         {"seconds", r.seconds},
@@ -263,6 +277,7 @@ void renderFrame(const RenderArgs& a, const Scene& frameScene) {
                         {"device", ctx.deviceName()},
                         {"driver", ctx.driverInfo()},
                         {"interrupted", r.stopped}};
+    if (a.profile) j["pass_seconds"] = passSeconds;
     writeFileAtomically(a.statsJson, j.dump(2) + "\n");
   }
   if (r.stopped) gExitCode = 130;
@@ -336,6 +351,8 @@ void addRenderCommand(CLI::App& app) {
                 "The image does not depend on it");
   c->add_option("--frames", a->frames,
                 "FIRST-LAST or N: render these frames of a volume.file sequence (fire.####.vdb) to OUT.####.exr");
+  c->add_flag("--profile", a->profile, "Time every compute pass on the device (timestamp queries) and print where the time went; "
+                                       "--stats-json gets pass_seconds");
   c->add_flag("--general-kernel", a->generalKernel, "Pipelines for every effect instead of the scene's (for comparison)");
   c->callback([a] { run(*a); });
 }

@@ -24,6 +24,7 @@ RenderSettings settingsFromScene(const Scene& scene, std::shared_ptr<const Envir
   rs.albedo = scene.volume.albedo;
   rs.phaseG = scene.volume.phaseG;
   rs.maxDepth = scene.integrator.maxDepth;
+  rs.rrDepth = scene.integrator.rrDepth;
   rs.technique = scene.integrator.technique;
   rs.environment = std::move(environment);
   if (scene.integrator.exact && !rs.scatters()) rs.estimator = EMBER_ESTIMATOR_EXACT;
@@ -240,7 +241,7 @@ void Renderer::renderDeepWave(Wave w) {
   uint32_t depth = 0;
   bool done = false;
   for (bool first = true; !done; first = false) {
-    ctx_.submitAndWait([&](vk::CommandBuffer cb) {
+    submit([&](vk::CommandBuffer cb) {
       if (first) {
         generateCameraRays(cb, w);
       } else {
@@ -262,13 +263,26 @@ void Renderer::renderDeepWave(Wave w) {
       vkx::ComputePasses::hostBarrier(cb);
     });
     if (!done && pathList_.as<gpu::PathListHeader>()->count == 0) {
-      ctx_.submitAndWait([&](vk::CommandBuffer cb) {
+      submit([&](vk::CommandBuffer cb) {
         accumulateFilm(cb, w);
         vkx::ComputePasses::hostBarrier(cb);
       });
       done = true;
     }
   }
+}
+
+void Renderer::enableProfiling() {
+  profiler_ = std::make_unique<vkx::PassProfiler>(ctx_);
+  passes_->setProfiler(profiler_.get());
+}
+
+void Renderer::submit(const std::function<void(vk::CommandBuffer)>& record) {
+  ctx_.submitAndWait([&](vk::CommandBuffer cb) {
+    if (profiler_) profiler_->begin(cb);
+    record(cb);
+  });
+  if (profiler_) profiler_->collect();
 }
 
 std::vector<Renderer::Wave> Renderer::chunkWaves(uint32_t chunk, uint32_t firstSample, uint32_t end) const {
@@ -294,7 +308,7 @@ void Renderer::renderSamples(uint32_t firstSample, uint32_t count) {
       for (const Wave& w : waves) renderDeepWave(w);
       continue;
     }
-    ctx_.submitAndWait([&](vk::CommandBuffer cb) {
+    submit([&](vk::CommandBuffer cb) {
       for (const Wave& w : waves) renderWave(cb, w);
       vkx::ComputePasses::hostBarrier(cb);
     });

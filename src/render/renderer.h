@@ -2,6 +2,7 @@
 // sample per pixel through the compute passes, accumulating into the film.
 #pragma once
 #include <cstdint>
+#include <functional>
 #include <memory>
 
 #include "light/environment_light.h"
@@ -32,7 +33,7 @@ struct RenderSettings {
   glm::vec3 albedo{0.0f};        // > 0 in any channel: paths scatter
   float phaseG = 0.0f;
   uint32_t maxDepth = 16;        // scattering events per path; kUnboundedDepth: no limit
-  uint32_t rrDepth = 3;          // Russian roulette from this depth on
+  uint32_t rrDepth = 5;          // Russian roulette from this depth on (IntegratorSpec::rrDepth)
   uint32_t technique = EMBER_TECHNIQUE_PT;
   bool megakernel = false;       // one fused pass per wave instead of the wavefront passes
   bool compactPaths = true;      // wavefront: after each segment, per-path passes run over the live paths only
@@ -106,6 +107,9 @@ class Renderer {
   // EMBER_EFFECT_* bits of the pipelines in use.
   uint32_t effects() const { return spec_.effects; }
   double pipelineSeconds() const { return passes_->pipelineSeconds(); }
+  // Device time per pass from now on (render --profile); null until enabled.
+  void enableProfiling();
+  const vkx::PassProfiler* profiler() const { return profiler_.get(); }
 
  private:
   // Deeper paths are rendered in submits of this many bounces, the live-path
@@ -120,6 +124,8 @@ class Renderer {
   template <class F> void forEachFilmPixel(F&& f) const;
   // The waves of film chunk `chunk` for samples [firstSample, end), in render order.
   std::vector<Wave> chunkWaves(uint32_t chunk, uint32_t firstSample, uint32_t end) const;
+  // One submit, timed pass by pass when profiling.
+  void submit(const std::function<void(vk::CommandBuffer)>& record);
   void renderWave(vk::CommandBuffer cb, Wave w);
   // Next events (when the technique has them) and the scatter of one bounce.
   void scatterStep(vk::CommandBuffer cb, Wave w, bool listed);
@@ -141,6 +147,7 @@ class Renderer {
   vkx::Buffer frame_, headers_, voxels_, paths_, counters_, emission_, environmentTexels_, environmentAlias_, pathList_;
   std::vector<vkx::Buffer> filmChunks_;  // film pixels [k * plan_.chunkPixels, ...) in chunk k
   std::unique_ptr<vkx::ComputePasses> passes_;
+  std::unique_ptr<vkx::PassProfiler> profiler_;
 };
 
 }  // namespace ember

@@ -27,9 +27,9 @@ std::vector<Effect> sceneEffects(const Scene& scene, const BrickGridStats& stats
   if (!scatters) e.push_back({"scattering", false, "albedo is 0"});
   else
     e.push_back({"scattering", true,
-                 fmt::format("albedo up to {:.3g}, Henyey-Greenstein g = {:.3g}, max depth {} technique {}{}",
+                 fmt::format("albedo up to {:.3g}, Henyey-Greenstein g = {:.3g}, max depth {}, roulette from depth {}, technique {}{}",
                              maxAlbedo, v.phaseG,
-                             depthName(scene.integrator.maxDepth),
+                             depthName(scene.integrator.maxDepth), scene.integrator.rrDepth,
                              techniqueName(technique),
                              (technique == EMBER_TECHNIQUE_NEE || technique == EMBER_TECHNIQUE_NEE_RR) &&
                                      stats.voxelsEmittingInMedium > 0 && maxKe > 0.0f

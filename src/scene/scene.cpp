@@ -244,6 +244,8 @@ const char* storageName(uint32_t s) {
 //                            matters only when the volume scatters
 // integrator.max_depth integer >= 1 or -1, default 16: scattering events per path; -1: unbounded (paths end
 //                            by escaping or Russian roulette; bounces run until none is alive)
+// integrator.rr_depth integer >= 1, default 5: Russian roulette from this many scattering events on
+//                            (survival = the path's throughput, at most 1)
 // integrator.spp  integer [1, 2^31], default 64
 // integrator.seed integer [0, 2^32), default 1
 Scene loadScene(const std::filesystem::path& path) {
@@ -403,6 +405,9 @@ Scene loadScene(const std::filesystem::path& path) {
     if (depth != -1 && (depth < 1 || depth >= int64_t(kUnboundedDepth)))
       g.fail(fmt::format("integrator.max_depth = {}, must be -1 (unbounded) or lie in [1, 2^32 - 1)", depth));
     in.maxDepth = depth == -1 ? kUnboundedDepth : uint32_t(depth);
+    int64_t rr = g.integer("rr_depth", in.rrDepth);
+    if (rr < 1 || rr > int64_t(0xFFFFFFFF)) g.fail(fmt::format("integrator.rr_depth = {}, must lie in [1, 2^32)", rr));
+    in.rrDepth = uint32_t(rr);
     int64_t spp = g.integer("spp", in.spp);
     checkSpp(file, spp);
     in.spp = uint32_t(spp);

@@ -94,6 +94,7 @@ struct IntegratorSpec {
   uint32_t combinedWeight = EMBER_WEIGHT_RESIDUAL;
   uint32_t technique = EMBER_TECHNIQUE_PT;
   uint32_t maxDepth = 16;           // scattering events per path; kUnboundedDepth: no limit
+  uint32_t rrDepth = 5;             // Russian roulette from this many scattering events on (docs/design.md)
   uint32_t spp = 64;
   uint32_t seed = 1;
   bool exact = true;                // a non-scattering volume is integrated exactly (no random walk)

@@ -79,12 +79,14 @@ void ComputePasses::dispatch(vk::CommandBuffer cb, const std::string& pass, cons
                              const PushConstants& push, uint32_t invocations, uint32_t set) {
   bind(cb, pass, spec, push, set);
   cb.dispatch((invocations + EMBER_WORKGROUP_SIZE - 1) / EMBER_WORKGROUP_SIZE, 1, 1);
+  if (profiler_) profiler_->mark(cb, pass);
 }
 
 void ComputePasses::dispatchIndirect(vk::CommandBuffer cb, const std::string& pass, const SpecConstants& spec,
                                      const PushConstants& push, const Buffer& args, vk::DeviceSize offset, uint32_t set) {
   bind(cb, pass, spec, push, set);
   cb.dispatchIndirect(*args.buffer, offset);
+  if (profiler_) profiler_->mark(cb, pass);
 }
 
 void ComputePasses::indirectBarrier(vk::CommandBuffer cb) {

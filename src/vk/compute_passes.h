@@ -13,6 +13,7 @@
 #include "shared/bindings.h"
 #include "shared/gpu_types.h"
 #include "vk/context.h"
+#include "vk/pass_profiler.h"
 
 namespace ember::vkx {
 
@@ -55,6 +56,9 @@ class ComputePasses {
   void dispatchIndirect(vk::CommandBuffer cb, const std::string& pass, const SpecConstants& spec, const PushConstants& push,
                         const Buffer& args, vk::DeviceSize offset, uint32_t set = 0);
 
+  // Times every dispatch from now on (null: none); the caller brackets its submits with begin/collect.
+  void setProfiler(PassProfiler* profiler) { profiler_ = profiler; }
+
   // Seconds spent creating pipelines so far (shader compilation on lavapipe).
   double pipelineSeconds() const { return pipelineSeconds_; }
 
@@ -79,6 +83,7 @@ class ComputePasses {
   std::vector<vk::raii::DescriptorSet> sets_;
   std::map<std::string, vk::raii::ShaderModule> modules_;
   double pipelineSeconds_ = 0;
+  PassProfiler* profiler_ = nullptr;
   std::map<std::pair<std::string, std::array<uint32_t, EMBER_SPEC_COUNT>>, vk::raii::Pipeline> pipelines_;
 };
 

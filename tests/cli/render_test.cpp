@@ -127,6 +127,26 @@ TEST(Bench, ReportsEveryKernelAndTheRenderer) {
     EXPECT_NE(r.out.find(m), std::string::npos) << m << " in " << r.out;
 }
 
+// --profile times every pass on the device: a scattering nee render lists its
+// passes, each with a positive time, and they add up to no more than the render.
+TEST(Render, ProfileTimesEveryPass) {
+  fs::path dir = workDir("profile");
+  writeText(dir / "s.json", "{\"volume\": {\"file\": \"" + (kScenes / "explosion.vdb").string() +
+                                "\", \"albedo\": 0.5}, \"environment\": {\"radiance\": 1},"
+                                " \"integrator\": {\"technique\": \"nee\", \"max_depth\": 4}}");
+  CliResult r = runEmber("render s.json -o s.exr --width 16 --height 16 --spp 2 --quiet --no-preview --profile --stats-json st.json", dir);
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_NE(r.err.find("ember: profile:"), std::string::npos) << r.err;
+  auto stats = nlohmann::json::parse(slurp(dir / "st.json"));
+  double sum = 0;
+  for (const char* pass : {"generate_camera_rays", "track_segments", "integrate_next_events", "scatter", "compact_paths", "accumulate_film"}) {
+    ASSERT_TRUE(stats["pass_seconds"].contains(pass)) << pass << " in " << stats.dump();
+    EXPECT_GT(stats["pass_seconds"][pass].get<double>(), 0.0) << pass;
+  }
+  for (auto& [name, seconds] : stats["pass_seconds"].items()) sum += seconds.get<double>();
+  EXPECT_LE(sum, stats["seconds"].get<double>());
+}
+
 TEST(Compare, ReportsMetricsAndGatesOnRelMse) {
   fs::path dir = workDir("compare");
   const fs::path ref = kData / "explosion_64.exr";

@@ -82,6 +82,11 @@ TEST(Scene, MaxDepthMinusOneIsUnbounded) {
   EXPECT_EQ(loadScene(writeScene("deep2.json", R"({"volume": {"file": "v.vdb"}, "integrator": {"max_depth": 5000}})"))
                 .integrator.maxDepth,
             5000u) << "no cap at 1024 any more";
+  EXPECT_EQ(loadScene(writeScene("rr.json", R"({"volume": {"file": "v.vdb"}, "integrator": {"rr_depth": 9}})"))
+                .integrator.rrDepth,
+            9u);
+  EXPECT_EQ(loadScene(writeScene("rr5.json", R"({"volume": {"file": "v.vdb"}})")).integrator.rrDepth, 5u)
+      << "roulette from depth 5 by default (docs/design.md)";
   // A volume.emission naming no grid leaves the choice to the file (volume/grid_names.h).
   Scene a = loadScene(writeScene("auto.json", R"({"volume": {"file": "v.vdb", "emission": {"convention": "blender"}}})"));
   EXPECT_EQ(a.volume.emission.mode, EmissionMode::Auto);
@@ -97,6 +102,7 @@ TEST(Scene, ErrorsNameTheFileAndTheField) {
       {R"({"volume": {"file": "v.vdb"}, "integrator": {"spp": 0}})", "integrator.spp"},
       {R"({"volume": {"file": "v.vdb"}, "integrator": {"max_depth": 0}})", "integrator.max_depth"},
       {R"({"volume": {"file": "v.vdb"}, "integrator": {"max_depth": -2}})", "integrator.max_depth"},
+      {R"({"volume": {"file": "v.vdb"}, "integrator": {"rr_depth": 0}})", "integrator.rr_depth"},
       {R"({"volume": {"file": "v.vdb", "density_grid": ""}})", "volume.density_grid"},
       {R"({"volume": {"file": "v.vdb", "emission": {"grid": "e", "temperature_grid": "t"}}})", "volume.emission"},
       {R"({"volume": {"file": "v.vdb"}, "integrator": {"estimator": "pointy"}})", "integrator.estimator"},
