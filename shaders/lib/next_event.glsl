@@ -48,6 +48,10 @@ float emission_pdf_solid_angle(vec3 o, vec3 d) {
   return pdf;
 }
 
+#ifndef EMBER_SHADOW_ROULETTE_T
+#define EMBER_SHADOW_ROULETTE_T 0.1
+#endif
+
 // Transmittance from local o along local d over world distance [0, r].
 float shadow_transmittance(vec3 o, vec3 d, float r, inout Rng rng, inout uint steps) {
   vec2 span = grid_clip(o, d);
@@ -80,6 +84,12 @@ float shadow_transmittance(vec3 o, vec3 d, float r, inout Rng rng, inout uint st
       if (ta >= tb) break;
       ++steps;
       T *= max(0.0, 1.0 - grid_sigma_t(entry + ta * d) / m);
+      if (T < EMBER_SHADOW_ROULETTE_T && T > 0.0) {
+        // Roulette on a faint shadow ray: it goes on at weight EMBER_SHADOW_ROULETTE_T
+        // with probability T / EMBER_SHADOW_ROULETTE_T (unbiased), else it is dark.
+        if (rng_next(rng) * EMBER_SHADOW_ROULETTE_T >= T) return 0.0;
+        T = EMBER_SHADOW_ROULETTE_T;
+      }
     }
     dda_advance(s);
   }

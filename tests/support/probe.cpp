@@ -20,7 +20,7 @@ vkx::Buffer upload(const vkx::Context& ctx, const std::vector<T>& data, const ch
 }  // namespace
 
 void runProbe(const char* shader, gpu::FrameConstants fc, const BrickGrid* grid, const EnvironmentLight* environment,
-              std::vector<gpu::PathState>& paths) {
+              std::vector<gpu::PathState>& paths, const vkx::SpecConstants& spec) {
   const auto& ctx = gpuContext();
   const uint32_t n = uint32_t(paths.size());
   if (grid) {
@@ -53,7 +53,7 @@ void runProbe(const char* shader, gpu::FrameConstants fc, const BrickGrid* grid,
   ctx.submitAndWait([&](vk::CommandBuffer cb) {
     gpu::PushConstants push{};
     push.path_count = n;
-    passes.dispatch(cb, shader, {}, push, n);
+    passes.dispatch(cb, shader, spec, push, n);
     vkx::ComputePasses::hostBarrier(cb);
   });
   std::memcpy(paths.data(), b[EMBER_BINDING_RAYS].mapped, paths.size() * sizeof(gpu::PathState));

@@ -8,10 +8,12 @@
 #include "light/environment_light.h"
 #include "shared/gpu_types.h"
 #include "volume/brick_grid.h"
+#include "vk/compute_passes.h"
 
 namespace ember::test {
 
+// `spec`: the pipeline's specialisation constants (filter, storage, ...; defaults otherwise).
 void runProbe(const char* shader, gpu::FrameConstants frame, const BrickGrid* grid, const EnvironmentLight* environment,
-              std::vector<gpu::PathState>& paths);
+              std::vector<gpu::PathState>& paths, const vkx::SpecConstants& spec = {});
 
 }  // namespace ember::test
