@@ -33,6 +33,7 @@ add_executable(ember_gpu_tests
   gpu/environment_test.cpp
   gpu/emission_sampling_test.cpp
   gpu/shadow_transmittance_test.cpp
+  gpu/voxel_pages_test.cpp
   gpu/environment_sampling_test.cpp
   gpu/study_1d_test.cpp
   gpu/hard_cases_test.cpp

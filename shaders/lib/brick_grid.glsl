@@ -23,10 +23,18 @@ bool brick_inside(ivec3 b) {
 // constant bricks would otherwise run both sides. Offset 0 is a valid block
 // (the pool always holds one).
 
+// Device address of brick header h's block (block 0 for a brick without one):
+// page voxel_block >> voxel_page_shift, then the block's place in that page.
+uint64_t brick_block_address(BrickHeader h) {
+  uint block = h.voxel_block != EMBER_BRICK_NO_VOXELS ? h.voxel_block : 0u;
+  uint within = block & ((1u << frame.voxel_page_shift) - 1u);
+  return voxel_pages[block >> frame.voxel_page_shift] + uint64_t(within * (brick_block_words(SPEC_STORAGE) * 4u));
+}
+
 // sigma_t of block voxel i (brick_apron_index) of brick header h, decoded.
 float brick_sigma_t(BrickHeader h, uint i) {
-  bool stored = h.voxel_offset != EMBER_BRICK_NO_VOXELS;
-  uint word = brick_voxels[(stored ? h.voxel_offset : 0u) + brick_voxel_word(SPEC_STORAGE, i, 0u)];
+  bool stored = h.voxel_block != EMBER_BRICK_NO_VOXELS;
+  uint word = VoxelWords(brick_block_address(h)).w[brick_voxel_word(SPEC_STORAGE, i, 0u)];
   if (SPEC_STORAGE == EMBER_STORAGE_FLOAT) return stored ? uintBitsToFloat(word) : h.value_min.x;
   uint q = (word >> brick_voxel_shift(SPEC_STORAGE, 0u)) & brick_quant_mask(SPEC_STORAGE);
   return stored ? quant_decode(h.value_min.x, h.value_step.x, q) : h.value_min.x;
@@ -34,18 +42,18 @@ float brick_sigma_t(BrickHeader h, uint i) {
 
 // All channels (sigma_t, k_e.rgb) of block voxel i of brick header h, decoded.
 vec4 brick_voxel_all(BrickHeader h, uint i) {
-  bool stored = h.voxel_offset != EMBER_BRICK_NO_VOXELS;
-  uint offset = stored ? h.voxel_offset : 0u;
+  bool stored = h.voxel_block != EMBER_BRICK_NO_VOXELS;
+  uint64_t block = brick_block_address(h);
   if (SPEC_STORAGE == EMBER_STORAGE_FLOAT) {
-    vec4 v = uintBitsToFloat(brick_voxels4[(offset >> 2u) + i]);
+    vec4 v = uintBitsToFloat(VoxelWords4(block).w[i]);
     return stored ? v : h.value_min;
   }
   uvec4 q;
   if (SPEC_STORAGE == EMBER_STORAGE_U16) {
-    uvec2 w = brick_voxels2[(offset >> 1u) + i];
+    uvec2 w = VoxelWords2(block).w[i];
     q = uvec4(w.x & 0xFFFFu, w.x >> 16u, w.y & 0xFFFFu, w.y >> 16u);
   } else {
-    uint w = brick_voxels[offset + i];
+    uint w = VoxelWords(block).w[i];
     q = uvec4(w & 0xFFu, (w >> 8u) & 0xFFu, (w >> 16u) & 0xFFu, w >> 24u);
   }
   return stored ? h.value_min + vec4(q) * h.value_step : h.value_min;

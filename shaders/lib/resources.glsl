@@ -4,6 +4,8 @@
 #define EMBER_RESOURCES_GLSL
 #extension GL_EXT_scalar_block_layout : require
 #extension GL_EXT_shader_explicit_arithmetic_types_float64 : require
+#extension GL_EXT_shader_explicit_arithmetic_types_int64 : require
+#extension GL_EXT_buffer_reference : require
 #extension GL_GOOGLE_include_directive : require
 
 #include "shared/bindings.h"
@@ -23,10 +25,13 @@ EMBER_SPEC_CONSTANTS(EMBER_DECLARE_SPEC_CONSTANT)
 
 layout(set = 0, binding = EMBER_BINDING_FRAME, scalar) readonly buffer FrameBuffer { FrameConstants frame; };
 layout(set = 0, binding = EMBER_BINDING_BRICK_HEADERS, scalar) readonly buffer BrickHeaders { BrickHeader brick_headers[]; };
-layout(set = 0, binding = EMBER_BINDING_BRICK_VOXELS, scalar) readonly buffer BrickVoxels { uint brick_voxels[]; };
-// The same pool seen as whole voxels (all channels in one load): float and u16 storage.
-layout(set = 0, binding = EMBER_BINDING_BRICK_VOXELS, scalar) readonly buffer BrickVoxels4 { uvec4 brick_voxels4[]; };
-layout(set = 0, binding = EMBER_BINDING_BRICK_VOXELS, scalar) readonly buffer BrickVoxels2 { uvec2 brick_voxels2[]; };
+// The voxel pool in pages (render/voxel_pages.h), each read through its device
+// address, so the pool is not bound by one binding's range (lavapipe: 128 MiB).
+layout(set = 0, binding = EMBER_BINDING_BRICK_VOXELS, scalar) readonly buffer VoxelPages { uint64_t voxel_pages[]; };
+// A block seen as words, and as whole voxels (all channels in one load: float and u16 storage).
+layout(buffer_reference, scalar, buffer_reference_align = 4) readonly buffer VoxelWords { uint w[]; };
+layout(buffer_reference, scalar, buffer_reference_align = 16) readonly buffer VoxelWords4 { uvec4 w[]; };
+layout(buffer_reference, scalar, buffer_reference_align = 8) readonly buffer VoxelWords2 { uvec2 w[]; };
 layout(set = 0, binding = EMBER_BINDING_RAYS, scalar) buffer Paths { PathState paths[]; };
 layout(set = 0, binding = EMBER_BINDING_FILM, scalar) buffer Film { FilmPixel film[]; };
 layout(set = 0, binding = EMBER_BINDING_COUNTERS, scalar) buffer Counters { uint counters[]; };

@@ -8,7 +8,7 @@
 // One descriptor set (set 0) shared by every pass.
 #define EMBER_BINDING_FRAME 0         // FrameConstants (storage, read-only)
 #define EMBER_BINDING_BRICK_HEADERS 1 // BrickHeader[brick_count]
-#define EMBER_BINDING_BRICK_VOXELS 2  // uint[]: quantised voxel channel blocks
+#define EMBER_BINDING_BRICK_VOXELS 2  // uint64[]: device address of each voxel page (blocks of quantised voxel channels)
 #define EMBER_BINDING_RAYS 3          // PathState[path slots of a wave]
 #define EMBER_BINDING_FILM 4          // FilmPixel[]: one chunk of the film (pixels film_base.. of the wave's push constants)
 #define EMBER_BINDING_COUNTERS 5      // uint[EMBER_COUNTER_COUNT]: what a render reports besides its image
@@ -78,7 +78,7 @@
 #define EMBER_PROJECTION_PERSPECTIVE 0
 #define EMBER_PROJECTION_ORTHOGRAPHIC 1
 
-// BrickHeader.voxel_offset of a brick that has no voxel storage (empty or constant).
+// BrickHeader.voxel_block of a brick that has no voxel storage (empty or constant).
 #define EMBER_BRICK_NO_VOXELS 0xFFFFFFFFu
 // Bit of BrickHeader.active_box[filter]: the brick's region holds emission where
 // filtered sigma_t is 0 (no collision can happen there), so the point estimator

@@ -65,6 +65,7 @@ struct FrameConstants {
   uint effects;             // EMBER_EFFECT_* bits of this frame (frameEffects(); shaders read them through has_*())
   uvec2 film_origin;        // the film: this rectangle of the image (a crop, or all of it)
   uvec2 film_extent;
+  uint voxel_page_shift;    // a voxel page holds 1 << voxel_page_shift blocks (render/voxel_pages.h)
 };
 
 // Push constants of every pass: which part of the film and which samples a
@@ -99,7 +100,7 @@ struct AliasSlot {
 // Per brick-table cell. Voxel value = value_min + q * value_step (float storage:
 // the raw bits, min 0 and step 1 unused). A brick without voxels holds value_min.
 struct BrickHeader {
-  uint voxel_offset;        // word offset of the first channel block, or EMBER_BRICK_NO_VOXELS
+  uint voxel_block;         // index of its block in the voxel pool (render/voxel_pages.h), or EMBER_BRICK_NO_VOXELS
   float sigma_t_majorant;   // bounds sigma_t over every filtered value in the brick's region, 1/world unit
   float emission_bound;     // bounds every channel of k_e there; 0 lets the line integral skip the brick
   float emission_pdf;       // p_V in this brick's region, per world volume (0: never sampled)

@@ -77,11 +77,13 @@ void run(const BenchArgs& a) {
   fc.grid = grid.info;
   fc.seed = 1;
   fc.max_steps = 1u << 30;
+  fc.voxel_page_shift = voxelPageShift(ctx, grid.storage);
+  VoxelPages pages = uploadVoxelPages(ctx, grid, fc.voxel_page_shift);
   const std::vector<glm::vec4> dense = denseField(grid, ctx.maxStorageBufferBytes());
   std::array<vkx::Buffer, EMBER_BINDING_COUNT> b;
   b[EMBER_BINDING_FRAME] = upload(ctx, &fc, sizeof(fc), "frame");
   b[EMBER_BINDING_BRICK_HEADERS] = upload(ctx, grid.headers.data(), grid.headers.size() * sizeof(gpu::BrickHeader), "headers");
-  b[EMBER_BINDING_BRICK_VOXELS] = upload(ctx, grid.voxels.data(), grid.voxels.size() * 4, "voxels");
+  b[EMBER_BINDING_BRICK_VOXELS] = std::move(pages.table);
   b[EMBER_BINDING_RAYS] = ctx.createStorageBuffer(uint64_t(a.lanes) * sizeof(gpu::PathState), "paths");
   b[EMBER_BINDING_FILM] = ctx.createStorageBuffer(64, "film");
   b[EMBER_BINDING_COUNTERS] = ctx.createStorageBuffer(64, "counters");

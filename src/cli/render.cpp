@@ -108,7 +108,6 @@ void renderFrame(const RenderArgs& a, const Scene& frameScene) {
   co.device = a.device;
   co.allowOldDriver = a.allowOldDriver;
   vkx::Context ctx(co);
-  checkGridFitsDevice(ctx, grid, fmt::format("{}: volume.file {}", scene.path.string(), scene.volume.file.string()));
   RenderSettings rs = settingsFromScene(scene, environment);
   if (!a.quiet) {
     std::cerr << fmt::format("ember: {} ({}), {}x{}, {} spp, estimator {}\n", ctx.deviceName(), ctx.driverInfo(),

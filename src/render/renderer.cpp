@@ -31,19 +31,6 @@ RenderSettings settingsFromScene(const Scene& scene, std::shared_ptr<const Envir
   return rs;
 }
 
-void checkGridFitsDevice(const vkx::Context& ctx, const BrickGrid& grid, const std::string& volumeFile) {
-  const uint64_t limit = ctx.maxStorageBufferBytes();
-  auto bytesIn = [&](uint32_t storage) { return grid.stats.bricksWithVoxels * uint64_t(gpu::brick_block_words(storage)) * 4ull; };
-  auto mib = [](uint64_t b) { return fmt::format("{:.1f} MiB", double(b) / (1 << 20)); };
-  const uint64_t need = uint64_t(grid.voxels.size()) * 4;
-  if (need <= limit) return;
-  // Volumes above one storage buffer are on the roadmap; until then say what would fit.
-  throw InputError(fmt::format("{}: the volume needs {} of brick voxels in {} storage ({} bricks with voxels), above {}'s "
-                               "storage buffer limit of {}; volume.storage \"u16\" needs {}, \"u8\" {}",
-                               volumeFile, mib(need), storageName(grid.storage), grid.stats.bricksWithVoxels, ctx.deviceName(),
-                               mib(limit), mib(bytesIn(EMBER_STORAGE_U16)), mib(bytesIn(EMBER_STORAGE_U8))));
-}
-
 DeviceLimits deviceLimits(const vkx::Context& ctx) {
   DeviceLimits l;
   l.maxBufferBytes = ctx.maxStorageBufferBytes();
@@ -118,13 +105,13 @@ Renderer::Renderer(const vkx::Context& ctx, const BrickGrid& grid, const RenderS
   fc.emission_max = std::max(grid.stats.maxValue[1], std::max(grid.stats.maxValue[2], grid.stats.maxValue[3]));
   fc.pixel_jitter = settings.pixelJitter ? 1u : 0u;
   fc.effects = effects;
+  fc.voxel_page_shift = voxelPageShift(ctx, grid.storage, settings.voxelPageBlocks);
 
   frame_ = ctx.createStorageBuffer(sizeof(fc), "frameConstants");
   std::memcpy(frame_.mapped, &fc, sizeof(fc));
   headers_ = ctx.createStorageBuffer(grid.headers.size() * sizeof(gpu::BrickHeader), "brickHeaders");
   std::memcpy(headers_.mapped, grid.headers.data(), grid.headers.size() * sizeof(gpu::BrickHeader));
-  voxels_ = ctx.createStorageBuffer(grid.voxels.size() * 4, "brickVoxels");
-  if (!grid.voxels.empty()) std::memcpy(voxels_.mapped, grid.voxels.data(), grid.voxels.size() * 4);
+  voxelPages_ = uploadVoxelPages(ctx, grid, fc.voxel_page_shift);
   // The megakernel keeps paths in registers: one-slot placeholders.
   paths_ = ctx.createStorageBuffer(std::max<uint64_t>(plan_.pathBytes, sizeof(gpu::PathState)), "paths");
   pathList_ = ctx.createStorageBuffer(std::max<uint64_t>(plan_.pathListBytes, sizeof(gpu::PathListHeader) + 4), "pathList");
@@ -150,7 +137,7 @@ Renderer::Renderer(const vkx::Context& ctx, const BrickGrid& grid, const RenderS
   std::array<const vkx::Buffer*, EMBER_BINDING_COUNT> b{};
   b[EMBER_BINDING_FRAME] = &frame_;
   b[EMBER_BINDING_BRICK_HEADERS] = &headers_;
-  b[EMBER_BINDING_BRICK_VOXELS] = &voxels_;
+  b[EMBER_BINDING_BRICK_VOXELS] = &voxelPages_.table;
   b[EMBER_BINDING_RAYS] = &paths_;
   b[EMBER_BINDING_FILM] = &filmChunks_[0];
   b[EMBER_BINDING_COUNTERS] = &counters_;

@@ -12,6 +12,7 @@
 #include "volume/brick_grid.h"
 #include "vk/compute_passes.h"
 #include "vk/context.h"
+#include "render/voxel_pages.h"
 
 namespace ember {
 
@@ -47,6 +48,7 @@ struct RenderSettings {
   // a larger film is rendered in several waves of pixel ranges.
   uint32_t wavePaths = 1u << 16;
   uint32_t filmChunkPixels = 0;  // > 0: film chunks hold at most this many pixels (tests; 0: as many as a buffer holds)
+  uint64_t voxelPageBlocks = 0;  // > 0: voxel pages hold at most this many blocks (tests; 0: as many as an allocation holds)
   // Tentative collisions per tracking walk before it is cut (counted, reported): a
   // safety net against runaway loops; only extreme majorant-to-density contrasts reach it (tests lower it).
   uint32_t maxSteps = 1u << 26;
@@ -71,10 +73,6 @@ uint64_t sceneUploadBytes(const BrickGrid& grid, const EnvironmentLight* environ
 // Throws InputError starting with `where` when the render's memory (render/wave_plan.h)
 // exceeds the device's heap; on a CPU device (lavapipe) host copies count too.
 void checkRenderFitsMemory(const vkx::Context& ctx, const RenderSettings& settings, const BrickGrid& grid, const std::string& where);
-
-// Throws InputError naming `volumeFile` when the grid's voxels exceed the largest
-// storage buffer the device binds, with the sizes in every storage.
-void checkGridFitsDevice(const vkx::Context& ctx, const BrickGrid& grid, const std::string& volumeFile);
 
 struct FilmTotals {
   uint64_t samples = 0;        // path samples accumulated over all pixels
@@ -103,6 +101,8 @@ class Renderer {
 
   const RenderSettings& settings() const { return settings_; }
   const WavePlan& plan() const { return plan_; }
+  // Device buffers the voxel pool is split into (render/voxel_pages.h).
+  size_t voxelPageCount() const { return voxelPages_.pages.size(); }
   uint32_t samplesPerWave() const { return plan_.samplesPerWave; }
   // EMBER_EFFECT_* bits of the pipelines in use.
   uint32_t effects() const { return spec_.effects; }
@@ -144,7 +144,8 @@ class Renderer {
   RenderSettings settings_;
   vkx::SpecConstants spec_;
   WavePlan plan_;
-  vkx::Buffer frame_, headers_, voxels_, paths_, counters_, emission_, environmentTexels_, environmentAlias_, pathList_;
+  vkx::Buffer frame_, headers_, paths_, counters_, emission_, environmentTexels_, environmentAlias_, pathList_;
+  VoxelPages voxelPages_;
   std::vector<vkx::Buffer> filmChunks_;  // film pixels [k * plan_.chunkPixels, ...) in chunk k
   std::unique_ptr<vkx::ComputePasses> passes_;
   std::unique_ptr<vkx::PassProfiler> profiler_;

@@ -118,9 +118,10 @@ Context::Context(const ContextOptions& options) {
   physical_ = std::move(devices[size_t(chosen)]);
 
   auto props = physical_.getProperties2<vk::PhysicalDeviceProperties2, vk::PhysicalDeviceDriverProperties,
-                                        vk::PhysicalDeviceVulkan11Properties>();
+                                        vk::PhysicalDeviceVulkan11Properties, vk::PhysicalDeviceVulkan13Properties>();
   properties_ = props.get<vk::PhysicalDeviceProperties2>().properties;
   maxAllocationBytes_ = props.get<vk::PhysicalDeviceVulkan11Properties>().maxMemoryAllocationSize;
+  maxBufferBytes_ = props.get<vk::PhysicalDeviceVulkan13Properties>().maxBufferSize;
   const auto& drv = props.get<vk::PhysicalDeviceDriverProperties>();
   deviceName_ = properties_.deviceName.data();
   driverInfo_ = drv.driverInfo.data();
@@ -149,6 +150,9 @@ Context::Context(const ContextOptions& options) {
     throw std::runtime_error(deviceName_ + ": shaderFloat64 is required (film accumulation in double)");
   if (!features.get<vk::PhysicalDeviceVulkan12Features>().scalarBlockLayout)
     throw std::runtime_error(deviceName_ + ": scalarBlockLayout is required");
+  if (!features.get<vk::PhysicalDeviceVulkan12Features>().bufferDeviceAddress ||
+      !features.get<vk::PhysicalDeviceFeatures2>().features.shaderInt64)
+    throw std::runtime_error(deviceName_ + ": bufferDeviceAddress and shaderInt64 are required (voxel pages)");
 
   vk::StructureChain<vk::PhysicalDeviceFeatures2, vk::PhysicalDeviceVulkan12Features, vk::PhysicalDeviceVulkan13Features>
       enabled;
@@ -156,6 +160,9 @@ Context::Context(const ContextOptions& options) {
   enabled.get<vk::PhysicalDeviceVulkan13Features>().maintenance4 = VK_TRUE;
   enabled.get<vk::PhysicalDeviceFeatures2>().features.shaderFloat64 = VK_TRUE;
   enabled.get<vk::PhysicalDeviceVulkan12Features>().scalarBlockLayout = VK_TRUE;
+  // Voxel pages are read by device address (render/voxel_pages.h): no 128 MiB binding limit.
+  enabled.get<vk::PhysicalDeviceVulkan12Features>().bufferDeviceAddress = VK_TRUE;
+  enabled.get<vk::PhysicalDeviceFeatures2>().features.shaderInt64 = VK_TRUE;
   float priority = 1.0f;
   vk::DeviceQueueCreateInfo qci({}, queueFamily_, 1, &priority);
   vk::DeviceCreateInfo dci({}, qci, {}, {}, nullptr);
@@ -191,23 +198,37 @@ void Context::setDebugName(vk::ObjectType type, uint64_t handle, const char* nam
 }
 
 Buffer Context::createStorageBuffer(vk::DeviceSize size, const char* debugName) const {
-  size = std::max<vk::DeviceSize>(size, 16);
-  if (size > maxStorageBufferBytes())
+  if (std::max<vk::DeviceSize>(size, 16) > maxStorageBufferBytes())
     throw std::runtime_error(fmt::format("{} needs {:.1f} MiB, above {}'s storage buffer limit of {:.1f} MiB", debugName,
                                          double(size) / (1 << 20), deviceName_, double(maxStorageBufferBytes()) / (1 << 20)));
+  return createBuffer(size, debugName, false);
+}
+
+Buffer Context::createAddressedBuffer(vk::DeviceSize size, const char* debugName) const {
+  if (std::max<vk::DeviceSize>(size, 16) > maxAddressedBufferBytes())
+    throw std::runtime_error(fmt::format("{} needs {:.1f} MiB, above {}'s allocation limit of {:.1f} MiB", debugName,
+                                         double(size) / (1 << 20), deviceName_, double(maxAddressedBufferBytes()) / (1 << 20)));
+  return createBuffer(size, debugName, true);
+}
+
+Buffer Context::createBuffer(vk::DeviceSize size, const char* debugName, bool addressed) const {
+  size = std::max<vk::DeviceSize>(size, 16);
   Buffer b;
   b.size = size;
-  b.buffer = vk::raii::Buffer(device_, vk::BufferCreateInfo({}, size, vk::BufferUsageFlagBits::eStorageBuffer |
-                                                                         vk::BufferUsageFlagBits::eTransferSrc |
-                                                                         vk::BufferUsageFlagBits::eTransferDst |
-                                                                         vk::BufferUsageFlagBits::eIndirectBuffer));
+  vk::BufferUsageFlags usage = vk::BufferUsageFlagBits::eStorageBuffer | vk::BufferUsageFlagBits::eTransferSrc |
+                               vk::BufferUsageFlagBits::eTransferDst | vk::BufferUsageFlagBits::eIndirectBuffer;
+  if (addressed) usage |= vk::BufferUsageFlagBits::eShaderDeviceAddress;
+  b.buffer = vk::raii::Buffer(device_, vk::BufferCreateInfo({}, size, usage));
   auto req = b.buffer.getMemoryRequirements();
   if (!(req.memoryTypeBits & (1u << memoryType_)))
     throw std::runtime_error(std::string(debugName) + ": buffer cannot use the host-visible memory type");
   try {
     if (injectedFault().kind == "out-of-device-memory" && injectedFault().argument == debugName)
       throw vk::OutOfDeviceMemoryError("vkAllocateMemory (EMBER_TEST_FAULT)");
-    b.memory = vk::raii::DeviceMemory(device_, vk::MemoryAllocateInfo(req.size, memoryType_));
+    vk::MemoryAllocateFlagsInfo flags(vk::MemoryAllocateFlagBits::eDeviceAddress);
+    vk::MemoryAllocateInfo ai(req.size, memoryType_);
+    if (addressed) ai.pNext = &flags;
+    b.memory = vk::raii::DeviceMemory(device_, ai);
   } catch (const vk::SystemError& e) {
     throw std::runtime_error(fmt::format("out of device memory: cannot allocate {} for {} on {} ({} MiB in its heap; {})",
                                          formatBytes(double(req.size)), debugName, deviceName_, heapMiB_, e.what()));
@@ -215,6 +236,7 @@ Buffer Context::createStorageBuffer(vk::DeviceSize size, const char* debugName) 
   b.buffer.bindMemory(*b.memory, 0);
   b.mapped = b.memory.mapMemory(0, size);
   std::memset(b.mapped, 0, size);
+  if (addressed) b.address = device_.getBufferAddress(vk::BufferDeviceAddressInfo(*b.buffer));
   setDebugName(vk::ObjectType::eBuffer, uint64_t(static_cast<VkBuffer>(*b.buffer)), debugName);
   return b;
 }

@@ -27,6 +27,7 @@ struct Buffer {
   vk::raii::DeviceMemory memory = nullptr;
   void* mapped = nullptr;        // persistently mapped, host-coherent
   vk::DeviceSize size = 0;
+  vk::DeviceAddress address = 0; // shaders' address of byte 0 (createAddressedBuffer only)
   template <class T> T* as() const { return static_cast<T*>(mapped); }
 };
 
@@ -70,6 +71,10 @@ class Context {
 
   // Host-visible, coherent storage buffer of at least `size` bytes, zero-filled.
   Buffer createStorageBuffer(vk::DeviceSize size, const char* debugName) const;
+  // The same, read by shaders through its device address instead of a binding: up
+  // to maxAddressedBufferBytes (lavapipe: 2 GiB, its largest allocation), not 128 MiB.
+  Buffer createAddressedBuffer(vk::DeviceSize size, const char* debugName) const;
+  uint64_t maxAddressedBufferBytes() const { return std::min<uint64_t>(maxBufferBytes_, maxAllocationBytes_); }
 
   // Records with `record`, submits and waits up to `timeoutSeconds`; throws on timeout.
   void submitAndWait(const std::function<void(vk::CommandBuffer)>& record, double timeoutSeconds = 600.0) const;
@@ -80,6 +85,8 @@ class Context {
   PipelineCache& pipelineCache() const { return *pipelineCache_; }
 
  private:
+  Buffer createBuffer(vk::DeviceSize size, const char* debugName, bool addressed) const;
+
   vk::raii::Context context_;
   vk::raii::Instance instance_ = nullptr;
   vk::raii::DebugUtilsMessengerEXT messenger_ = nullptr;
@@ -95,6 +102,7 @@ class Context {
   uint64_t heapMiB_ = 0;         // size of memoryType_'s heap
   uint64_t heapBytes_ = 0;
   uint64_t maxAllocationBytes_ = ~uint64_t(0);
+  uint64_t maxBufferBytes_ = ~uint64_t(0);
   bool validation_ = false;
   bool debugUtils_ = false;
 };

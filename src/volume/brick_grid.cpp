@@ -84,14 +84,14 @@ glm::vec4 BrickGrid::voxelThrough(glm::ivec3 b, glm::ivec3 v) const {
   if (b.x < 0 || b.y < 0 || b.z < 0 || uint32_t(b.x) >= d.x || uint32_t(b.y) >= d.y || uint32_t(b.z) >= d.z)
     return glm::vec4(0.0f);
   const gpu::BrickHeader& h = headers[size_t(b.x) + d.x * (size_t(b.y) + d.y * size_t(b.z))];
-  if (h.voxel_offset == EMBER_BRICK_NO_VOXELS) return h.value_min;
+  if (h.voxel_block == EMBER_BRICK_NO_VOXELS) return h.value_min;
   const glm::ivec3 a = v - 8 * b + 1;
   if (glm::any(glm::lessThan(a, glm::ivec3(0))) || glm::any(glm::greaterThanEqual(a, glm::ivec3(EMBER_BRICK_APRON_SIZE))))
     throw std::logic_error("BrickGrid::voxelThrough: voxel outside the brick's block");
   const uint32_t i = gpu::brick_apron_index(a);
   glm::vec4 out;
   for (uint32_t c = 0; c < 4; ++c) {
-    uint32_t word = voxels[h.voxel_offset + gpu::brick_voxel_word(storage, i, c)];
+    uint32_t word = voxels[size_t(h.voxel_block) * gpu::brick_block_words(storage) + gpu::brick_voxel_word(storage, i, c)];
     if (storage == EMBER_STORAGE_FLOAT) {
       std::memcpy(&out[int(c)], &word, 4);
     } else {
@@ -189,9 +189,12 @@ BrickGrid buildBrickGrid(const VolumeField& field, uint32_t storage, float major
             ++(block[0] == glm::vec4(0.0f) ? s.bricksEmpty : s.bricksConstant);
           } else {
             ++s.bricksWithVoxels;
-            h.voxel_offset = uint32_t(g.voxels.size());
+            // A block index, not a word offset: 2^32 - 1 blocks (64 TiB of float blocks) fit the header.
+            const size_t blockIndex = g.voxels.size() / wordsPerBrick;
+            if (blockIndex >= size_t(EMBER_BRICK_NO_VOXELS)) throw std::runtime_error("more than 2^32 - 1 stored bricks");
+            h.voxel_block = uint32_t(blockIndex);
             g.voxels.resize(g.voxels.size() + wordsPerBrick, 0u);
-            uint32_t* words = g.voxels.data() + h.voxel_offset;
+            uint32_t* words = g.voxels.data() + blockIndex * wordsPerBrick;
             glm::vec4 lo(std::numeric_limits<float>::max()), hi(std::numeric_limits<float>::lowest());
             for (auto& v : block) {
               lo = glm::min(lo, v);

@@ -4,6 +4,8 @@
 #include <cstring>
 
 #include "support/gpu_fixture.h"
+#include "render/voxel_pages.h"
+#include "shared/brick_layout.h"
 #include "vk/compute_passes.h"
 
 namespace ember::test {
@@ -34,10 +36,15 @@ void runProbe(const char* shader, gpu::FrameConstants fc, const BrickGrid* grid,
   if (environment) fc.effects |= EMBER_EFFECT_ENVIRONMENT;
   if (environment && environment->isMap()) fc.effects |= EMBER_EFFECT_ENVIRONMENT_MAP;
   if (fc.max_steps == 0) fc.max_steps = 1u << 20;
+  // A grid's voxel pages (an empty pool without one: one zero block of the default storage).
+  BrickGrid none;
+  none.voxels.assign(gpu::brick_block_words(EMBER_STORAGE_FLOAT), 0u);
+  fc.voxel_page_shift = voxelPageShift(ctx, grid ? grid->storage : EMBER_STORAGE_FLOAT);
+  VoxelPages pages = uploadVoxelPages(ctx, grid ? *grid : none, fc.voxel_page_shift);
   std::array<vkx::Buffer, EMBER_BINDING_COUNT> b;
   b[EMBER_BINDING_FRAME] = upload(ctx, std::vector<gpu::FrameConstants>{fc}, "frame");
   b[EMBER_BINDING_BRICK_HEADERS] = upload(ctx, grid ? grid->headers : std::vector<gpu::BrickHeader>{}, "headers");
-  b[EMBER_BINDING_BRICK_VOXELS] = upload(ctx, grid ? grid->voxels : std::vector<uint32_t>{}, "voxels");
+  b[EMBER_BINDING_BRICK_VOXELS] = std::move(pages.table);
   b[EMBER_BINDING_RAYS] = upload(ctx, paths, "paths");
   b[EMBER_BINDING_FILM] = ctx.createStorageBuffer(64, "film");
   b[EMBER_BINDING_COUNTERS] = ctx.createStorageBuffer(64, "counters");

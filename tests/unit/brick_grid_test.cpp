@@ -63,11 +63,11 @@ TEST_P(BrickGridStorage, DecodeEqualsSourceWithinQuantisationBound) {
         bool inTable = glm::all(glm::greaterThanEqual(t, glm::ivec3(0))) &&
                        glm::all(glm::lessThan(t, glm::ivec3(g.info.brick_dims)));
         gpu::BrickHeader h{};
-        h.voxel_offset = EMBER_BRICK_NO_VOXELS;
+        h.voxel_block = EMBER_BRICK_NO_VOXELS;
         if (inTable) h = g.headers[size_t(t.x) + g.info.brick_dims.x * (size_t(t.y) + g.info.brick_dims.y * size_t(t.z))];
         for (int c = 0; c < 4; ++c) {
           // Bound: half a quantisation step (plus float rounding of min + q*step).
-          double bound = GetParam() == EMBER_STORAGE_FLOAT || h.voxel_offset == EMBER_BRICK_NO_VOXELS
+          double bound = GetParam() == EMBER_STORAGE_FLOAT || h.voxel_block == EMBER_BRICK_NO_VOXELS
                              ? 0.0
                              : 0.5 * h.value_step[c] + 4e-7 * std::fabs(src[c]) + 1e-7;
           double err = std::fabs(double(dec[c]) - double(src[c]));
@@ -121,7 +121,7 @@ TEST(BrickGrid, ConstantAndEmptyBricksHaveNoVoxelStorage) {
   EXPECT_EQ(g.stats.bricksWithVoxels + g.stats.bricksEmpty, g.stats.bricksTotal - 27u);
   EXPECT_EQ(g.stats.voxelBytes, g.stats.bricksWithVoxels * uint64_t(EMBER_BRICK_APRON_VOXELS) * 4u);
   const gpu::BrickHeader& centre = g.headers[size_t(3 + 7 * (3 + 7 * 3))];
-  EXPECT_EQ(centre.voxel_offset, EMBER_BRICK_NO_VOXELS);
+  EXPECT_EQ(centre.voxel_block, EMBER_BRICK_NO_VOXELS);
   EXPECT_EQ(centre.value_min, glm::vec4(2, 1, 1, 1));
   // Two far-apart voxels: bricks between them touch neither and store nothing.
   BrickGrid sparse = buildBrickGrid(

@@ -20,12 +20,13 @@ TEST(GpuTypes, LayoutsMatchScalarBlockLayout) {
   EXPECT_EQ(offsetof(EnvironmentInfo, present), 76u);
   EXPECT_EQ(offsetof(EnvironmentInfo, alias_count), 88u);
   EXPECT_EQ(sizeof(EnvironmentTexel), 16u);
-  EXPECT_EQ(sizeof(FrameConstants), 412u);
+  EXPECT_EQ(sizeof(FrameConstants), 416u);
   EXPECT_EQ(offsetof(FrameConstants, emission_max), 384u);
   EXPECT_EQ(offsetof(FrameConstants, pixel_jitter), 388u);
   EXPECT_EQ(offsetof(FrameConstants, effects), 392u);
   EXPECT_EQ(offsetof(FrameConstants, film_origin), 396u);
   EXPECT_EQ(offsetof(FrameConstants, film_extent), 404u);
+  EXPECT_EQ(offsetof(FrameConstants, voxel_page_shift), 412u);
   EXPECT_EQ(sizeof(PushConstants), 24u);  // well inside the 128 bytes every device allows
   EXPECT_EQ(offsetof(PushConstants, compacted), 8u);
   EXPECT_EQ(offsetof(PushConstants, film_base), 20u);

@@ -1,0 +1,42 @@
+#include "render/voxel_pages.h"
+
+#include <algorithm>
+#include <cstring>
+#include <stdexcept>
+
+#include "shared/brick_layout.h"
+
+namespace ember {
+
+uint32_t voxelPageShift(const vkx::Context& ctx, uint32_t storage, uint64_t maxPageBlocks) {
+  const uint64_t blockBytes = uint64_t(gpu::brick_block_words(storage)) * 4;
+  uint64_t blocks = ctx.maxAddressedBufferBytes() / blockBytes;
+  if (maxPageBlocks > 0) blocks = std::min(blocks, maxPageBlocks);
+  if (blocks == 0) throw std::runtime_error(ctx.deviceName() + ": one voxel block does not fit an allocation");
+  uint32_t shift = 0;
+  while (shift < 31 && (uint64_t(2) << shift) <= blocks) ++shift;
+  return shift;
+}
+
+VoxelPages uploadVoxelPages(const vkx::Context& ctx, const BrickGrid& grid, uint32_t shift) {
+  VoxelPages v;
+  v.shift = shift;
+  const uint64_t blockWords = gpu::brick_block_words(grid.storage);
+  const uint64_t blocks = grid.voxels.size() / blockWords;  // the pool always holds block 0
+  if (blocks * blockWords != grid.voxels.size()) throw std::logic_error("uploadVoxelPages: pool is not whole blocks");
+  const uint64_t perPage = uint64_t(1) << shift;
+  std::vector<uint64_t> addresses;
+  for (uint64_t first = 0; first < blocks; first += perPage) {
+    const uint64_t n = std::min(perPage, blocks - first);
+    // Named as one buffer: the out-of-memory fault test injects its failure by this name.
+    vkx::Buffer page = ctx.createAddressedBuffer(n * blockWords * 4, "brickVoxels");
+    std::memcpy(page.mapped, grid.voxels.data() + first * blockWords, n * blockWords * 4);
+    addresses.push_back(page.address);
+    v.pages.push_back(std::move(page));
+  }
+  v.table = ctx.createStorageBuffer(addresses.size() * sizeof(uint64_t), "voxelPageTable");
+  std::memcpy(v.table.mapped, addresses.data(), addresses.size() * sizeof(uint64_t));
+  return v;
+}
+
+}  // namespace ember
