@@ -6,6 +6,8 @@
 
 #include "cli/commands.h"
 #include "render/renderer.h"
+#include "render/voxel_pages.h"
+#include "shared/brick_layout.h"
 #include "render/wave_plan.h"
 #include "scene/effects.h"
 #include "scene/scene.h"
@@ -81,6 +83,15 @@ void run(const InfoArgs& a) {
   std::cout << fmt::format("  total {}; dense float of the same 4 channels over the active bbox {} (ratio {:.2f}x); VDB file {}\n",
                            mib(total), mib(double(s.denseFloatBytes)), total > 0 ? double(s.denseFloatBytes) / total : 0.0,
                            mib(double(field.fileBytes)));
+  {
+    // The voxel pool as the renderer uploads it (render/voxel_pages.h).
+    const uint32_t shift = voxelPageShift(ctx, grid.storage);
+    const uint64_t blocks = grid.voxels.size() / gpu::brick_block_words(grid.storage);
+    const uint64_t pages = (blocks + (uint64_t(1) << shift) - 1) >> shift;
+    std::cout << fmt::format("  voxel pool: {} in {} device buffer{} of up to {} blocks ({}), read by device address\n",
+                             mib(double(grid.voxels.size()) * 4.0), pages, pages == 1 ? "" : "s", uint64_t(1) << shift,
+                             mib(double(uint64_t(1) << shift) * gpu::brick_block_words(grid.storage) * 4.0));
+  }
   const char* names[4] = {"sigma_t", "k_e.r", "k_e.g", "k_e.b"};
   for (int c = 0; c < 4; ++c)
     std::cout << fmt::format("  max quantisation error {}: {:.4g} (max value {:.4g})\n", names[c], s.maxQuantisationError[c],

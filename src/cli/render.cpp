@@ -4,6 +4,7 @@
 
 #include <atomic>
 #include <csignal>
+#include <cstdlib>
 #include <fstream>
 #include <iostream>
 #include <memory>
@@ -109,6 +110,8 @@ void renderFrame(const RenderArgs& a, const Scene& frameScene) {
   co.allowOldDriver = a.allowOldDriver;
   vkx::Context ctx(co);
   RenderSettings rs = settingsFromScene(scene, environment);
+  // Test hook: pages of at most N voxel blocks (a small volume over many pages; tests/cli/faults_test.cpp).
+  if (const char* pages = std::getenv("EMBER_TEST_VOXEL_PAGE_BLOCKS")) rs.voxelPageBlocks = std::stoull(pages);
   if (!a.quiet) {
     std::cerr << fmt::format("ember: {} ({}), {}x{}, {} spp, estimator {}\n", ctx.deviceName(), ctx.driverInfo(),
                              scene.width, scene.height, scene.integrator.spp, estimatorName(rs.estimator));
@@ -172,7 +175,12 @@ void renderFrame(const RenderArgs& a, const Scene& frameScene) {
     renderer.loadFilm(state.pixels);
     state.pixels = {};  // the renderer holds the sums now
   }
-  if (!a.quiet) std::cerr << "ember: memory: " << describeMemory(renderer.plan()) << "\n";
+  if (!a.quiet) {
+    std::cerr << "ember: memory: " << describeMemory(renderer.plan()) << "\n";
+    std::cerr << fmt::format("ember: voxel pool: {:.1f} MiB of {} storage in {} device buffer{} (read by device address)\n",
+                             double(grid.voxels.size()) * 4.0 / (1 << 20), storageName(grid.storage), renderer.voxelPageCount(),
+                             renderer.voxelPageCount() == 1 ? "" : "s");
+  }
 
   ProgressiveOptions po;
   po.firstSample = firstSample;

@@ -81,23 +81,35 @@ TEST(Faults, SigtermWritesTheAccumulatedImageAndResumes) {
   expectResumesTo(dir, "t.exr", 24, spp + 2);
 }
 
-// A volume whose bricks exceed the device's largest storage buffer (lavapipe:
-// 128 MiB) is refused before rendering, naming the file, the sizes and what fits.
-TEST(Faults, TooLargeVolumeIsRefusedWithItsSizes) {
+// A volume whose bricks exceed the device's largest storage buffer binding
+// (lavapipe: 128 MiB; it used to be refused) renders: the voxel pool is read by
+// device address (render/voxel_pages.h). Spread over pages of 4096 blocks by a
+// test hook it renders bit-identically, and u8 storage of the same field too.
+TEST(Faults, VolumePastOneStorageBufferRenders) {
   fs::path dir = workDir("too_large");
   ASSERT_EQ(runEmber("mkvol explosion big.vdb --res 360", dir).exitCode, 0);
   std::string scene = slurp(kScenes / "explosion.json");
   scene = std::regex_replace(scene, std::regex("\"file\": *\"[^\"]*\""), "\"file\": \"big.vdb\"");
   writeText(dir / "big.json", scene);
-  CliResult r = runEmber("render big.json -o big.exr --width 8 --height 8 --spp 1 --quiet", dir);
-  EXPECT_EQ(r.exitCode, 1);
-  ASSERT_EQ(r.errLines().size(), 1u) << r.err;
-  const std::string line = r.errLines()[0];
-  for (const char* part : {"big.json: volume.file", "big.vdb", "MiB of brick voxels in float storage", "storage buffer limit of 128.0 MiB",
-                           "\"u16\" needs", "\"u8\""})
-    EXPECT_NE(line.find(part), std::string::npos) << part << " in: " << line;
-  EXPECT_FALSE(fs::exists(dir / "big.exr"));
-  // The storage it suggests renders.
+  const std::string args = " --width 8 --height 8 --spp 1 --no-preview";
+  CliResult one = runEmber("render big.json -o one.exr" + args, dir);
+  ASSERT_EQ(one.exitCode, 0) << one.err;
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(one.err, m, std::regex("voxel pool: ([0-9.]+) MiB of float storage in ([0-9]+) device buffer")))
+      << one.err;
+  EXPECT_GT(std::stod(m[1].str()), 128.0) << "the test volume must exceed one 128 MiB binding";
+  CliResult many = runEmber("render big.json -o many.exr" + args, dir, "EMBER_TEST_VOXEL_PAGE_BLOCKS=4096");
+  ASSERT_EQ(many.exitCode, 0) << many.err;
+  ASSERT_TRUE(std::regex_search(many.err, m, std::regex("in ([0-9]+) device buffers"))) << many.err;
+  EXPECT_GT(std::stoi(m[1].str()), 2);
+  Image a = readExr(dir / "one.exr"), b = readExr(dir / "many.exr");
+  ASSERT_EQ(a.rgb.size(), b.rgb.size());
+  double sum = 0;
+  for (size_t i = 0; i < a.rgb.size(); ++i) {
+    EXPECT_EQ(a.rgb[i], b.rgb[i]) << "pixel " << i;
+    sum += a.rgb[i].x;
+  }
+  EXPECT_GT(sum, 0.0);
   writeText(dir / "small.json", std::regex_replace(scene, std::regex("\"storage\": *\"float\""), "\"storage\": \"u8\""));
   CliResult ok = runEmber("render small.json -o small.exr --width 8 --height 8 --spp 1 --quiet --no-preview", dir);
   EXPECT_EQ(ok.exitCode, 0) << ok.err;
