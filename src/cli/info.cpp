@@ -1,10 +1,13 @@
 // ember info SCENE.json: device, grids, brick statistics, memory, effects.
 #include <fmt/format.h>
 
+#include <chrono>
+
 #include <iostream>
 #include <memory>
 
 #include "cli/commands.h"
+#include "cli/peak_memory.h"
 #include "render/renderer.h"
 #include "render/voxel_pages.h"
 #include "shared/brick_layout.h"
@@ -51,9 +54,13 @@ void run(const InfoArgs& a) {
   overrideFilmSize(scene, "command line", a.width, a.height);
   auto warn = [](const std::string& m) { std::cout << "warning: " << m << "\n"; };
   const std::vector<std::string> gridChoices = resolveGridNames(scene.volume);
+  const auto t0 = std::chrono::steady_clock::now();
   VolumeField field = loadVolumeField(scene.volume, warn);
-  auto environment = loadEnvironment(scene.path, scene.environment, warn);
+  const auto t1 = std::chrono::steady_clock::now();
   BrickGrid grid = buildBrickGrid(field, scene.volume.storage);
+  const auto t2 = std::chrono::steady_clock::now();
+  const double peakLoadMiB = peakMemoryMiB();
+  auto environment = loadEnvironment(scene.path, scene.environment, warn);
   const BrickGridStats& s = grid.stats;
 
   vkx::ContextOptions co;
@@ -92,6 +99,9 @@ void run(const InfoArgs& a) {
                              mib(double(grid.voxels.size()) * 4.0), pages, pages == 1 ? "" : "s", uint64_t(1) << shift,
                              mib(double(uint64_t(1) << shift) * gpu::brick_block_words(grid.storage) * 4.0));
   }
+  std::cout << fmt::format("  loading: VDB read in {:.2f} s, bricks built in {:.2f} s (one thread); peak memory {:.0f} MiB\n",
+                           std::chrono::duration<double>(t1 - t0).count(), std::chrono::duration<double>(t2 - t1).count(),
+                           peakLoadMiB);
   const char* names[4] = {"sigma_t", "k_e.r", "k_e.g", "k_e.b"};
   for (int c = 0; c < 4; ++c)
     std::cout << fmt::format("  max quantisation error {}: {:.4g} (max value {:.4g})\n", names[c], s.maxQuantisationError[c],

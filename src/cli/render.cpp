@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <chrono>
 #include <csignal>
 #include <cstdlib>
 #include <fstream>
@@ -11,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/commands.h"
+#include "cli/peak_memory.h"
 #include "io/exr.h"
 #include "io/film_state.h"
 #include "render/progressive.h"
@@ -92,8 +94,10 @@ void renderFrame(const RenderArgs& a, const Scene& frameScene) {
 
   const bool tty = !a.quiet && ::isatty(STDERR_FILENO);
   auto warn = [](const std::string& m) { std::cerr << "ember: warning: " << m << "\n"; };
+  const auto loadStart = std::chrono::steady_clock::now();
   VolumeField field = loadVolumeField(scene.volume, warn);
   BrickGrid grid = buildBrickGrid(field, scene.volume.storage);
+  const double loadSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - loadStart).count();
   const BrickGridStats& st = grid.stats;
   auto environment = loadEnvironment(scene.path, scene.environment, warn);
   // An empty grid (a simulation's first frames) was warned about and renders
@@ -104,6 +108,7 @@ void renderFrame(const RenderArgs& a, const Scene& frameScene) {
     throw InputError(scene.path.string() + ": the scene has no emission (volume.emission absent or zero) and no environment: it "
                      "renders black" + (whyDark.empty() ? "" : "; " + whyDark));
   if (!whyDark.empty()) warn(scene.path.string() + ": nothing emits: " + whyDark);
+  field = VolumeField{};  // the bricks hold it now: peak memory is field + bricks, not field + bricks + device copy
 
   vkx::ContextOptions co;
   co.device = a.device;
@@ -170,6 +175,8 @@ void renderFrame(const RenderArgs& a, const Scene& frameScene) {
 
   checkRenderFitsMemory(ctx, rs, grid, scene.path.string());
   Renderer renderer(ctx, grid, rs);
+  const double voxelMiB = double(grid.voxels.size()) * 4.0 / (1 << 20);
+  std::vector<uint32_t>().swap(grid.voxels);  // the device's pages hold them now (on lavapipe: host memory too)
   if (a.profile) renderer.enableProfiling();
   if (firstSample > 0) {
     renderer.loadFilm(state.pixels);
@@ -177,9 +184,10 @@ void renderFrame(const RenderArgs& a, const Scene& frameScene) {
   }
   if (!a.quiet) {
     std::cerr << "ember: memory: " << describeMemory(renderer.plan()) << "\n";
-    std::cerr << fmt::format("ember: voxel pool: {:.1f} MiB of {} storage in {} device buffer{} (read by device address)\n",
-                             double(grid.voxels.size()) * 4.0 / (1 << 20), storageName(grid.storage), renderer.voxelPageCount(),
-                             renderer.voxelPageCount() == 1 ? "" : "s");
+    std::cerr << fmt::format("ember: voxel pool: {:.1f} MiB of {} storage in {} device buffer{} (read by device address); "
+                             "volume loaded and bricked in {:.2f} s, peak memory so far {:.0f} MiB\n",
+                             voxelMiB, storageName(grid.storage), renderer.voxelPageCount(),
+                             renderer.voxelPageCount() == 1 ? "" : "s", loadSeconds, peakMemoryMiB());
   }
 
   ProgressiveOptions po;
