@@ -10,7 +10,8 @@ namespace ember {
 
 uint32_t voxelPageShift(const vkx::Context& ctx, uint32_t storage, uint64_t maxPageBlocks) {
   const uint64_t blockBytes = uint64_t(gpu::brick_block_words(storage)) * 4;
-  uint64_t blocks = ctx.maxAddressedBufferBytes() / blockBytes;
+  // At most 2^31 bytes a page: the shader computes a block's place in its page in 32 bits.
+  uint64_t blocks = std::min<uint64_t>(ctx.maxAddressedBufferBytes(), uint64_t(1) << 31) / blockBytes;
   if (maxPageBlocks > 0) blocks = std::min(blocks, maxPageBlocks);
   if (blocks == 0) throw std::runtime_error(ctx.deviceName() + ": one voxel block does not fit an allocation");
   uint32_t shift = 0;

@@ -101,9 +101,11 @@ TEST(VdbInputs, LevelSetFogMatchesItsExpectedImage) {
   double maxRef = 0;
   for (auto& p : ref) maxRef = std::max(maxRef, p.radiance);
   size_t bad = 0;
-  for (size_t i = 0; i < ref.size(); ++i)
-    if (std::fabs(img.rgb[i].x - ref[i].radiance) > 1e-5 * ref[i].radiance + std::ldexp(maxRef, -23) + ref[i].floatSensitivity)
+  for (size_t i = 0; i < ref.size(); ++i) {
+    if (std::fabs(img.rgb[i].x - ref[i].radiance) > 1e-5 * ref[i].radiance + std::ldexp(maxRef, -23) + ref[i].floatSensitivity) {
       EXPECT_LT(++bad, 4u) << "pixel " << i << ": " << img.rgb[i].x << " against " << ref[i].radiance;
+    }
+  }
   EXPECT_EQ(bad, 0u);
   // The centre ray crosses the sphere's diameter: optical depth 4 x (2 x 0.20625 of density 1 + the two 3-voxel ramps,
   // 2 x 0.09375 / 2) = 2.025, to a voxel's worth of interpolation at the ramp's ends.
