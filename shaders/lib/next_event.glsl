@@ -48,9 +48,8 @@ float emission_pdf_solid_angle(vec3 o, vec3 d) {
   return pdf;
 }
 
-#ifndef EMBER_SHADOW_ROULETTE_T
-#define EMBER_SHADOW_ROULETTE_T 0.1
-#endif
+// Ratio tracking's weight below which a shadow ray plays roulette (docs/design.md).
+const float EMBER_SHADOW_ROULETTE_T = 0.1;
 
 // Transmittance from local o along local d over world distance [0, r].
 float shadow_transmittance(vec3 o, vec3 d, float r, inout Rng rng, inout uint steps) {

@@ -93,8 +93,7 @@ void run(const InfoArgs& a) {
   {
     // The voxel pool as the renderer uploads it (render/voxel_pages.h).
     const uint32_t shift = voxelPageShift(ctx, grid.storage);
-    const uint64_t blocks = grid.voxels.size() / gpu::brick_block_words(grid.storage);
-    const uint64_t pages = (blocks + (uint64_t(1) << shift) - 1) >> shift;
+    const uint64_t pages = voxelPageCount(grid, shift);
     std::cout << fmt::format("  voxel pool: {} in {} device buffer{} of up to {} blocks ({}), read by device address\n",
                              mib(double(grid.voxels.size()) * 4.0), pages, pages == 1 ? "" : "s", uint64_t(1) << shift,
                              mib(double(uint64_t(1) << shift) * gpu::brick_block_words(grid.storage) * 4.0));

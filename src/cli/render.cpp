@@ -83,6 +83,22 @@ Scene prepareScene(const RenderArgs& a) {
   return scene;
 }
 
+// Prints the device time per pass (--profile: where a sample's time goes,
+// docs/performance.md "Where the time goes"); returns it as {pass: seconds}.
+nlohmann::json reportProfile(const vkx::PassProfiler& prof, double renderSeconds) {
+  nlohmann::json passSeconds = nlohmann::json::object();
+  const double total = prof.totalSeconds();
+  std::cerr << fmt::format("ember: profile: {:.2f} s of device time in passes ({:.0f}% of the render's {:.2f} s)\n", total,
+                           renderSeconds > 0 ? 100.0 * total / renderSeconds : 0.0, renderSeconds);
+  for (const auto& e : prof.entries()) {
+    std::cerr << fmt::format("ember: profile: {:<24} {:>7} dispatches {:>8.3f} s {:>5.1f}%\n", e.pass, e.dispatches, e.seconds,
+                             total > 0 ? 100.0 * e.seconds / total : 0.0);
+    passSeconds[e.pass] = e.seconds;
+  }
+  if (prof.missed()) std::cerr << fmt::format("ember: profile: {} dispatches not timed (too many in one submit)\n", prof.missed());
+  return passSeconds;
+}
+
 // One image: `a`'s paths and `scene`'s volume file are this frame's.
 void renderFrame(const RenderArgs& a, const Scene& frameScene) {
   Scene scene = frameScene;
@@ -260,19 +276,7 @@ void renderFrame(const RenderArgs& a, const Scene& frameScene) {
     std::cerr << fmt::format("ember: warning: {} tracking walks reached the step limit ({} tentative collisions) and were cut "
                              "short, biasing their samples (an extreme majorant? see docs/design.md)\n",
                              t.cutWalks, rs.maxSteps);
-  nlohmann::json passSeconds = nlohmann::json::object();
-  if (const vkx::PassProfiler* prof = renderer.profiler()) {
-    // Device time per pass: where a sample's time goes (docs/performance.md, "Where the time goes").
-    const double total = prof->totalSeconds();
-    std::cerr << fmt::format("ember: profile: {:.2f} s of device time in passes ({:.0f}% of the render's {:.2f} s)\n", total,
-                             r.seconds > 0 ? 100.0 * total / r.seconds : 0.0, r.seconds);
-    for (const auto& e : prof->entries()) {
-      std::cerr << fmt::format("ember: profile: {:<24} {:>7} dispatches {:>8.3f} s {:>5.1f}%\n", e.pass, e.dispatches, e.seconds,
-                               total > 0 ? 100.0 * e.seconds / total : 0.0);
-      passSeconds[e.pass] = e.seconds;
-    }
-    if (prof->missed()) std::cerr << fmt::format("ember: profile: {} dispatches not timed (too many in one submit)\n", prof->missed());
-  }
+  const nlohmann::json passSeconds = renderer.profiler() ? reportProfile(*renderer.profiler(), r.seconds) : nlohmann::json();
   if (!a.statsJson.empty()) {
     nlohmann::json j = {{"spp", r.spp},
                         {"seconds", r.seconds},
@@ -292,7 +296,7 @@ void renderFrame(const RenderArgs& a, const Scene& frameScene) {
                         {"device", ctx.deviceName()},
                         {"driver", ctx.driverInfo()},
                         {"interrupted", r.stopped}};
-    if (a.profile) j["pass_seconds"] = passSeconds;
+    if (renderer.profiler()) j["pass_seconds"] = passSeconds;
     writeFileAtomically(a.statsJson, j.dump(2) + "\n");
   }
   if (r.stopped) gExitCode = 130;

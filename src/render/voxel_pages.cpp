@@ -19,6 +19,11 @@ uint32_t voxelPageShift(const vkx::Context& ctx, uint32_t storage, uint64_t maxP
   return shift;
 }
 
+uint64_t voxelPageCount(const BrickGrid& grid, uint32_t shift) {
+  const uint64_t blocks = grid.voxels.size() / gpu::brick_block_words(grid.storage);
+  return (blocks + (uint64_t(1) << shift) - 1) >> shift;
+}
+
 VoxelPages uploadVoxelPages(const vkx::Context& ctx, const BrickGrid& grid, uint32_t shift) {
   VoxelPages v;
   v.shift = shift;

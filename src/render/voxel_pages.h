@@ -24,6 +24,9 @@ struct VoxelPages {
 // down to a power of two: tests use it to spread small volumes over many pages).
 uint32_t voxelPageShift(const vkx::Context& ctx, uint32_t storage, uint64_t maxPageBlocks = 0);
 
+// Pages of 1 << shift blocks that the grid's pool fills.
+uint64_t voxelPageCount(const BrickGrid& grid, uint32_t shift);
+
 // Copies the grid's blocks into pages of 1 << shift blocks.
 VoxelPages uploadVoxelPages(const vkx::Context& ctx, const BrickGrid& grid, uint32_t shift);
 

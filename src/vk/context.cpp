@@ -198,21 +198,20 @@ void Context::setDebugName(vk::ObjectType type, uint64_t handle, const char* nam
 }
 
 Buffer Context::createStorageBuffer(vk::DeviceSize size, const char* debugName) const {
-  if (std::max<vk::DeviceSize>(size, 16) > maxStorageBufferBytes())
-    throw std::runtime_error(fmt::format("{} needs {:.1f} MiB, above {}'s storage buffer limit of {:.1f} MiB", debugName,
-                                         double(size) / (1 << 20), deviceName_, double(maxStorageBufferBytes()) / (1 << 20)));
   return createBuffer(size, debugName, false);
 }
 
 Buffer Context::createAddressedBuffer(vk::DeviceSize size, const char* debugName) const {
-  if (std::max<vk::DeviceSize>(size, 16) > maxAddressedBufferBytes())
-    throw std::runtime_error(fmt::format("{} needs {:.1f} MiB, above {}'s allocation limit of {:.1f} MiB", debugName,
-                                         double(size) / (1 << 20), deviceName_, double(maxAddressedBufferBytes()) / (1 << 20)));
   return createBuffer(size, debugName, true);
 }
 
 Buffer Context::createBuffer(vk::DeviceSize size, const char* debugName, bool addressed) const {
   size = std::max<vk::DeviceSize>(size, 16);
+  const uint64_t limit = addressed ? maxAddressedBufferBytes() : maxStorageBufferBytes();
+  if (size > limit)
+    throw std::runtime_error(fmt::format("{} needs {:.1f} MiB, above {}'s {} limit of {:.1f} MiB", debugName,
+                                         double(size) / (1 << 20), deviceName_, addressed ? "allocation" : "storage buffer",
+                                         double(limit) / (1 << 20)));
   Buffer b;
   b.size = size;
   vk::BufferUsageFlags usage = vk::BufferUsageFlagBits::eStorageBuffer | vk::BufferUsageFlagBits::eTransferSrc |
