@@ -8,6 +8,7 @@ add_library(ember_core STATIC
   scene/effects.cpp
   scene/frame_pattern.cpp
   volume/volume_field.cpp
+  volume/block_pool.cpp
   volume/blackbody.cpp
   volume/grid_names.cpp
   volume/vdb_loader.cpp

@@ -1,5 +1,6 @@
 // ember info SCENE.json: device, grids, brick statistics, memory, effects.
 #include <fmt/format.h>
+#include <tbb/task_arena.h>
 
 #include <chrono>
 
@@ -95,12 +96,12 @@ void run(const InfoArgs& a) {
     const uint32_t shift = voxelPageShift(ctx, grid.storage);
     const uint64_t pages = voxelPageCount(grid, shift);
     std::cout << fmt::format("  voxel pool: {} in {} device buffer{} of up to {} blocks ({}), read by device address\n",
-                             mib(double(grid.voxels.size()) * 4.0), pages, pages == 1 ? "" : "s", uint64_t(1) << shift,
+                             mib(double(grid.voxels.bytes())), pages, pages == 1 ? "" : "s", uint64_t(1) << shift,
                              mib(double(uint64_t(1) << shift) * gpu::brick_block_words(grid.storage) * 4.0));
   }
-  std::cout << fmt::format("  loading: VDB read in {:.2f} s, bricks built in {:.2f} s (one thread); peak memory {:.0f} MiB\n",
+  std::cout << fmt::format("  loading: VDB read in {:.2f} s, bricks built in {:.2f} s ({} threads); peak memory {:.0f} MiB\n",
                            std::chrono::duration<double>(t1 - t0).count(), std::chrono::duration<double>(t2 - t1).count(),
-                           peakLoadMiB);
+                           tbb::this_task_arena::max_concurrency(), peakLoadMiB);
   const char* names[4] = {"sigma_t", "k_e.r", "k_e.g", "k_e.b"};
   for (int c = 0; c < 4; ++c)
     std::cout << fmt::format("  max quantisation error {}: {:.4g} (max value {:.4g})\n", names[c], s.maxQuantisationError[c],

@@ -120,7 +120,7 @@ void renderFrame(const RenderArgs& a, const Scene& frameScene) {
   // black; a volume that has voxels but emits nothing is a scene mistake.
   const bool emits = std::max(st.maxValue[1], std::max(st.maxValue[2], st.maxValue[3])) > 0.0f;
   const std::string whyDark = emits ? "" : explainNoEmission(scene.volume, field);
-  if (!field.bricks.empty() && !emits && !environment)
+  if (!field.empty() && !emits && !environment)
     throw InputError(scene.path.string() + ": the scene has no emission (volume.emission absent or zero) and no environment: it "
                      "renders black" + (whyDark.empty() ? "" : "; " + whyDark));
   if (!whyDark.empty()) warn(scene.path.string() + ": nothing emits: " + whyDark);
@@ -191,8 +191,8 @@ void renderFrame(const RenderArgs& a, const Scene& frameScene) {
 
   checkRenderFitsMemory(ctx, rs, grid, scene.path.string());
   Renderer renderer(ctx, grid, rs);
-  const double voxelMiB = double(grid.voxels.size()) * 4.0 / (1 << 20);
-  std::vector<uint32_t>().swap(grid.voxels);  // the device's pages hold them now (on lavapipe: host memory too)
+  const double voxelMiB = double(grid.voxels.bytes()) / (1 << 20);
+  grid.voxels.release();  // the device's pages hold them now (on lavapipe: host memory too)
   if (a.profile) renderer.enableProfiling();
   if (firstSample > 0) {
     renderer.loadFilm(state.pixels);

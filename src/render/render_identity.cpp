@@ -39,6 +39,7 @@ class Hasher {
   void add(const std::vector<T>& v) { XXH3_64bits_update(state_, v.data(), v.size() * sizeof(T)); }
   template <class T>
   void addValue(const T& v) { XXH3_64bits_update(state_, &v, sizeof(T)); }
+  void addBytes(const void* p, size_t n) { XXH3_64bits_update(state_, p, n); }
   std::string hex() const { return fmt::format("{:016x}", XXH3_64bits_digest(state_)); }
 
  private:
@@ -110,7 +111,7 @@ RenderIdentity renderIdentity(const RenderSettings& rs, const VolumeSpec& v, con
     Hasher h;
     h.addValue(grid.info);
     h.add(grid.headers);
-    h.add(grid.voxels);
+    grid.voxels.forEachRun(0, grid.voxels.blocks(), [&](uint64_t, uint64_t n, const uint32_t* w) { h.addBytes(w, n * grid.voxels.wordsPerBlock() * 4); });
     h.add(grid.emission);
     add("volume.content", h.hex());
   }

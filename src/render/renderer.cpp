@@ -40,7 +40,7 @@ DeviceLimits deviceLimits(const vkx::Context& ctx) {
 }
 
 uint64_t sceneUploadBytes(const BrickGrid& grid, const EnvironmentLight* environment) {
-  uint64_t b = grid.headers.size() * sizeof(gpu::BrickHeader) + grid.voxels.size() * 4ull +
+  uint64_t b = grid.headers.size() * sizeof(gpu::BrickHeader) + grid.voxels.bytes() +
                grid.emission.size() * sizeof(gpu::AliasSlot) + sizeof(gpu::FrameConstants);
   if (environment && environment->isMap())
     b += environment->texels.size() * sizeof(gpu::EnvironmentTexel) + environment->alias.size() * sizeof(gpu::AliasSlot);

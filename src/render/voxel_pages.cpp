@@ -20,7 +20,7 @@ uint32_t voxelPageShift(const vkx::Context& ctx, uint32_t storage, uint64_t maxP
 }
 
 uint64_t voxelPageCount(const BrickGrid& grid, uint32_t shift) {
-  const uint64_t blocks = grid.voxels.size() / gpu::brick_block_words(grid.storage);
+  const uint64_t blocks = grid.voxels.blocks();
   return (blocks + (uint64_t(1) << shift) - 1) >> shift;
 }
 
@@ -28,15 +28,17 @@ VoxelPages uploadVoxelPages(const vkx::Context& ctx, const BrickGrid& grid, uint
   VoxelPages v;
   v.shift = shift;
   const uint64_t blockWords = gpu::brick_block_words(grid.storage);
-  const uint64_t blocks = grid.voxels.size() / blockWords;  // the pool always holds block 0
-  if (blocks * blockWords != grid.voxels.size()) throw std::logic_error("uploadVoxelPages: pool is not whole blocks");
+  const uint64_t blocks = grid.voxels.blocks();  // the pool always holds block 0
+  if (grid.voxels.wordsPerBlock() != blockWords) throw std::logic_error("uploadVoxelPages: pool blocks of another storage");
   const uint64_t perPage = uint64_t(1) << shift;
   std::vector<uint64_t> addresses;
   for (uint64_t first = 0; first < blocks; first += perPage) {
     const uint64_t n = std::min(perPage, blocks - first);
     // Named as one buffer: the out-of-memory fault test injects its failure by this name.
     vkx::Buffer page = ctx.createAddressedBuffer(n * blockWords * 4, "brickVoxels");
-    std::memcpy(page.mapped, grid.voxels.data() + first * blockWords, n * blockWords * 4);
+    grid.voxels.forEachRun(first, n, [&](uint64_t b, uint64_t runBlocks, const uint32_t* words) {
+      std::memcpy(static_cast<char*>(page.mapped) + (b - first) * blockWords * 4, words, runBlocks * blockWords * 4);
+    });
     addresses.push_back(page.address);
     v.pages.push_back(std::move(page));
   }

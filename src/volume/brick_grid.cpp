@@ -6,6 +6,9 @@
 #include <cstring>
 #include <stdexcept>
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
 #include "shared/bindings.h"
 #include "shared/brick_layout.h"
 #include "shared/sampling.h"
@@ -64,15 +67,163 @@ struct RegionFacts {
   }
 };
 
-// The block voxels of table brick t from the source bricks: sources[k] is the
-// source brick of table brick k, or null (zero).
-glm::vec4 sourceVoxel(const std::vector<const SourceBrick*>& sources, glm::ivec3 dims, glm::ivec3 v) {
-  const glm::ivec3 t(v.x >> 3, v.y >> 3, v.z >> 3);
-  if (glm::any(glm::lessThan(t, glm::ivec3(0))) || glm::any(glm::greaterThanEqual(t, dims))) return glm::vec4(0.0f);
-  const SourceBrick* b = sources[size_t(t.x) + size_t(dims.x) * (size_t(t.y) + size_t(dims.y) * size_t(t.z))];
-  if (!b) return glm::vec4(0.0f);
-  if (b->constant) return b->value;
-  return b->voxels[size_t((v.x & 7) + 8 * ((v.y & 7) + 8 * (v.z & 7)))];
+// Three source slabs around table slab z, as pointers over the table's (x, y)
+// (null: zero): what one table slab's blocks read.
+struct SlabWindow {
+  glm::ivec3 dims, tableMin;
+  BrickSlab slabs[3];                         // source slabs z - 1, z, z + 1 (table coordinates)
+  std::vector<const SourceBrick*> lookup[3];  // dims.x * dims.y each
+
+  void fill(int k, const VolumeField& field, int tableZ) {
+    field.slab(tableMin.z + tableZ, slabs[k]);
+    lookup[k].assign(size_t(dims.x) * size_t(dims.y), nullptr);
+    for (auto& [c, b] : slabs[k]) lookup[k][size_t(c.x - tableMin.x) + size_t(dims.x) * size_t(c.y - tableMin.y)] = &b;
+  }
+  // Moves the window up one slab and reads the new top one.
+  void advance(const VolumeField& field, int tableZ) {
+    std::swap(slabs[0], slabs[1]);
+    std::swap(lookup[0], lookup[1]);
+    std::swap(slabs[1], slabs[2]);
+    std::swap(lookup[1], lookup[2]);
+    fill(2, field, tableZ + 1);
+  }
+  // Source brick of table brick (x, y, z + dz), dz in [-1, 1].
+  const SourceBrick* at(int x, int y, int dz) const {
+    if (x < 0 || y < 0 || x >= dims.x || y >= dims.y) return nullptr;
+    return lookup[dz + 1][size_t(x) + size_t(dims.x) * size_t(y)];
+  }
+  // Voxel v relative to the table slab's low corner (8x, 8y, 8z) - v.z in [-8, 15].
+  glm::vec4 voxel(glm::ivec3 v) const {
+    const SourceBrick* b = at(v.x >> 3, v.y >> 3, v.z >> 3);
+    if (!b) return glm::vec4(0.0f);
+    if (b->constant) return b->value;
+    return b->voxels[size_t((v.x & 7) + 8 * ((v.y & 7) + 8 * (v.z & 7)))];
+  }
+};
+
+// One table brick as built: its header, its block's words (when stored) and
+// what it adds to the grid's statistics.
+struct BuiltBrick {
+  gpu::BrickHeader header;
+  bool stored = false;
+  float ownMeanLuminance = 0.0f;
+  uint64_t emittingInMedium = 0;
+};
+
+// Adds the counts and maxima of `o` (one row's bricks) into `s`.
+void addStats(BrickGridStats& s, const BrickGridStats& o) {
+    s.bricksWithVoxels += o.bricksWithVoxels;
+    s.bricksConstant += o.bricksConstant;
+    s.bricksEmpty += o.bricksEmpty;
+    for (int c = 0; c < 4; ++c) {
+      s.maxQuantisationError[c] = std::max(s.maxQuantisationError[c], o.maxQuantisationError[c]);
+      s.maxValue[c] = std::max(s.maxValue[c], o.maxValue[c]);
+    }
+    for (int f = 0; f < 2; ++f) s.bricksVacuumEmission[f] += o.bricksVacuumEmission[f];
+    s.voxelsEmittingInMedium += o.voxelsEmittingInMedium;
+}
+
+// Builds table brick (x, y) of the window's slab: header, block words into
+// `words` (brick_block_words(storage) of them) when stored, statistics into `s`.
+BuiltBrick buildBrick(const SlabWindow& w, int x, int y, uint32_t storage, float majorantScale, std::vector<glm::vec4>& block,
+                      std::vector<glm::vec4>& decoded, uint32_t* words, BrickGridStats& s) {
+  BuiltBrick out;
+  gpu::BrickHeader& h = out.header;
+  h = gpu::BrickHeader{EMBER_BRICK_NO_VOXELS, 0.0f, 0.0f, 0.0f, glm::vec4(0.0f), glm::vec4(0.0f), glm::uvec2(0u)};
+  // The 27 bricks the block reads: none with voxels or values, nothing to store.
+  bool any = false;
+  for (int dz = -1; dz <= 1 && !any; ++dz)
+    for (int dy = -1; dy <= 1 && !any; ++dy)
+      for (int dx = -1; dx <= 1 && !any; ++dx) {
+        const SourceBrick* b = w.at(x + dx, y + dy, dz);
+        any = b && !(b->constant && b->value == glm::vec4(0.0f));
+      }
+  auto luminance = [](float r, float gr, float b) { return 0.2126f * r + 0.7152f * gr + 0.0722f * b; };
+  RegionFacts facts;
+  if (!any) {
+    facts.addConstant(glm::vec4(0.0f));
+    ++s.bricksEmpty;
+  } else {
+    for (int k = 0; k < EMBER_BRICK_APRON_VOXELS; ++k) {
+      const glm::ivec3 a(k % 10, (k / 10) % 10, k / 100);
+      block[size_t(k)] = w.voxel(glm::ivec3(8 * x, 8 * y, 0) - 1 + a);
+    }
+    if (const SourceBrick* own = w.at(x, y, 0)) {
+      double lum = 0.0;  // source values: a sampling weight, any positive value is unbiased
+      for (int k = 0; k < 512; ++k) {
+        const glm::vec4 v = own->constant ? own->value : own->voxels[size_t(k)];
+        lum += luminance(v.y, v.z, v.w);
+      }
+      out.ownMeanLuminance = float(lum / 512.0);
+    }
+    const bool constant = std::all_of(block.begin(), block.end(), [&](const glm::vec4& v) { return v == block[0]; });
+    if (constant) {
+      h.value_min = block[0];
+      h.value_step = glm::vec4(0.0f);
+      facts.addConstant(block[0]);
+      for (int c = 0; c < 4; ++c) s.maxValue[c] = std::max(s.maxValue[c], block[0][c]);
+      ++(block[0] == glm::vec4(0.0f) ? s.bricksEmpty : s.bricksConstant);
+      const glm::vec4 v = block[0];
+      if (v.x > 0.0f && (v.y > 0.0f || v.z > 0.0f || v.w > 0.0f)) out.emittingInMedium = 512;
+    } else {
+      ++s.bricksWithVoxels;
+      out.stored = true;
+      std::fill(words, words + gpu::brick_block_words(storage), 0u);
+      glm::vec4 lo(std::numeric_limits<float>::max()), hi(std::numeric_limits<float>::lowest());
+      for (auto& v : block) {
+        lo = glm::min(lo, v);
+        hi = glm::max(hi, v);
+      }
+      decoded = block;
+      for (uint32_t c = 0; c < 4; ++c) {
+        float step = 0.0f;
+        if (storage == EMBER_STORAGE_FLOAT) {
+          h.value_min[int(c)] = 0.0f;
+          h.value_step[int(c)] = 1.0f;
+        } else {
+          step = (hi[int(c)] - lo[int(c)]) / float(quantLevels(storage));
+          h.value_min[int(c)] = lo[int(c)];
+          h.value_step[int(c)] = step;
+        }
+        for (uint32_t i = 0; i < uint32_t(EMBER_BRICK_APRON_VOXELS); ++i) {
+          float v = block[i][int(c)];
+          uint32_t& word = words[gpu::brick_voxel_word(storage, i, c)];
+          if (storage == EMBER_STORAGE_FLOAT) {
+            std::memcpy(&word, &v, 4);
+          } else {
+            uint32_t q = step > 0.0f ? uint32_t(std::lround((v - lo[int(c)]) / step)) : 0u;
+            q = std::min(q, quantLevels(storage));
+            decoded[i][int(c)] = gpu::quant_decode(lo[int(c)], step, q);
+            word |= q << gpu::brick_voxel_shift(storage, c);
+          }
+          s.maxQuantisationError[c] = std::max(s.maxQuantisationError[c], std::fabs(decoded[i][int(c)] - v));
+          s.maxValue[c] = std::max(s.maxValue[c], decoded[i][int(c)]);
+        }
+      }
+      for (int k = 0; k < EMBER_BRICK_APRON_VOXELS; ++k) {
+        const glm::ivec3 u = glm::ivec3(k % 10, (k / 10) % 10, k / 100) - 1;
+        const glm::vec4 v = decoded[size_t(k)];
+        facts.add(u, v);
+        // Voxels emitting inside the medium, counted once each (through the brick that owns them).
+        const bool own = glm::all(glm::greaterThanEqual(u, glm::ivec3(0))) && glm::all(glm::lessThan(u, glm::ivec3(8)));
+        if (own && v.x > 0.0f && (v.y > 0.0f || v.z > 0.0f || v.w > 0.0f)) ++out.emittingInMedium;
+      }
+    }
+  }
+  h.sigma_t_majorant = facts.maxSigma * kMajorantRounding * majorantScale;
+  h.emission_bound = facts.maxEmission * kMajorantRounding;
+  for (int filter = 0; filter < 2; ++filter) {
+    const glm::ivec3 a = glm::clamp(facts.lo[filter], 0, 16), b = glm::clamp(facts.hi[filter], 0, 16);
+    const bool empty = glm::any(glm::greaterThanEqual(a, b));
+    uint32_t& box = h.active_box[filter];
+    box = empty ? gpu::brick_active_box_pack(glm::uvec3(16), glm::uvec3(0)) : gpu::brick_active_box_pack(glm::uvec3(a), glm::uvec3(b));
+    if (facts.vacuum[filter]) {
+      box |= EMBER_BRICK_VACUUM_EMISSION;
+      ++s.bricksVacuumEmission[filter];
+    }
+  }
+  s.voxelsEmittingInMedium += out.emittingInMedium;
+  return out;
 }
 
 }  // namespace
@@ -91,7 +242,7 @@ glm::vec4 BrickGrid::voxelThrough(glm::ivec3 b, glm::ivec3 v) const {
   const uint32_t i = gpu::brick_apron_index(a);
   glm::vec4 out;
   for (uint32_t c = 0; c < 4; ++c) {
-    uint32_t word = voxels[size_t(h.voxel_block) * gpu::brick_block_words(storage) + gpu::brick_voxel_word(storage, i, c)];
+    uint32_t word = voxels.word(h.voxel_block, gpu::brick_voxel_word(storage, i, c));
     if (storage == EMBER_STORAGE_FLOAT) {
       std::memcpy(&out[int(c)], &word, 4);
     } else {
@@ -107,15 +258,10 @@ BrickGrid buildBrickGrid(const VolumeField& field, uint32_t storage, float major
   g.storage = storage;
   const uint32_t wordsPerBrick = gpu::brick_block_words(storage);
   g.info.words_per_voxel = gpu::brick_words_per_voxel(storage);
+  g.voxels = BlockPool(wordsPerBrick);
 
   glm::ivec3 bmin(0), bmax(-1);
-  if (!field.bricks.empty()) {
-    bmin = bmax = field.bricks.begin()->first;
-    for (auto& [c, b] : field.bricks) {
-      bmin = glm::min(bmin, c);
-      bmax = glm::max(bmax, c);
-    }
-  }
+  if (!field.empty()) bmin = field.brickMin, bmax = field.brickMax;
   // One empty brick of margin per side: trilinear filtering reaches half a voxel
   // beyond the outermost voxels, and the DDA needs nothing outside the table.
   glm::ivec3 tableMin = bmin - 1;
@@ -139,120 +285,65 @@ BrickGrid buildBrickGrid(const VolumeField& field, uint32_t storage, float major
                      glm::length(glm::dvec3(field.worldFromIndex[2])));
   g.info.voxel_world_length = float(std::min(axisLen.x, std::min(axisLen.y, axisLen.z)));
 
-  g.headers.assign(count, gpu::BrickHeader{EMBER_BRICK_NO_VOXELS, 0.0f, 0.0f, 0.0f, glm::vec4(0.0f), glm::vec4(0.0f), glm::uvec2(0u)});
-  auto idx = [&](glm::ivec3 t) { return size_t(t.x) + size_t(dims.x) * (size_t(t.y) + size_t(dims.y) * size_t(t.z)); };
-  std::vector<const SourceBrick*> sources(count, nullptr);
-  for (auto& [coord, src] : field.bricks) sources[idx(coord - tableMin)] = &src;
+  g.headers.resize(count);
   std::vector<float> ownMeanLuminance(count, 0.0f);
-  auto luminance = [](float r, float gr, float b) { return 0.2126f * r + 0.7152f * gr + 0.0722f * b; };
-
   BrickGridStats& s = g.stats;
-  std::vector<glm::vec4> block(EMBER_BRICK_APRON_VOXELS);
-  for (int z = 0; z < dims.z; ++z)
-    for (int y = 0; y < dims.y; ++y)
-      for (int x = 0; x < dims.x; ++x) {
-        const glm::ivec3 t(x, y, z);
-        gpu::BrickHeader& h = g.headers[idx(t)];
-        // The 27 bricks the block reads: none with voxels or values, nothing to store.
-        bool any = false;
-        for (int dz = -1; dz <= 1 && !any; ++dz)
-          for (int dy = -1; dy <= 1 && !any; ++dy)
-            for (int dx = -1; dx <= 1 && !any; ++dx) {
-              const glm::ivec3 n = t + glm::ivec3(dx, dy, dz);
-              if (glm::any(glm::lessThan(n, glm::ivec3(0))) || glm::any(glm::greaterThanEqual(n, dims))) continue;
-              const SourceBrick* b = sources[idx(n)];
-              any = b && !(b->constant && b->value == glm::vec4(0.0f));
-            }
-        RegionFacts facts;
-        if (!any) {
-          facts.addConstant(glm::vec4(0.0f));
-          ++s.bricksEmpty;
-        } else {
-          for (int k = 0; k < EMBER_BRICK_APRON_VOXELS; ++k) {
-            const glm::ivec3 a(k % 10, (k / 10) % 10, k / 100);
-            block[size_t(k)] = sourceVoxel(sources, dims, 8 * t - 1 + a);
-          }
-          if (const SourceBrick* own = sources[idx(t)]) {
-            double lum = 0.0;  // source values: a sampling weight, any positive value is unbiased
-            for (int k = 0; k < 512; ++k) {
-              const glm::vec4 v = own->constant ? own->value : own->voxels[size_t(k)];
-              lum += luminance(v.y, v.z, v.w);
-            }
-            ownMeanLuminance[idx(t)] = float(lum / 512.0);
-          }
-          const bool constant = std::all_of(block.begin(), block.end(), [&](const glm::vec4& v) { return v == block[0]; });
-          if (constant) {
-            h.value_min = block[0];
-            h.value_step = glm::vec4(0.0f);
-            facts.addConstant(block[0]);
-            for (int c = 0; c < 4; ++c) s.maxValue[c] = std::max(s.maxValue[c], block[0][c]);
-            ++(block[0] == glm::vec4(0.0f) ? s.bricksEmpty : s.bricksConstant);
-          } else {
-            ++s.bricksWithVoxels;
-            // A block index, not a word offset: 2^32 - 1 blocks (64 TiB of float blocks) fit the header.
-            const size_t blockIndex = g.voxels.size() / wordsPerBrick;
-            if (blockIndex >= size_t(EMBER_BRICK_NO_VOXELS)) throw std::runtime_error("more than 2^32 - 1 stored bricks");
-            h.voxel_block = uint32_t(blockIndex);
-            g.voxels.resize(g.voxels.size() + wordsPerBrick, 0u);
-            uint32_t* words = g.voxels.data() + blockIndex * wordsPerBrick;
-            glm::vec4 lo(std::numeric_limits<float>::max()), hi(std::numeric_limits<float>::lowest());
-            for (auto& v : block) {
-              lo = glm::min(lo, v);
-              hi = glm::max(hi, v);
-            }
-            std::vector<glm::vec4> decoded(block);
-            for (uint32_t c = 0; c < 4; ++c) {
-              float step = 0.0f;
-              if (storage == EMBER_STORAGE_FLOAT) {
-                h.value_min[int(c)] = 0.0f;
-                h.value_step[int(c)] = 1.0f;
-              } else {
-                step = (hi[int(c)] - lo[int(c)]) / float(quantLevels(storage));
-                h.value_min[int(c)] = lo[int(c)];
-                h.value_step[int(c)] = step;
-              }
-              for (uint32_t i = 0; i < uint32_t(EMBER_BRICK_APRON_VOXELS); ++i) {
-                float v = block[i][int(c)];
-                uint32_t& word = words[gpu::brick_voxel_word(storage, i, c)];
-                if (storage == EMBER_STORAGE_FLOAT) {
-                  std::memcpy(&word, &v, 4);
-                } else {
-                  uint32_t q = step > 0.0f ? uint32_t(std::lround((v - lo[int(c)]) / step)) : 0u;
-                  q = std::min(q, quantLevels(storage));
-                  decoded[i][int(c)] = gpu::quant_decode(lo[int(c)], step, q);
-                  word |= q << gpu::brick_voxel_shift(storage, c);
-                }
-                s.maxQuantisationError[c] = std::max(s.maxQuantisationError[c], std::fabs(decoded[i][int(c)] - v));
-                s.maxValue[c] = std::max(s.maxValue[c], decoded[i][int(c)]);
-              }
-            }
-            for (int k = 0; k < EMBER_BRICK_APRON_VOXELS; ++k)
-              facts.add(glm::ivec3(k % 10, (k / 10) % 10, k / 100) - 1, decoded[size_t(k)]);
-          }
-        }
-        h.sigma_t_majorant = facts.maxSigma * kMajorantRounding * majorantScale;
-        h.emission_bound = facts.maxEmission * kMajorantRounding;
-        for (int filter = 0; filter < 2; ++filter) {
-          const glm::ivec3 a = glm::clamp(facts.lo[filter], 0, 16), b = glm::clamp(facts.hi[filter], 0, 16);
-          const bool empty = glm::any(glm::greaterThanEqual(a, b));
-          uint32_t& box = h.active_box[filter];
-          box = empty ? gpu::brick_active_box_pack(glm::uvec3(16), glm::uvec3(0))
-                      : gpu::brick_active_box_pack(glm::uvec3(a), glm::uvec3(b));
-          if (facts.vacuum[filter]) {
-            box |= EMBER_BRICK_VACUUM_EMISSION;
-            ++s.bricksVacuumEmission[filter];
-          }
-        }
-        // Voxels emitting inside the medium, counted once each (through the brick that owns them).
-        for (int k = 0; k < 512; ++k) {
-          const glm::vec4 v = g.voxel(8 * t + glm::ivec3(k & 7, (k >> 3) & 7, k >> 6));
-          if (v.x > 0.0f && (v.y > 0.0f || v.z > 0.0f || v.w > 0.0f)) ++s.voxelsEmittingInMedium;
+
+  // Slab by slab (table z), each slab's rows in parallel; blocks are appended in
+  // table order, so the pool is the same whatever the thread count.
+  SlabWindow w;
+  w.dims = dims;
+  w.tableMin = tableMin;
+  w.fill(0, field, -1);
+  w.fill(1, field, 0);
+  w.fill(2, field, 1);
+  struct Row {
+    std::vector<BuiltBrick> bricks;
+    std::vector<uint32_t> words;  // stored bricks' blocks, in x order
+    BrickGridStats stats;
+  };
+  std::vector<Row> rows(size_t(dims.y));
+  for (int z = 0; z < dims.z; ++z) {
+    if (z > 0) w.advance(field, z);
+    tbb::parallel_for(tbb::blocked_range<int>(0, dims.y), [&](const tbb::blocked_range<int>& r) {
+      std::vector<glm::vec4> block(EMBER_BRICK_APRON_VOXELS), decoded;
+      std::vector<uint32_t> words(wordsPerBrick);
+      for (int y = r.begin(); y != r.end(); ++y) {
+        Row& row = rows[size_t(y)];
+        row.bricks.clear();
+        row.words.clear();
+        row.stats = BrickGridStats{};
+        for (int x = 0; x < dims.x; ++x) {
+          row.bricks.push_back(buildBrick(w, x, y, storage, majorantScale, block, decoded, words.data(), row.stats));
+          if (row.bricks.back().stored) row.words.insert(row.words.end(), words.begin(), words.end());
         }
       }
+    });
+    for (int y = 0; y < dims.y; ++y) {
+      Row& row = rows[size_t(y)];
+      addStats(s, row.stats);
+      size_t stored = 0;
+      for (int x = 0; x < dims.x; ++x) {
+        BuiltBrick& b = row.bricks[size_t(x)];
+        const size_t i = size_t(x) + size_t(dims.x) * (size_t(y) + size_t(dims.y) * size_t(z));
+        if (b.stored) {
+          // A block index, not a word offset: 2^32 - 1 blocks (64 TiB of float blocks) fit the header.
+          const uint64_t blockIndex = g.voxels.append(row.words.data() + stored++ * wordsPerBrick);
+          if (blockIndex >= uint64_t(EMBER_BRICK_NO_VOXELS)) throw std::runtime_error("more than 2^32 - 1 stored bricks");
+          b.header.voxel_block = uint32_t(blockIndex);
+        }
+        g.headers[i] = b.header;
+        ownMeanLuminance[i] = b.ownMeanLuminance;
+      }
+    }
+  }
   // Offset 0 is a valid block even when no brick stores one: the shaders read it
   // for constant bricks and select their value (lib/brick_grid.glsl).
-  const uint64_t storedWords = g.voxels.size();
-  if (g.voxels.empty()) g.voxels.assign(wordsPerBrick, 0u);
+  const uint64_t storedWords = g.voxels.blocks() * wordsPerBrick;
+  if (g.voxels.empty()) {
+    std::vector<uint32_t> zero(wordsPerBrick, 0u);
+    g.voxels.append(zero.data());
+  }
 
   // Emission distribution over the brick table: p_V per brick is the
   // probability the alias table realises, per world volume.

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "shared/gpu_types.h"
+#include "volume/block_pool.h"
 #include "volume/volume_field.h"
 
 namespace ember {
@@ -26,7 +27,7 @@ struct BrickGridStats {
 struct BrickGrid {
   gpu::BrickGridInfo info{};                // index_from_world includes the scene transform
   std::vector<gpu::BrickHeader> headers;    // brick table, x fastest
-  std::vector<uint32_t> voxels;             // channel blocks of bricks with voxels
+  BlockPool voxels;                         // blocks of bricks with voxels (block 0 always exists)
   glm::ivec3 originVoxel{0};                // VDB index of local index (0,0,0)
   uint32_t storage = 0;
   BrickGridStats stats;

@@ -6,6 +6,10 @@
 #include <openvdb/tools/GridTransformer.h>
 #include <openvdb/tools/Interpolation.h>
 #include <openvdb/tools/LevelSetUtil.h>
+#include <openvdb/tree/LeafManager.h>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/parallel_reduce.h>
 
 #include <sys/resource.h>
 
@@ -16,6 +20,7 @@
 #include <new>
 #include <string>
 
+#include "shared/sampling.h"
 #include "volume/blackbody.h"
 #include "volume/grid_names.h"
 
@@ -204,6 +209,49 @@ bool fetchBrick(const openvdb::FloatGrid& grid, const openvdb::Coord& origin, co
   return true;
 }
 
+// What a grid's values hold where ember reads them: active voxels and tiles
+// (each tile voxel counted), and the background that inactive voxels inside the
+// active bounds read. Counted in parallel over the leaves.
+struct ValueCheck {
+  uint64_t nonFinite = 0, negative = 0;
+  float mostNegative = 0.0f, max = 0.0f;
+  void add(float v, uint64_t n) {
+    if (!std::isfinite(v)) {
+      nonFinite += n;
+      return;
+    }
+    if (v < 0.0f) negative += n, mostNegative = std::min(mostNegative, v);
+    max = std::max(max, v);
+  }
+  void join(const ValueCheck& o) {
+    nonFinite += o.nonFinite;
+    negative += o.negative;
+    mostNegative = std::min(mostNegative, o.mostNegative);
+    max = std::max(max, o.max);
+  }
+};
+
+ValueCheck checkValues(const openvdb::FloatGrid& grid, const openvdb::CoordBBox& bounds) {
+  using Tree = openvdb::FloatTree;
+  openvdb::tree::LeafManager<const Tree> leaves(grid.tree());
+  ValueCheck c = tbb::parallel_reduce(
+      leaves.leafRange(), ValueCheck{},
+      [](const openvdb::tree::LeafManager<const Tree>::LeafRange& r, ValueCheck acc) {
+        for (auto leaf = r.begin(); leaf; ++leaf)
+          for (auto v = leaf->cbeginValueOn(); v; ++v) acc.add(*v, 1);
+        return acc;
+      },
+      [](ValueCheck a, const ValueCheck& b) {
+        a.join(b);
+        return a;
+      });
+  Tree::ValueOnCIter tiles = grid.tree().cbeginValueOn();
+  tiles.setMaxDepth(Tree::ValueOnCIter::LEAF_DEPTH - 1);
+  for (; tiles; ++tiles) c.add(*tiles, tiles.getVoxelCount());
+  if (!bounds.empty() && grid.activeVoxelCount() < bounds.volume()) c.add(grid.background(), 1);
+  return c;
+}
+
 }  // namespace
 
 std::vector<GridSummary> listVdbGrids(const std::filesystem::path& file) {
@@ -282,7 +330,7 @@ VolumeField loadVolumeField(const VolumeSpec& given, const std::function<void(co
 
 std::string explainNoEmission(const VolumeSpec& spec, const VolumeField& field) {
   const EmissionSpec& em = spec.emission;
-  if (em.mode != EmissionMode::Blackbody || field.bricks.empty()) return "";
+  if (em.mode != EmissionMode::Blackbody || field.empty()) return "";
   const float kelvin = temperatureKelvin(em, field.temperatureMax);
   std::string s = fmt::format("temperature grid \"{}\" reaches at most {:.4g}, which maps to {:.4g} K (temperature_scale {:g}, "
                               "temperature_offset {:g}{})",
@@ -372,86 +420,104 @@ static VolumeField loadVolumeFieldOf(const VolumeSpec& spec, const std::function
     bbTable.resize(size_t(std::ceil(kelvinMax)) + 2);
     for (size_t k = 0; k < bbTable.size(); ++k) bbTable[k] = blackbodyRgb(double(k)) * float(norm);
   }
-  auto kE = [&](float g) -> glm::vec3 {
-    if (em.mode == EmissionMode::Grid) return std::max(g, 0.0f) * em.scale * em.color;
-    if (em.mode == EmissionMode::Blackbody) {
-      float k = std::clamp(temperatureKelvin(em, g), 0.0f, kelvinMax);
-      if (k < em.temperatureCutoff) return glm::vec3(0.0f);
-      size_t i = size_t(k);
-      float fr = k - float(i);
-      return em.scale * ((1.0f - fr) * bbTable[i] + fr * bbTable[std::min(i + 1, bbTable.size() - 1)]);
-    }
-    return glm::vec3(0.0f);
-  };
 
-  uint64_t negative = 0, nonFinite = 0, negativeEmission = 0, overflow = 0;
-  float mostNegative = 0.0f;
-  std::string nonFiniteGrid;
-  std::vector<float> dv, ev;
-  openvdb::Coord lo = bbox.min(), hi = bbox.max();
-  auto floor8 = [](int v) { return v >= 0 ? v / 8 : -((-v + 7) / 8); };
-  for (int bz = floor8(lo.z()); bz <= floor8(hi.z()); ++bz)
-    for (int by = floor8(lo.y()); by <= floor8(hi.y()); ++by)
-      for (int bx = floor8(lo.x()); bx <= floor8(hi.x()); ++bx) {
-        openvdb::Coord origin(bx * 8, by * 8, bz * 8);
-        float dc = 0.0f, ec = 0.0f;
-        bool dLeaf = fetchBrick(*density.grid, origin, densityBounds, density.grid->background(), dv, dc);
-        bool eLeaf = emission.grid
-                         ? fetchBrick(*emission.grid, origin, emissionBounds, emission.grid->background(), ev, ec)
-                         : false;
-        auto densityAt = [&](size_t i) { return dLeaf ? dv[i] : dc; };
-        auto emissionAt = [&](size_t i) { return eLeaf ? ev[i] : ec; };
-        auto channels = [&](size_t i) {
-          float d = densityAt(i), e = emissionAt(i);
-          if (!std::isfinite(d) || !std::isfinite(e)) {
-            ++nonFinite;
-            if (nonFiniteGrid.empty()) nonFiniteGrid = !std::isfinite(d) ? density.name : emission.name;
-            return glm::vec4(0.0f);
-          }
-          if (d < 0.0f) {
-            ++negative;
-            mostNegative = std::min(mostNegative, d);
-            d = 0.0f;
-          }
-          if (em.mode == EmissionMode::Grid && e < 0.0f) ++negativeEmission;
-          float sigmaT = d * spec.sigmaTScale;
-          glm::vec3 ke = kE(e);
-          if (em.weighting == EmissionWeighting::Absorption) ke *= sigmaT * (1.0f - spec.albedo);  // k_e = sigma_a Le
-          if (!std::isfinite(sigmaT) || !std::isfinite(ke.x) || !std::isfinite(ke.y) || !std::isfinite(ke.z)) {
-            ++overflow;  // finite grid values whose scaling leaves float range
-            return glm::vec4(0.0f);
-          }
-          return glm::vec4(sigmaT, ke);
-        };
-        SourceBrick b;
-        if (!dLeaf && !eLeaf) {
-          b.constant = true;
-          b.value = channels(0);
-          if (b.value == glm::vec4(0.0f)) continue;
-        } else {
-          b.voxels.resize(512);
-          bool any = false;
-          for (size_t i = 0; i < 512; ++i) {
-            b.voxels[i] = channels(i);
-            any = any || b.voxels[i] != glm::vec4(0.0f);
-          }
-          if (!any) continue;
-        }
-        field.bricks.emplace(glm::ivec3(bx, by, bz), std::move(b));
-      }
-  if (nonFinite)
-    throw InputError(fmt::format("{}: grid \"{}\" holds {} NaN or infinite voxel values", file.string(), nonFiniteGrid,
-                                 nonFinite));
-  if (overflow)
-    throw InputError(fmt::format("{}: {} voxels overflow float after scaling (volume.sigma_t_scale or volume.emission.scale "
-                                 "too large for the grid's values)",
-                                 file.string(), overflow));
-  if (negative)
+
+  // Validated before any brick is built (in parallel over the grids' leaves), so
+  // the slabs below only map values: no error can surface halfway through a build.
+  const ValueCheck dCheck = checkValues(*density.grid, densityBounds);
+  const ValueCheck eCheck = emission.grid ? checkValues(*emission.grid, emissionBounds) : ValueCheck{};
+  if (dCheck.nonFinite || eCheck.nonFinite)
+    throw InputError(fmt::format("{}: grid \"{}\" holds {} NaN or infinite voxel values", file.string(),
+                                 dCheck.nonFinite ? density.name : emission.name,
+                                 dCheck.nonFinite ? dCheck.nonFinite : eCheck.nonFinite));
+  {
+    // The largest sigma_t and k_e after scaling, bounded by products of maxima.
+    const double sigmaTMax = double(std::max(dCheck.max, 0.0f)) * spec.sigmaTScale;
+    double keMax = 0.0;
+    if (em.mode == EmissionMode::Grid)
+      keMax = double(std::max(eCheck.max, 0.0f)) * em.scale * gpu::max_component(em.color);
+    for (auto& c : bbTable) keMax = std::max(keMax, double(em.scale) * gpu::max_component(c));
+    if (em.weighting == EmissionWeighting::Absorption) keMax *= sigmaTMax * double(gpu::max_component(glm::vec3(1.0f) - spec.albedo));
+    const double limit = std::numeric_limits<float>::max();
+    if (!(sigmaTMax <= limit) || !(keMax <= limit))
+      throw InputError(fmt::format("{}: voxel values overflow float after scaling (volume.sigma_t_scale or "
+                                   "volume.emission.scale too large for the grid's values: sigma_t up to {:.3g}, k_e up to {:.3g})",
+                                   file.string(), sigmaTMax, keMax));
+  }
+  if (dCheck.negative)
     warn(fmt::format("{}: clamped {} negative voxel values of grid \"{}\" to 0 (most negative: {:g})", file.string(),
-                     negative, density.name, mostNegative));
-  if (negativeEmission)
-    warn(fmt::format("{}: clamped {} negative voxel values of grid \"{}\" to 0", file.string(), negativeEmission,
+                     dCheck.negative, density.name, dCheck.mostNegative));
+  if (em.mode == EmissionMode::Grid && eCheck.negative)
+    warn(fmt::format("{}: clamped {} negative voxel values of grid \"{}\" to 0", file.string(), eCheck.negative,
                      emission.name));
+
+  auto floor8 = [](int v) { return v >= 0 ? v / 8 : -((-v + 7) / 8); };
+  field.brickMin = glm::ivec3(floor8(bbox.min().x()), floor8(bbox.min().y()), floor8(bbox.min().z()));
+  field.brickMax = glm::ivec3(floor8(bbox.max().x()), floor8(bbox.max().y()), floor8(bbox.max().z()));
+
+  // Slab z, brick row by brick row in parallel: the grids are only read, which
+  // OpenVDB allows from many threads.
+  struct Source {
+    openvdb::FloatGrid::ConstPtr density, emission;
+    openvdb::CoordBBox densityBounds, emissionBounds;
+    float sigmaTScale;
+    glm::vec3 albedo;
+    EmissionSpec em;
+    std::vector<glm::vec3> bbTable;
+    float kelvinMax;
+  };
+  auto src = std::make_shared<const Source>(Source{density.grid, emission.grid, densityBounds, emissionBounds,
+                                                    spec.sigmaTScale, spec.albedo, em, std::move(bbTable), kelvinMax});
+  const glm::ivec3 bmin = field.brickMin, bmax = field.brickMax;
+  field.produceSlab = [src, bmin, bmax](int bz, BrickSlab& out) {
+    const Source& S = *src;
+    auto kE = [&](float g) -> glm::vec3 {
+      if (S.em.mode == EmissionMode::Grid) return std::max(g, 0.0f) * S.em.scale * S.em.color;
+      if (S.em.mode == EmissionMode::Blackbody) {
+        float k = std::clamp(temperatureKelvin(S.em, g), 0.0f, S.kelvinMax);
+        if (k < S.em.temperatureCutoff) return glm::vec3(0.0f);
+        size_t i = size_t(k);
+        float fr = k - float(i);
+        return S.em.scale * ((1.0f - fr) * S.bbTable[i] + fr * S.bbTable[std::min(i + 1, S.bbTable.size() - 1)]);
+      }
+      return glm::vec3(0.0f);
+    };
+    auto channels = [&](float d, float e) {
+      float sigmaT = std::max(d, 0.0f) * S.sigmaTScale;
+      glm::vec3 ke = kE(e);
+      if (S.em.weighting == EmissionWeighting::Absorption) ke *= sigmaT * (1.0f - S.albedo);  // k_e = sigma_a Le
+      return glm::vec4(sigmaT, ke);
+    };
+    std::vector<BrickSlab> rows(size_t(bmax.y - bmin.y + 1));
+    tbb::parallel_for(tbb::blocked_range<int>(bmin.y, bmax.y + 1), [&](const tbb::blocked_range<int>& r) {
+      std::vector<float> dv, ev;
+      for (int by = r.begin(); by != r.end(); ++by)
+        for (int bx = bmin.x; bx <= bmax.x; ++bx) {
+          openvdb::Coord origin(bx * 8, by * 8, bz * 8);
+          float dc = 0.0f, ec = 0.0f;
+          bool dLeaf = fetchBrick(*S.density, origin, S.densityBounds, S.density->background(), dv, dc);
+          bool eLeaf = S.emission ? fetchBrick(*S.emission, origin, S.emissionBounds, S.emission->background(), ev, ec) : false;
+          SourceBrick b;
+          if (!dLeaf && !eLeaf) {
+            b.constant = true;
+            b.value = channels(dc, ec);
+            if (b.value == glm::vec4(0.0f)) continue;
+          } else {
+            b.voxels.resize(512);
+            bool any = false;
+            for (size_t i = 0; i < 512; ++i) {
+              b.voxels[i] = channels(dLeaf ? dv[i] : dc, eLeaf ? ev[i] : ec);
+              any = any || b.voxels[i] != glm::vec4(0.0f);
+            }
+            if (!any) continue;
+          }
+          rows[size_t(by - bmin.y)].emplace_back(glm::ivec3(bx, by, bz), std::move(b));
+        }
+    });
+    out.clear();
+    for (auto& row : rows)
+      for (auto& b : row) out.push_back(std::move(b));
+  };
   return field;
 }
 

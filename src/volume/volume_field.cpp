@@ -2,6 +2,41 @@
 
 namespace ember {
 
+void VolumeField::slab(int z, BrickSlab& out) const {
+  out.clear();
+  if (empty() || z < brickMin.z || z > brickMax.z) return;
+  if (produceSlab) {
+    produceSlab(z, out);
+    return;
+  }
+  for (auto it = bricks.lower_bound(glm::ivec3(brickMin.x, brickMin.y, z)); it != bricks.end() && it->first.z == z; ++it)
+    out.emplace_back(it->first, it->second);
+}
+
+std::optional<SourceBrick> VolumeField::brick(glm::ivec3 b) const {
+  if (!produceSlab) {
+    auto it = bricks.find(b);
+    if (it == bricks.end()) return std::nullopt;
+    return it->second;
+  }
+  BrickSlab s;
+  slab(b.z, s);
+  for (auto& [c, src] : s)
+    if (c == b) return src;
+  return std::nullopt;
+}
+
+void VolumeField::updateBrickRange() {
+  brickMin = glm::ivec3(0);
+  brickMax = glm::ivec3(-1);
+  if (bricks.empty()) return;
+  brickMin = brickMax = bricks.begin()->first;
+  for (auto& [c, b] : bricks) {
+    brickMin = glm::min(brickMin, c);
+    brickMax = glm::max(brickMax, c);
+  }
+}
+
 VolumeField makeVolumeField(glm::ivec3 dims, const std::function<glm::vec4(glm::ivec3)>& value,
                             const glm::mat4& worldFromIndex) {
   VolumeField f;
@@ -26,6 +61,7 @@ VolumeField makeVolumeField(glm::ivec3 dims, const std::function<glm::vec4(glm::
             }
         if (any) f.bricks.emplace(glm::ivec3(bx, by, bz), std::move(b));
       }
+  f.updateBrickRange();
   return f;
 }
 

@@ -1,10 +1,15 @@
 // The volume as the renderer needs it, before compression: per 8^3 brick, the
 // channels (sigma_t, k_e.r, k_e.g, k_e.b) of every voxel, or one constant value.
-// Built from OpenVDB grids (vdb_loader) or procedurally (tests).
+// Built from OpenVDB grids (vdb_loader) or procedurally (tests). A VDB's field
+// is not held brick by brick (16 B a voxel, four times the grids): it hands out
+// one slab of bricks (one brick coordinate z) at a time, mapped from the grids
+// as the brick build asks for it, so loading holds the grids, three slabs and
+// the finished bricks.
 #pragma once
 #include <cstdint>
 #include <functional>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -27,9 +32,17 @@ struct IVec3Less {
   }
 };
 
+// The non-zero source bricks of one slab, in (y, x) order.
+using BrickSlab = std::vector<std::pair<glm::ivec3, SourceBrick>>;
+
 struct VolumeField {
   // Bricks not listed are zero. Key: brick coordinate = floor(VDB index / 8).
+  // Held by in-memory fields (tests, procedural); empty when `produceSlab` is set.
   std::map<glm::ivec3, SourceBrick, IVec3Less> bricks;
+  // A streamed field (the VDB loader): fills the slab of brick coordinate z,
+  // which lies within [brickMin, brickMax]. Safe to call from several threads at once.
+  std::function<void(int z, BrickSlab& out)> produceSlab;
+  glm::ivec3 brickMin{0}, brickMax{-1};  // bricks that may be non-zero (inclusive; empty when max < min)
   // VDB index space (voxel centres at integers) to scene world, in double: index
   // coordinates of 4e7 (a volume far from the VDB origin) lose whole voxels in float.
   glm::dmat4 worldFromIndex{1.0};
@@ -39,6 +52,14 @@ struct VolumeField {
   std::string densityGrid, emissionGrid;  // the grids used, as the file names them ("" : none)
   float temperatureMax = 0.0f;           // blackbody emission: the temperature grid's largest value (before mapping)
   uint64_t fileBytes = 0;
+
+  bool empty() const { return brickMax.x < brickMin.x; }
+  // Slab z's non-zero bricks, from whichever form the field has.
+  void slab(int z, BrickSlab& out) const;
+  // Source brick b (tests; a streamed field produces b's whole slab); nullopt: zero.
+  std::optional<SourceBrick> brick(glm::ivec3 b) const;
+  // Sets brickMin/brickMax from `bricks` (in-memory fields).
+  void updateBrickRange();
 };
 
 // A field over voxels [0, dims) from a function of the voxel index (tests, mkvol).

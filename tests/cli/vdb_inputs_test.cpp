@@ -119,8 +119,7 @@ TEST(VdbInputs, DoubleGridsLoadAsFloat) {
   Loaded d = load(spec("double.vdb")), f = load(spec("box-075.vdb"));
   EXPECT_TRUE(mentions(d.warnings, "double values: converted to float"));
   BrickGrid gd = buildBrickGrid(d.field, EMBER_STORAGE_FLOAT), gf = buildBrickGrid(f.field, EMBER_STORAGE_FLOAT);
-  ASSERT_EQ(gd.voxels.size(), gf.voxels.size());
-  EXPECT_EQ(std::memcmp(gd.voxels.data(), gf.voxels.data(), gd.voxels.size() * 4), 0);
+  EXPECT_EQ(gd.voxels.words(), gf.voxels.words());
 }
 
 // Index coordinates of 4e7 (past float's 2^24): composed in double, the volume
@@ -134,8 +133,7 @@ TEST(VdbInputs, FarIndexCoordinatesDoNotShiftTheVolume) {
     glm::vec3 b = glm::vec3(near.info.index_from_world * glm::vec4(world, 1.0f));
     EXPECT_NEAR(glm::length(a - b), 0.0f, 1e-4f) << "local index of world (" << world.x << ", " << world.y << ", " << world.z << ")";
   }
-  ASSERT_EQ(far.voxels.size(), near.voxels.size());
-  EXPECT_EQ(std::memcmp(far.voxels.data(), near.voxels.data(), far.voxels.size() * 4), 0);
+  EXPECT_EQ(far.voxels.words(), near.voxels.words());
   // The rendered images agree too.
   fs::path dir = freshWorkDir("ember_vdb_inputs", "far");
   writeText(dir / "far.json", sceneJson("far.vdb"));

@@ -55,7 +55,7 @@ TEST_F(GpuTest, ManyVoxelPagesRenderTheSameImageAsOne) {
       size_t onePage = 0, manyPages = 0;
       auto a = render(g, s, 0, &onePage), b = render(g, s, 3, &manyPages);  // 3: pages of 2 blocks
       EXPECT_EQ(onePage, 1u);
-      EXPECT_EQ(manyPages, (g.voxels.size() / gpu::brick_block_words(storage) + 1) / 2);
+      EXPECT_EQ(manyPages, (g.voxels.blocks() + 1) / 2);
       ASSERT_EQ(a.size(), b.size());
       EXPECT_EQ(std::memcmp(a.data(), b.data(), a.size() * sizeof(gpu::FilmPixel)), 0)
           << "storage " << storage << ", filter " << filter << ": " << manyPages << " pages";

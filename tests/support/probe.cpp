@@ -38,7 +38,8 @@ void runProbe(const char* shader, gpu::FrameConstants fc, const BrickGrid* grid,
   if (fc.max_steps == 0) fc.max_steps = 1u << 20;
   // A grid's voxel pages (an empty pool without one: one zero block of the default storage).
   BrickGrid none;
-  none.voxels.assign(gpu::brick_block_words(EMBER_STORAGE_FLOAT), 0u);
+  none.voxels = BlockPool(gpu::brick_block_words(EMBER_STORAGE_FLOAT));
+  none.voxels.append(std::vector<uint32_t>(none.voxels.wordsPerBlock(), 0u).data());
   fc.voxel_page_shift = voxelPageShift(ctx, grid ? grid->storage : EMBER_STORAGE_FLOAT);
   VoxelPages pages = uploadVoxelPages(ctx, grid ? *grid : none, fc.voxel_page_shift);
   std::array<vkx::Buffer, EMBER_BINDING_COUNT> b;

@@ -29,11 +29,11 @@ VolumeField testField() {
 
 glm::vec4 sourceVoxel(const VolumeField& f, glm::ivec3 v) {
   glm::ivec3 b(v.x >> 3, v.y >> 3, v.z >> 3);
-  auto it = f.bricks.find(b);
-  if (it == f.bricks.end()) return glm::vec4(0.0f);
-  if (it->second.constant) return it->second.value;
+  const std::optional<SourceBrick> s = f.brick(b);
+  if (!s) return glm::vec4(0.0f);
+  if (s->constant) return s->value;
   glm::ivec3 l = v & 7;
-  return it->second.voxels[size_t(l.x + 8 * (l.y + 8 * l.z))];
+  return s->voxels[size_t(l.x + 8 * (l.y + 8 * l.z))];
 }
 
 // Trilinear value at local index position p of brick `region`'s region, as the

@@ -17,10 +17,10 @@ namespace {
 // The loaded value of the box's voxel (3, 4, 5): (sigma_t, k_e.rgb).
 glm::vec4 boxVoxel(const VolumeSpec& spec) {
   VolumeField f = loadVolumeField(spec, [](const std::string&) {});
-  auto it = f.bricks.find(glm::ivec3(0));
-  if (it == f.bricks.end()) return glm::vec4(0.0f);
-  if (it->second.constant) return it->second.value;
-  return it->second.voxels[3 + 8 * (4 + 8 * 5)];
+  const std::optional<SourceBrick> b = f.brick(glm::ivec3(0));
+  if (!b) return glm::vec4(0.0f);
+  if (b->constant) return b->value;
+  return b->voxels[3 + 8 * (4 + 8 * 5)];
 }
 
 VolumeSpec boxSpec(const char* name, float density, float emission) {
