@@ -12,6 +12,9 @@ uint32_t voxelPageShift(const vkx::Context& ctx, uint32_t storage, uint64_t maxP
   const uint64_t blockBytes = uint64_t(gpu::brick_block_words(storage)) * 4;
   // At most 2^31 bytes a page: the shader computes a block's place in its page in 32 bits.
   uint64_t blocks = std::min<uint64_t>(ctx.maxAddressedBufferBytes(), uint64_t(1) << 31) / blockBytes;
+  if (ctx.canImportHostMemory() && ctx.hostImportAlignment() <= BlockPool::kSegmentAlignment &&
+      (uint64_t(1) << BlockPool::kSegmentShift) <= blocks)
+    blocks = uint64_t(1) << BlockPool::kSegmentShift;
   if (maxPageBlocks > 0) blocks = std::min(blocks, maxPageBlocks);
   if (blocks == 0) throw std::runtime_error(ctx.deviceName() + ": one voxel block does not fit an allocation");
   uint32_t shift = 0;
@@ -32,7 +35,16 @@ VoxelPages uploadVoxelPages(const vkx::Context& ctx, const BrickGrid& grid, uint
   if (grid.voxels.wordsPerBlock() != blockWords) throw std::logic_error("uploadVoxelPages: pool blocks of another storage");
   const uint64_t perPage = uint64_t(1) << shift;
   std::vector<uint64_t> addresses;
-  for (uint64_t first = 0; first < blocks; first += perPage) {
+  v.inPlace = shift == BlockPool::kSegmentShift && ctx.canImportHostMemory() &&
+              BlockPool::kSegmentAlignment % ctx.hostImportAlignment() == 0;
+  for (uint64_t k = 0; v.inPlace && k < grid.voxels.segmentCount(); ++k) {
+    // Named as one buffer: the out-of-memory fault test injects its failure by this name.
+    vkx::Buffer page = ctx.importHostBuffer(grid.voxels.segment(k).get(), grid.voxels.segmentBytes(k), "brickVoxels");
+    addresses.push_back(page.address);
+    v.pages.push_back(std::move(page));
+    v.segments.push_back(grid.voxels.segment(k));
+  }
+  for (uint64_t first = 0; !v.inPlace && first < blocks; first += perPage) {
     const uint64_t n = std::min(perPage, blocks - first);
     // Named as one buffer: the out-of-memory fault test injects its failure by this name.
     vkx::Buffer page = ctx.createAddressedBuffer(n * blockWords * 4, "brickVoxels");

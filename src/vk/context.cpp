@@ -163,9 +163,22 @@ Context::Context(const ContextOptions& options) {
   // Voxel pages are read by device address (render/voxel_pages.h): no 128 MiB binding limit.
   enabled.get<vk::PhysicalDeviceVulkan12Features>().bufferDeviceAddress = VK_TRUE;
   enabled.get<vk::PhysicalDeviceFeatures2>().features.shaderInt64 = VK_TRUE;
+  // Host memory used in place as device memory (voxel pools in RAM or mapped
+  // from a brick cache file: render/voxel_pages.h).
+  std::vector<const char*> deviceExtensions;
+  for (const auto& e : physical_.enumerateDeviceExtensionProperties())
+    if (std::strcmp(e.extensionName, VK_EXT_EXTERNAL_MEMORY_HOST_EXTENSION_NAME) == 0) {
+      deviceExtensions.push_back(VK_EXT_EXTERNAL_MEMORY_HOST_EXTENSION_NAME);
+      auto hp = physical_.getProperties2<vk::PhysicalDeviceProperties2, vk::PhysicalDeviceExternalMemoryHostPropertiesEXT>();
+      hostImportAlignment_ = hp.get<vk::PhysicalDeviceExternalMemoryHostPropertiesEXT>().minImportedHostPointerAlignment;
+    }
+  if (const char* off = std::getenv("EMBER_NO_HOST_IMPORT"); off && *off == '1') {  // the copying path, side by side
+    deviceExtensions.clear();
+    hostImportAlignment_ = 0;
+  }
   float priority = 1.0f;
   vk::DeviceQueueCreateInfo qci({}, queueFamily_, 1, &priority);
-  vk::DeviceCreateInfo dci({}, qci, {}, {}, nullptr);
+  vk::DeviceCreateInfo dci({}, qci, {}, deviceExtensions, nullptr);
   dci.pNext = &enabled.get<vk::PhysicalDeviceFeatures2>();
   device_ = vk::raii::Device(physical_, dci);
   pipelineCache_ = std::make_unique<PipelineCache>(device_, properties_);
@@ -236,6 +249,49 @@ Buffer Context::createBuffer(vk::DeviceSize size, const char* debugName, bool ad
   b.mapped = b.memory.mapMemory(0, size);
   std::memset(b.mapped, 0, size);
   if (addressed) b.address = device_.getBufferAddress(vk::BufferDeviceAddressInfo(*b.buffer));
+  setDebugName(vk::ObjectType::eBuffer, uint64_t(static_cast<VkBuffer>(*b.buffer)), debugName);
+  return b;
+}
+
+Buffer Context::importHostBuffer(const void* host, vk::DeviceSize size, const char* debugName) const {
+  if (!canImportHostMemory()) throw std::logic_error("importHostBuffer: the device cannot import host memory");
+  const uint64_t a = hostImportAlignment_;
+  if (reinterpret_cast<uintptr_t>(host) % a != 0 || size % a != 0)
+    throw std::logic_error(fmt::format("importHostBuffer {}: address or size not aligned to {} bytes", debugName, a));
+  if (size > maxAddressedBufferBytes())
+    throw std::runtime_error(fmt::format("{} needs {:.1f} MiB, above {}'s allocation limit of {:.1f} MiB", debugName,
+                                         double(size) / (1 << 20), deviceName_, double(maxAddressedBufferBytes()) / (1 << 20)));
+  const auto handle = vk::ExternalMemoryHandleTypeFlagBits::eHostAllocationEXT;
+  Buffer b;
+  b.size = size;
+  vk::ExternalMemoryBufferCreateInfo external(handle);
+  vk::BufferCreateInfo bci({}, size, vk::BufferUsageFlagBits::eStorageBuffer | vk::BufferUsageFlagBits::eShaderDeviceAddress);
+  bci.pNext = &external;
+  b.buffer = vk::raii::Buffer(device_, bci);
+  auto req = b.buffer.getMemoryRequirements();
+  VkMemoryHostPointerPropertiesEXT hp{VK_STRUCTURE_TYPE_MEMORY_HOST_POINTER_PROPERTIES_EXT};
+  auto getProps = reinterpret_cast<PFN_vkGetMemoryHostPointerPropertiesEXT>(device_.getProcAddr("vkGetMemoryHostPointerPropertiesEXT"));
+  if (!getProps || getProps(*device_, VK_EXTERNAL_MEMORY_HANDLE_TYPE_HOST_ALLOCATION_BIT_EXT, host, &hp) != VK_SUCCESS)
+    throw std::runtime_error(fmt::format("{}: {} cannot import this host memory", debugName, deviceName_));
+  const uint32_t types = req.memoryTypeBits & hp.memoryTypeBits;
+  if (!types) throw std::runtime_error(fmt::format("{}: no memory type of {} imports host memory for it", debugName, deviceName_));
+  const uint32_t type = (types & (1u << memoryType_)) ? memoryType_ : uint32_t(__builtin_ctz(types));
+  try {
+    if (injectedFault().kind == "out-of-device-memory" && injectedFault().argument == debugName)
+      throw vk::OutOfDeviceMemoryError("vkAllocateMemory (EMBER_TEST_FAULT)");
+    vk::ImportMemoryHostPointerInfoEXT import(handle, const_cast<void*>(host));
+    vk::MemoryAllocateFlagsInfo flags(vk::MemoryAllocateFlagBits::eDeviceAddress);
+    flags.pNext = &import;
+    vk::MemoryAllocateInfo ai(size, type);
+    ai.pNext = &flags;
+    b.memory = vk::raii::DeviceMemory(device_, ai);
+  } catch (const vk::SystemError& e) {
+    throw std::runtime_error(fmt::format("out of device memory: cannot allocate {} for {} on {} (importing host memory in place; {})",
+                                         formatBytes(double(size)), debugName, deviceName_, e.what()));
+  }
+  b.buffer.bindMemory(*b.memory, 0);
+  b.mapped = const_cast<void*>(host);
+  b.address = device_.getBufferAddress(vk::BufferDeviceAddressInfo(*b.buffer));
   setDebugName(vk::ObjectType::eBuffer, uint64_t(static_cast<VkBuffer>(*b.buffer)), debugName);
   return b;
 }

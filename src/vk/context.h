@@ -75,6 +75,15 @@ class Context {
   // to maxAddressedBufferBytes (lavapipe: 2 GiB, its largest allocation), not 128 MiB.
   Buffer createAddressedBuffer(vk::DeviceSize size, const char* debugName) const;
   uint64_t maxAddressedBufferBytes() const { return std::min<uint64_t>(maxBufferBytes_, maxAllocationBytes_); }
+  // Whether host memory can be used as device memory in place (VK_EXT_external_memory_host;
+  // lavapipe: yes), and the alignment its address and size need (lavapipe: 4 KiB).
+  bool canImportHostMemory() const { return hostImportAlignment_ > 0; }
+  uint64_t hostImportAlignment() const { return hostImportAlignment_; }
+  // An addressed buffer over `size` bytes of host memory at `host` (aligned to
+  // hostImportAlignment, both), read by shaders in place: no copy, no second
+  // allocation. The memory may be a read-only file mapping (the shaders only read
+  // it); it must outlive the buffer.
+  Buffer importHostBuffer(const void* host, vk::DeviceSize size, const char* debugName) const;
 
   // Records with `record`, submits and waits up to `timeoutSeconds`; throws on timeout.
   void submitAndWait(const std::function<void(vk::CommandBuffer)>& record, double timeoutSeconds = 600.0) const;
@@ -98,6 +107,7 @@ class Context {
   vk::PhysicalDeviceProperties properties_;
   std::string deviceName_, driverInfo_;
   uint32_t queueFamily_ = 0;
+  uint64_t hostImportAlignment_ = 0;  // 0: VK_EXT_external_memory_host not available
   uint32_t memoryType_ = 0;
   uint64_t heapMiB_ = 0;         // size of memoryType_'s heap
   uint64_t heapBytes_ = 0;

@@ -1,7 +1,9 @@
 #include "volume/block_pool.h"
 
 #include <algorithm>
+#include <cstdlib>
 #include <cstring>
+#include <new>
 #include <stdexcept>
 
 namespace ember {
@@ -10,9 +12,16 @@ uint64_t BlockPool::append(const uint32_t* words) {
   if (wordsPerBlock_ == 0) throw std::logic_error("BlockPool::append: pool without a block size");
   const uint64_t i = blocks_;
   const uint64_t perSegment = 1ull << kSegmentShift;
-  if ((i >> kSegmentShift) == segments_.size())
-    segments_.emplace_back(new uint32_t[perSegment * wordsPerBlock_]);  // filled block by block, never read unwritten
-  std::memcpy(segments_.back().get() + (i & (perSegment - 1)) * wordsPerBlock_, words, wordsPerBlock_ * 4ull);
+  if ((i >> kSegmentShift) == segments_.size()) {
+    // Filled block by block, never read unwritten; large enough for malloc to map
+    // it lazily, so a small pool commits only the pages it writes.
+    const uint64_t bytes = perSegment * wordsPerBlock_ * 4ull;
+    auto* p = static_cast<uint32_t*>(std::aligned_alloc(kSegmentAlignment, (bytes + kSegmentAlignment - 1) / kSegmentAlignment * kSegmentAlignment));
+    if (!p) throw std::bad_alloc();
+    segments_.emplace_back(p, [](const uint32_t* q) { std::free(const_cast<uint32_t*>(q)); });
+    last_ = p;
+  }
+  std::memcpy(last_ + (i & (perSegment - 1)) * wordsPerBlock_, words, wordsPerBlock_ * 4ull);
   ++blocks_;
   return i;
 }
@@ -36,7 +45,14 @@ std::vector<uint32_t> BlockPool::words() const {
   return out;
 }
 
+uint64_t BlockPool::segmentBytes(uint64_t k) const {
+  const uint64_t perSegment = 1ull << kSegmentShift;
+  const uint64_t blocks = std::min(perSegment, blocks_ - k * perSegment);
+  return (blocks * wordsPerBlock_ * 4ull + kSegmentAlignment - 1) / kSegmentAlignment * kSegmentAlignment;
+}
+
 void BlockPool::release() {
+  last_ = nullptr;
   segments_.clear();
   segments_.shrink_to_fit();
   blocks_ = 0;

@@ -2,7 +2,9 @@
 // order into segments of a fixed number of blocks, so the pool grows without
 // reallocating: a build's peak memory is the pool's size, not twice it (a
 // growing std::vector copies itself), and no single allocation must hold a
-// multi-GiB pool.
+// multi-GiB pool. Segments are 4 KiB-aligned, and whole segments are 4 KiB
+// multiples, so the device can use them in place as its voxel pages
+// (render/voxel_pages.h: VK_EXT_external_memory_host) instead of a copy.
 #pragma once
 #include <cstdint>
 #include <functional>
@@ -13,8 +15,10 @@ namespace ember {
 
 class BlockPool {
  public:
-  // Blocks per segment: 2^10 (16 MB of float blocks, 4 MB of u8 ones).
-  static constexpr uint32_t kSegmentShift = 10;
+  // Blocks per segment: 2^12 (62.5 MiB of float blocks, 15.6 MiB of u8 ones;
+  // untouched pages of the last segment are never committed).
+  static constexpr uint32_t kSegmentShift = 12;
+  static constexpr uint64_t kSegmentAlignment = 4096;
 
   BlockPool() = default;
   explicit BlockPool(uint32_t wordsPerBlock) : wordsPerBlock_(wordsPerBlock) {}
@@ -27,13 +31,17 @@ class BlockPool {
   // Appends one block of wordsPerBlock() words; returns its index.
   uint64_t append(const uint32_t* words);
   const uint32_t* block(uint64_t i) const {
-    return segments_[i >> kSegmentShift].get() + (i & ((1ull << kSegmentShift) - 1)) * wordsPerBlock_;
+    return segments_[size_t(i >> kSegmentShift)].get() + (i & ((1ull << kSegmentShift) - 1)) * wordsPerBlock_;
   }
   // Word w of block i.
   uint32_t word(uint64_t i, uint32_t w) const { return block(i)[w]; }
 
   // Blocks [first, first + count) as contiguous runs: f(run's first block, blocks in it, its words).
   void forEachRun(uint64_t first, uint64_t count, const std::function<void(uint64_t, uint64_t, const uint32_t*)>& f) const;
+  // Segment k: its words, and the bytes it holds rounded up to kSegmentAlignment.
+  uint64_t segmentCount() const { return segments_.size(); }
+  const std::shared_ptr<const uint32_t>& segment(uint64_t k) const { return segments_[k]; }
+  uint64_t segmentBytes(uint64_t k) const;
   // Every word in block order (tests and content hashes of small pools).
   std::vector<uint32_t> words() const;
   // Frees the blocks (the device holds them once uploaded); the pool stays empty.
@@ -42,7 +50,8 @@ class BlockPool {
  private:
   uint32_t wordsPerBlock_ = 0;
   uint64_t blocks_ = 0;
-  std::vector<std::unique_ptr<uint32_t[]>> segments_;
+  std::vector<std::shared_ptr<const uint32_t>> segments_;  // shared: device pages may use them in place
+  uint32_t* last_ = nullptr;                                 // the writable last segment
 };
 
 }  // namespace ember
