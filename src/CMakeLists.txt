@@ -9,6 +9,8 @@ add_library(ember_core STATIC
   scene/frame_pattern.cpp
   volume/volume_field.cpp
   volume/block_pool.cpp
+  volume/brick_cache.cpp
+  volume/volume_loading.cpp
   volume/blackbody.cpp
   volume/grid_names.cpp
   volume/vdb_loader.cpp

@@ -18,6 +18,7 @@
 #include "volume/brick_grid.h"
 #include "volume/grid_names.h"
 #include "volume/vdb_loader.h"
+#include "volume/volume_loading.h"
 #include "vk/context.h"
 
 namespace ember::cli {
@@ -26,7 +27,7 @@ namespace {
 std::string mib(double bytes) { return fmt::format("{:.2f} MiB", bytes / (1 << 20)); }
 
 struct InfoArgs {
-  std::string scene, device;
+  std::string scene, device, cache = "auto", cacheDir;
   int64_t width = -1, height = -1;  // -1: the scene's film
 };
 
@@ -55,11 +56,12 @@ void run(const InfoArgs& a) {
   overrideFilmSize(scene, "command line", a.width, a.height);
   auto warn = [](const std::string& m) { std::cout << "warning: " << m << "\n"; };
   const std::vector<std::string> gridChoices = resolveGridNames(scene.volume);
-  const auto t0 = std::chrono::steady_clock::now();
-  VolumeField field = loadVolumeField(scene.volume, warn);
-  const auto t1 = std::chrono::steady_clock::now();
-  BrickGrid grid = buildBrickGrid(field, scene.volume.storage);
-  const auto t2 = std::chrono::steady_clock::now();
+  VolumeLoadOptions lo;
+  lo.cache = parseBrickCacheMode(a.cache, "--cache");
+  lo.cacheDir = a.cacheDir;
+  LoadedVolume loaded = loadVolume(scene.volume, lo, warn);
+  const VolumeField& field = loaded.field;
+  const BrickGrid& grid = loaded.grid;
   const double peakLoadMiB = peakMemoryMiB();
   auto environment = loadEnvironment(scene.path, scene.environment, warn);
   const BrickGridStats& s = grid.stats;
@@ -99,9 +101,15 @@ void run(const InfoArgs& a) {
                              mib(double(grid.voxels.bytes())), pages, pages == 1 ? "" : "s", uint64_t(1) << shift,
                              mib(double(uint64_t(1) << shift) * gpu::brick_block_words(grid.storage) * 4.0));
   }
-  std::cout << fmt::format("  loading: VDB read in {:.2f} s, bricks built in {:.2f} s ({} threads); peak memory {:.0f} MiB\n",
-                           std::chrono::duration<double>(t1 - t0).count(), std::chrono::duration<double>(t2 - t1).count(),
-                           tbb::this_task_arena::max_concurrency(), peakLoadMiB);
+  if (loaded.fromCache)
+    std::cout << fmt::format("  loading: from the brick cache: VDB hashed in {:.2f} s, cache mapped and verified in {:.2f} s; "
+                             "peak memory {:.0f} MiB\n",
+                             loaded.hashSeconds, loaded.buildSeconds, peakLoadMiB);
+  else
+    std::cout << fmt::format("  loading: {}VDB read in {:.2f} s, bricks built in {:.2f} s ({} threads); peak memory {:.0f} MiB\n",
+                             loaded.hashSeconds > 0 ? fmt::format("VDB hashed in {:.2f} s, ", loaded.hashSeconds) : "",
+                             loaded.readSeconds, loaded.buildSeconds, tbb::this_task_arena::max_concurrency(), peakLoadMiB);
+  std::cout << "  brick cache: " << loaded.cache << "\n";
   const char* names[4] = {"sigma_t", "k_e.r", "k_e.g", "k_e.b"};
   for (int c = 0; c < 4; ++c)
     std::cout << fmt::format("  max quantisation error {}: {:.4g} (max value {:.4g})\n", names[c], s.maxQuantisationError[c],
@@ -131,6 +139,8 @@ void addInfoCommand(CLI::App& app) {
   CLI::App* c = app.add_subcommand("info", "Describe a scene: device, grids, bricks, memory, effects");
   c->add_option("scene", a->scene, "Scene file (JSON)")->required();
   c->add_option("--device", a->device, "Vulkan device index or name");
+  c->add_option("--cache", a->cache, "Brick cache: auto (default: for VDBs of 64 MiB or more) | on | off");
+  c->add_option("--cache-dir", a->cacheDir, "Brick cache folder (default: $EMBER_CACHE_DIR, else ~/.cache/ember/bricks)");
   c->add_option("--width", a->width, "Film width to state the render memory for (default: the scene's)");
   c->add_option("--height", a->height, "Film height to state the render memory for");
   c->callback([a] { run(*a); });

@@ -23,6 +23,7 @@
 #include "scene/scene.h"
 #include "volume/brick_grid.h"
 #include "volume/vdb_loader.h"
+#include "volume/volume_loading.h"
 
 namespace ember::cli {
 namespace {
@@ -32,6 +33,7 @@ extern "C" void onSignal(int) { gStop.store(true); }
 
 struct RenderArgs {
   std::string scene, out, estimator, combinedWeight, technique, device, statsJson, kernel = "compacted", exact, resume, frames;
+  std::string cache = "auto", cacheDir;
   int64_t spp = -1, width = -1, height = -1, seed = -1, wavePaths = -1;  // -1: not given
   double time = 0.0, writeEvery = 10.0, exposure = 0.0;
   bool quiet = false, noPreview = false, withError = false, allowOldDriver = false, generalKernel = false, profile = false;
@@ -111,8 +113,12 @@ void renderFrame(const RenderArgs& a, const Scene& frameScene) {
   const bool tty = !a.quiet && ::isatty(STDERR_FILENO);
   auto warn = [](const std::string& m) { std::cerr << "ember: warning: " << m << "\n"; };
   const auto loadStart = std::chrono::steady_clock::now();
-  VolumeField field = loadVolumeField(scene.volume, warn);
-  BrickGrid grid = buildBrickGrid(field, scene.volume.storage);
+  VolumeLoadOptions lo;
+  lo.cache = parseBrickCacheMode(a.cache, "--cache");
+  lo.cacheDir = a.cacheDir;
+  LoadedVolume loaded = loadVolume(scene.volume, lo, warn);
+  BrickGrid& grid = loaded.grid;
+  const VolumeField& field = loaded.field;
   const double loadSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - loadStart).count();
   const BrickGridStats& st = grid.stats;
   auto environment = loadEnvironment(scene.path, scene.environment, warn);
@@ -124,7 +130,6 @@ void renderFrame(const RenderArgs& a, const Scene& frameScene) {
     throw InputError(scene.path.string() + ": the scene has no emission (volume.emission absent or zero) and no environment: it "
                      "renders black" + (whyDark.empty() ? "" : "; " + whyDark));
   if (!whyDark.empty()) warn(scene.path.string() + ": nothing emits: " + whyDark);
-  field = VolumeField{};  // the bricks hold it now: peak memory is field + bricks, not field + bricks + device copy
 
   vkx::ContextOptions co;
   co.device = a.device;
@@ -201,9 +206,9 @@ void renderFrame(const RenderArgs& a, const Scene& frameScene) {
   if (!a.quiet) {
     std::cerr << "ember: memory: " << describeMemory(renderer.plan()) << "\n";
     std::cerr << fmt::format("ember: voxel pool: {:.1f} MiB of {} storage in {} device buffer{} (read by device address); "
-                             "volume loaded and bricked in {:.2f} s, peak memory so far {:.0f} MiB\n",
+                             "volume loaded and bricked in {:.2f} s, peak memory so far {:.0f} MiB; brick cache: {}\n",
                              voxelMiB, storageName(grid.storage), renderer.voxelPageCount(),
-                             renderer.voxelPageCount() == 1 ? "" : "s", loadSeconds, peakMemoryMiB());
+                             renderer.voxelPageCount() == 1 ? "" : "s", loadSeconds, peakMemoryMiB(), loaded.cache);
   }
 
   ProgressiveOptions po;
@@ -295,7 +300,9 @@ void renderFrame(const RenderArgs& a, const Scene& frameScene) {
                         {"pipeline_seconds", renderer.pipelineSeconds()},
                         {"device", ctx.deviceName()},
                         {"driver", ctx.driverInfo()},
-                        {"interrupted", r.stopped}};
+                        {"interrupted", r.stopped},
+                        {"load_seconds", loadSeconds},
+                        {"brick_cache", loaded.fromCache ? "used" : loaded.cache.substr(0, loaded.cache.find(' '))}};
     if (renderer.profiler()) j["pass_seconds"] = passSeconds;
     writeFileAtomically(a.statsJson, j.dump(2) + "\n");
   }
@@ -360,6 +367,8 @@ void addRenderCommand(CLI::App& app) {
   c->add_option("--exposure", a->exposure, "Preview exposure in stops");
   c->add_option("--stats-json", a->statsJson, "Write figures (spp, seconds, samples/s, device) as JSON");
   c->add_option("--device", a->device, "Vulkan device index or name (default: lavapipe)");
+  c->add_option("--cache", a->cache, "Brick cache: auto (default: for VDBs of 64 MiB or more) | on | off");
+  c->add_option("--cache-dir", a->cacheDir, "Brick cache folder (default: $EMBER_CACHE_DIR, else ~/.cache/ember/bricks)");
   c->add_flag("--quiet", a->quiet, "No progress bar");
   c->add_flag("--no-preview", a->noPreview, "Do not write OUT.png");
   c->add_flag("--error-channels", a->withError, "Also write the standard error of each pixel mean (stderr.R/G/B)");

@@ -50,6 +50,35 @@ class Hasher {
 
 std::string contentHash(const void* data, size_t bytes) { return fmt::format("{:016x}", XXH3_64bits(data, bytes)); }
 
+std::vector<std::pair<std::string, std::string>> brickShapingFields(const VolumeSpec& v) {
+  std::vector<std::pair<std::string, std::string>> f;
+  auto add = [&](const std::string& name, const std::string& val) { f.emplace_back(name, val); };
+  add("volume.density_grid", v.densityGrid);
+  add("volume.sigma_t_scale", value(v.sigmaTScale));
+  add("volume.storage", storageName(v.storage));
+  add("volume.transform", value(v.worldFromVdbWorld));
+  add("volume.level_set", v.levelSet == LevelSetMode::Fog ? "fog" : "refuse");
+  const EmissionSpec& e = v.emission;
+  add("volume.emission.mode", emissionModeName(e.mode));
+  if (e.mode != EmissionMode::None) {
+    add("volume.emission.grid", e.grid);
+    add("volume.emission.scale", value(e.scale));
+    add("volume.emission.weighting", e.weighting == EmissionWeighting::None ? "none" : "absorption");
+    // k_e = sigma_a Le: the bricks hold the albedo's share.
+    if (e.weighting == EmissionWeighting::Absorption) add("volume.albedo", value(v.albedo));
+    if (e.mode == EmissionMode::Grid) add("volume.emission.color", value(e.color));
+    if (e.mode == EmissionMode::Blackbody) {
+      add("volume.emission.temperature_scale", value(e.temperatureScale));
+      add("volume.emission.temperature_offset", value(e.temperatureOffset));
+      add("volume.emission.temperature_mapping",
+          e.temperatureMapping == TemperatureMapping::ScaleThenOffset ? "scale_then_offset" : "offset_then_scale");
+      add("volume.emission.temperature_cutoff", value(e.temperatureCutoff));
+      add("volume.emission.reference_kelvin", value(e.referenceKelvin));
+    }
+  }
+  return f;
+}
+
 RenderIdentity renderIdentity(const RenderSettings& rs, const VolumeSpec& v, const EnvironmentSpec& env, const BrickGrid& grid) {
   RenderIdentity id;
   auto add = [&](const std::string& name, const std::string& val) { id.fields.emplace_back(name, val); };
@@ -83,37 +112,15 @@ RenderIdentity renderIdentity(const RenderSettings& rs, const VolumeSpec& v, con
 
   // The volume as the scene gives it (readable differences), then the content
   // the renderer uploads (a changed VDB, or anything the keys do not show).
-  add("volume.density_grid", v.densityGrid);
-  add("volume.sigma_t_scale", value(v.sigmaTScale));
   add("volume.albedo", value(rs.albedo));
   add("volume.phase_g", value(rs.phaseG));
   add("volume.filter", filterName(rs.filter));
-  add("volume.storage", storageName(grid.storage));
-  add("volume.transform", value(v.worldFromVdbWorld));
-  add("volume.level_set", v.levelSet == LevelSetMode::Fog ? "fog" : "refuse");
-  const EmissionSpec& e = v.emission;
-  add("volume.emission.mode", emissionModeName(e.mode));
-  if (e.mode != EmissionMode::None) {
-    add("volume.emission.grid", e.grid);
-    add("volume.emission.scale", value(e.scale));
-    add("volume.emission.weighting", e.weighting == EmissionWeighting::None ? "none" : "absorption");
-    if (e.mode == EmissionMode::Grid) add("volume.emission.color", value(e.color));
-    if (e.mode == EmissionMode::Blackbody) {
-      add("volume.emission.temperature_scale", value(e.temperatureScale));
-      add("volume.emission.temperature_offset", value(e.temperatureOffset));
-      add("volume.emission.temperature_mapping",
-          e.temperatureMapping == TemperatureMapping::ScaleThenOffset ? "scale_then_offset" : "offset_then_scale");
-      add("volume.emission.temperature_cutoff", value(e.temperatureCutoff));
-      add("volume.emission.reference_kelvin", value(e.referenceKelvin));
-    }
-  }
+  VolumeSpec shaped = v;
+  shaped.storage = grid.storage;
+  for (auto& [k, val] : brickShapingFields(shaped))
+    if (k != "volume.albedo") add(k, val);  // named once, above
   {
-    Hasher h;
-    h.addValue(grid.info);
-    h.add(grid.headers);
-    grid.voxels.forEachRun(0, grid.voxels.blocks(), [&](uint64_t, uint64_t n, const uint32_t* w) { h.addBytes(w, n * grid.voxels.wordsPerBlock() * 4); });
-    h.add(grid.emission);
-    add("volume.content", h.hex());
+    add("volume.content", fmt::format("{:016x}", grid.contentHash()));
   }
 
   add("environment.present", value(bool(rs.environment)));

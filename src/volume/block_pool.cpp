@@ -23,7 +23,32 @@ uint64_t BlockPool::append(const uint32_t* words) {
   }
   std::memcpy(last_ + (i & (perSegment - 1)) * wordsPerBlock_, words, wordsPerBlock_ * 4ull);
   ++blocks_;
+  if (sink_ && (blocks_ & (perSegment - 1)) == 0) spillLast();
   return i;
+}
+
+void BlockPool::spillLast() {
+  if (!last_) return;
+  const uint64_t k = segments_.size() - 1;
+  const uint64_t used = std::min<uint64_t>(uint64_t(1) << kSegmentShift, blocks_ - (k << kSegmentShift)) * wordsPerBlock_ * 4ull;
+  const uint64_t bytes = segmentBytes(k);
+  std::memset(reinterpret_cast<char*>(last_) + used, 0, bytes - used);
+  sink_(last_, used, bytes);
+  segments_[k].reset();  // freed: the file holds it
+  last_ = nullptr;
+}
+
+void BlockPool::finish() {
+  if (sink_) spillLast();
+}
+
+BlockPool BlockPool::view(uint32_t wordsPerBlock, uint64_t blocks, const uint32_t* base, std::shared_ptr<const void> owner) {
+  BlockPool p(wordsPerBlock);
+  p.blocks_ = blocks;
+  const uint64_t segmentWords = uint64_t(wordsPerBlock) << kSegmentShift;
+  for (uint64_t k = 0; (k << kSegmentShift) < blocks; ++k)
+    p.segments_.emplace_back(owner, base + k * segmentWords);  // aliasing: shares the owner's lifetime
+  return p;
 }
 
 void BlockPool::forEachRun(uint64_t first, uint64_t count,

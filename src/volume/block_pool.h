@@ -28,6 +28,21 @@ class BlockPool {
   uint64_t bytes() const { return blocks_ * wordsPerBlock_ * 4ull; }
   bool empty() const { return blocks_ == 0; }
 
+  // A pool that lives in a file: each segment, once full, goes to `sink` (its
+  // words, its bytes rounded up to kSegmentAlignment, zero-padded) and is freed,
+  // so building it holds one segment; finish() sends the last one. Its blocks
+  // cannot be read back from this pool (BlockPool::view the file instead).
+  // `used`: the bytes its blocks fill; `bytes`: that rounded up, zero-padded.
+  using SegmentSink = std::function<void(const uint32_t* words, uint64_t used, uint64_t bytes)>;
+  BlockPool(uint32_t wordsPerBlock, SegmentSink sink) : wordsPerBlock_(wordsPerBlock), sink_(std::move(sink)) {}
+  void finish();
+  bool spilled() const { return bool(sink_); }
+
+  // `blocks` blocks in segments laid end to end from `base` (each full segment
+  // fullSegmentBytes() long), in memory that `owner` keeps alive (a mapped file).
+  static BlockPool view(uint32_t wordsPerBlock, uint64_t blocks, const uint32_t* base, std::shared_ptr<const void> owner);
+  uint64_t fullSegmentBytes() const { return (uint64_t(wordsPerBlock_) * 4ull) << kSegmentShift; }
+
   // Appends one block of wordsPerBlock() words; returns its index.
   uint64_t append(const uint32_t* words);
   const uint32_t* block(uint64_t i) const {
@@ -52,6 +67,8 @@ class BlockPool {
   uint64_t blocks_ = 0;
   std::vector<std::shared_ptr<const uint32_t>> segments_;  // shared: device pages may use them in place
   uint32_t* last_ = nullptr;                                 // the writable last segment
+  SegmentSink sink_;
+  void spillLast();
 };
 
 }  // namespace ember

@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include <tbb/blocked_range.h>
+#include <xxhash.h>
 #include <tbb/parallel_for.h>
 
 #include "shared/bindings.h"
@@ -228,6 +229,34 @@ BuiltBrick buildBrick(const SlabWindow& w, int x, int y, uint32_t storage, float
 
 }  // namespace
 
+uint64_t BrickGrid::contentHash() const {
+  if (knownContentHash) return *knownContentHash;
+  return contentHashWithPool(poolHash(voxels));
+}
+
+uint64_t BrickGrid::contentHashWithPool(uint64_t poolDigest) const {
+  XXH3_state_t* st = XXH3_createState();
+  XXH3_64bits_reset(st);
+  XXH3_64bits_update(st, &info, sizeof(info));
+  XXH3_64bits_update(st, headers.data(), headers.size() * sizeof(gpu::BrickHeader));
+  XXH3_64bits_update(st, emission.data(), emission.size() * sizeof(gpu::AliasSlot));
+  XXH3_64bits_update(st, &poolDigest, sizeof(poolDigest));
+  const uint64_t h = XXH3_64bits_digest(st);
+  XXH3_freeState(st);
+  return h;
+}
+
+uint64_t poolHash(const BlockPool& pool) {
+  XXH3_state_t* st = XXH3_createState();
+  XXH3_64bits_reset(st);
+  pool.forEachRun(0, pool.blocks(), [&](uint64_t, uint64_t n, const uint32_t* w) {
+    XXH3_64bits_update(st, w, n * pool.wordsPerBlock() * 4ull);
+  });
+  const uint64_t h = XXH3_64bits_digest(st);
+  XXH3_freeState(st);
+  return h;
+}
+
 glm::vec4 BrickGrid::voxel(glm::ivec3 v) const { return voxelThrough(glm::ivec3(v.x >> 3, v.y >> 3, v.z >> 3), v); }
 
 glm::vec4 BrickGrid::voxelThrough(glm::ivec3 b, glm::ivec3 v) const {
@@ -253,12 +282,12 @@ glm::vec4 BrickGrid::voxelThrough(glm::ivec3 b, glm::ivec3 v) const {
   return out;
 }
 
-BrickGrid buildBrickGrid(const VolumeField& field, uint32_t storage, float majorantScale) {
+BrickGrid buildBrickGrid(const VolumeField& field, uint32_t storage, float majorantScale, BlockPool::SegmentSink sink) {
   BrickGrid g;
   g.storage = storage;
   const uint32_t wordsPerBrick = gpu::brick_block_words(storage);
   g.info.words_per_voxel = gpu::brick_words_per_voxel(storage);
-  g.voxels = BlockPool(wordsPerBrick);
+  g.voxels = sink ? BlockPool(wordsPerBrick, std::move(sink)) : BlockPool(wordsPerBrick);
 
   glm::ivec3 bmin(0), bmax(-1);
   if (!field.empty()) bmin = field.brickMin, bmax = field.brickMax;
@@ -344,6 +373,7 @@ BrickGrid buildBrickGrid(const VolumeField& field, uint32_t storage, float major
     std::vector<uint32_t> zero(wordsPerBrick, 0u);
     g.voxels.append(zero.data());
   }
+  g.voxels.finish();
 
   // Emission distribution over the brick table: p_V per brick is the
   // probability the alias table realises, per world volume.

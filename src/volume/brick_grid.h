@@ -6,6 +6,7 @@
 #pragma once
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include "shared/gpu_types.h"
@@ -40,6 +41,13 @@ struct BrickGrid {
   bool hasVacuumEmission(uint32_t filter) const { return stats.bricksVacuumEmission[filter] > 0; }
   float brickWorldVolume = 0.0f;
 
+  // XXH3-64 of what the device receives (info, headers, the emission table and
+  // poolHash of the blocks): the render identity's volume.content. Computed on
+  // each call unless `knownContentHash` holds it (a brick cache verified it on load).
+  uint64_t contentHash() const;
+  uint64_t contentHashWithPool(uint64_t poolDigest) const;
+  std::optional<uint64_t> knownContentHash;
+
   // Decoded value of one voxel (local index) through the brick that owns it, as
   // the shaders' voxel lookups read it; 0 outside.
   glm::vec4 voxel(glm::ivec3 local) const;
@@ -49,7 +57,13 @@ struct BrickGrid {
   glm::vec4 voxelThrough(glm::ivec3 b, glm::ivec3 local) const;
 };
 
+// XXH3-64 of a pool's blocks in order (the bytes a brick cache file holds, without padding).
+uint64_t poolHash(const BlockPool& pool);
+
 // `majorantScale` < 1 deliberately breaks the majorant bound (negative-control tests only).
-BrickGrid buildBrickGrid(const VolumeField& field, uint32_t storage, float majorantScale = 1.0f);
+// `sink` set: the pool is written segment by segment through it and not kept
+// (BlockPool's file-backed build; volume/brick_cache.h).
+BrickGrid buildBrickGrid(const VolumeField& field, uint32_t storage, float majorantScale = 1.0f,
+                         BlockPool::SegmentSink sink = {});
 
 }  // namespace ember

@@ -1,0 +1,301 @@
+#include "volume/brick_cache.h"
+
+#include <fcntl.h>
+#include <fmt/format.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
+#include <unistd.h>
+#include <xxhash.h>
+
+#include <cerrno>
+#include <cstdlib>
+#include <cstring>
+#include <nlohmann/json.hpp>
+
+#include "io/atomic_file.h"
+#include "render/render_identity.h"
+#include "shared/brick_layout.h"
+
+namespace ember {
+namespace {
+
+constexpr char kMagic[8] = {'E', 'M', 'B', 'R', 'I', 'C', 'K', 'S'};
+constexpr uint64_t kHeaderBlock = 4096;
+
+// The file's first block. Plain data, written and read as bytes by the same
+// build (kBrickCacheFormat changes with it).
+struct FileHeader {
+  char magic[8];
+  uint32_t format;
+  uint32_t storage;
+  char key[24];                 // brickCacheKey, NUL-terminated
+  uint64_t fileBytes;           // the whole file: a truncated one is refused before it is read
+  uint64_t poolBlocks, wordsPerBlock, poolBytes;  // pool at kHeaderBlock, poolBytes long (padded segments)
+  uint64_t headersOffset, headerCount;
+  uint64_t emissionOffset, emissionCount;
+  uint64_t factsOffset, factsBytes;
+  gpu::BrickGridInfo info;
+  glm::ivec3 originVoxel;
+  float brickWorldVolume;
+  BrickGridStats stats;
+  uint64_t contentHash;         // BrickGrid::contentHash of what the file holds
+  uint64_t checksum;            // XXH3 of this header (checksum 0) and the facts
+};
+static_assert(sizeof(FileHeader) <= kHeaderBlock, "the header fits its block");
+static_assert(std::is_trivially_copyable_v<FileHeader>, "the header is written as bytes");
+
+uint64_t headerChecksum(FileHeader h, const std::string& facts) {
+  h.checksum = 0;
+  XXH3_state_t* st = XXH3_createState();
+  XXH3_64bits_reset(st);
+  XXH3_64bits_update(st, &h, sizeof(h));
+  XXH3_64bits_update(st, facts.data(), facts.size());
+  const uint64_t c = XXH3_64bits_digest(st);
+  XXH3_freeState(st);
+  return c;
+}
+
+nlohmann::json factsJson(const VolumeField& f, const std::vector<std::string>& warnings) {
+  std::vector<double> m;
+  for (int i = 0; i < 4; ++i)
+    for (int j = 0; j < 4; ++j) m.push_back(f.worldFromIndex[i][j]);
+  auto iv = [](glm::ivec3 v) { return std::vector<int>{v.x, v.y, v.z}; };
+  return {{"grid_names", f.gridNames},   {"density_grid", f.densityGrid}, {"emission_grid", f.emissionGrid},
+          {"temperature_max", f.temperatureMax}, {"file_bytes", f.fileBytes}, {"voxel_min", iv(f.voxelMin)},
+          {"voxel_max", iv(f.voxelMax)}, {"brick_min", iv(f.brickMin)}, {"brick_max", iv(f.brickMax)},
+          {"world_from_index", m},       {"warnings", warnings}};
+}
+
+void readFacts(const nlohmann::json& j, VolumeField& f, std::vector<std::string>& warnings) {
+  f.gridNames = j.at("grid_names").get<std::vector<std::string>>();
+  f.densityGrid = j.at("density_grid").get<std::string>();
+  f.emissionGrid = j.at("emission_grid").get<std::string>();
+  f.temperatureMax = j.at("temperature_max").get<float>();
+  f.fileBytes = j.at("file_bytes").get<uint64_t>();
+  auto iv = [&](const char* k) {
+    auto v = j.at(k).get<std::vector<int>>();
+    return glm::ivec3(v.at(0), v.at(1), v.at(2));
+  };
+  f.voxelMin = iv("voxel_min");
+  f.voxelMax = iv("voxel_max");
+  f.brickMin = iv("brick_min");
+  f.brickMax = iv("brick_max");
+  auto m = j.at("world_from_index").get<std::vector<double>>();
+  for (int i = 0; i < 4; ++i)
+    for (int j2 = 0; j2 < 4; ++j2) f.worldFromIndex[i][j2] = m.at(size_t(4 * i + j2));
+  warnings = j.at("warnings").get<std::vector<std::string>>();
+}
+
+uint64_t alignUp(uint64_t v) { return (v + kHeaderBlock - 1) / kHeaderBlock * kHeaderBlock; }
+
+}  // namespace
+
+std::filesystem::path defaultBrickCacheDir() {
+  if (const char* d = std::getenv("EMBER_CACHE_DIR"); d && *d) return d;
+  if (const char* x = std::getenv("XDG_CACHE_HOME"); x && *x) return std::filesystem::path(x) / "ember" / "bricks";
+  if (const char* h = std::getenv("HOME"); h && *h) return std::filesystem::path(h) / ".cache" / "ember" / "bricks";
+  return std::filesystem::temp_directory_path() / "ember-bricks";
+}
+
+std::string fileContentHash(const std::filesystem::path& file) {
+  const int fd = ::open(file.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) throw InputError(fmt::format("{}: cannot be read ({})", file.string(), std::strerror(errno)));
+  posix_fadvise(fd, 0, 0, POSIX_FADV_SEQUENTIAL);
+  XXH3_state_t* st = XXH3_createState();
+  XXH3_64bits_reset(st);
+  std::vector<char> buf(size_t(8) << 20);
+  for (;;) {
+    const ssize_t n = ::read(fd, buf.data(), buf.size());
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) {
+      const int e = errno;
+      XXH3_freeState(st);
+      ::close(fd);
+      throw InputError(fmt::format("{}: cannot be read ({})", file.string(), std::strerror(e)));
+    }
+    if (n == 0) break;
+    XXH3_64bits_update(st, buf.data(), size_t(n));
+  }
+  const uint64_t h = XXH3_64bits_digest(st);
+  XXH3_freeState(st);
+  ::close(fd);
+  return fmt::format("{:016x}", h);
+}
+
+std::string brickCacheKey(const VolumeSpec& volume, const std::string& vdbContentHash) {
+  std::string text = fmt::format("format={}\nvdb={}\n", kBrickCacheFormat, vdbContentHash);
+  for (auto& [k, v] : brickShapingFields(volume)) text += k + "=" + v + "\n";
+  return contentHash(text.data(), text.size());
+}
+
+std::filesystem::path brickCachePath(const std::filesystem::path& dir, const VolumeSpec& volume, const std::string& key) {
+  return dir / (volume.file.stem().string() + "-" + key + ".bricks");
+}
+
+std::optional<CachedBricks> readBrickCache(const std::filesystem::path& path, const std::string& key, std::string& whyNot,
+                                           bool verifyContent) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) {
+    whyNot = errno == ENOENT ? "none" : fmt::format("unreadable ({})", std::strerror(errno));
+    return std::nullopt;
+  }
+  struct stat sb {};
+  FileHeader h{};
+  const bool readHeader = ::fstat(fd, &sb) == 0 && ::pread(fd, &h, sizeof(h), 0) == ssize_t(sizeof(h));
+  if (!readHeader || std::memcmp(h.magic, kMagic, 8) != 0) {
+    ::close(fd);
+    whyNot = "not a brick cache (truncated or corrupt header)";
+    return std::nullopt;
+  }
+  if (h.format != kBrickCacheFormat || std::string(h.key, strnlen(h.key, sizeof(h.key))) != key) {
+    ::close(fd);
+    whyNot = h.format != kBrickCacheFormat ? fmt::format("stale (format {}, this ember writes {})", h.format, kBrickCacheFormat)
+                                           : "stale (another key)";
+    return std::nullopt;
+  }
+  const uint64_t size = uint64_t(sb.st_size);
+  const uint64_t blockBytes = uint64_t(gpu::brick_block_words(h.storage)) * 4;
+  const bool consistent =
+      h.fileBytes == size && h.wordsPerBlock * 4 == blockBytes && h.poolBlocks > 0 &&
+      h.poolBytes >= h.poolBlocks * blockBytes && kHeaderBlock + h.poolBytes <= h.headersOffset &&
+      h.headerCount == uint64_t(h.info.brick_count) && h.headersOffset + h.headerCount * sizeof(gpu::BrickHeader) <= h.emissionOffset &&
+      h.emissionOffset + h.emissionCount * sizeof(gpu::AliasSlot) <= h.factsOffset && h.factsOffset + h.factsBytes <= size;
+  if (!consistent) {
+    ::close(fd);
+    whyNot = fmt::format("truncated or corrupt ({} bytes; its header says {})", size, h.fileBytes);
+    return std::nullopt;
+  }
+  void* base = ::mmap(nullptr, size, PROT_READ, MAP_SHARED, fd, 0);
+  ::close(fd);  // the mapping keeps the file
+  if (base == MAP_FAILED) {
+    whyNot = fmt::format("cannot be mapped ({})", std::strerror(errno));
+    return std::nullopt;
+  }
+  std::shared_ptr<const void> mapping(base, [size](const void* p) { ::munmap(const_cast<void*>(p), size); });
+  const char* bytes = static_cast<const char*>(base);
+  const std::string facts(bytes + h.factsOffset, h.factsBytes);
+  if (headerChecksum(h, facts) != h.checksum) {
+    whyNot = "corrupt (header checksum differs)";
+    return std::nullopt;
+  }
+  CachedBricks c;
+  try {
+    readFacts(nlohmann::json::parse(facts), c.facts, c.warnings);
+  } catch (const std::exception& e) {
+    whyNot = fmt::format("corrupt (facts: {})", e.what());
+    return std::nullopt;
+  }
+  BrickGrid& g = c.grid;
+  g.info = h.info;
+  g.storage = h.storage;
+  g.originVoxel = h.originVoxel;
+  g.brickWorldVolume = h.brickWorldVolume;
+  g.stats = h.stats;
+  g.headers.resize(h.headerCount);
+  std::memcpy(g.headers.data(), bytes + h.headersOffset, h.headerCount * sizeof(gpu::BrickHeader));
+  g.emission.resize(h.emissionCount);
+  std::memcpy(g.emission.data(), bytes + h.emissionOffset, h.emissionCount * sizeof(gpu::AliasSlot));
+  g.voxels = BlockPool::view(uint32_t(h.wordsPerBlock), h.poolBlocks, reinterpret_cast<const uint32_t*>(bytes + kHeaderBlock),
+                             mapping);
+  // Every byte the device reads, checked: the pool is read once here (from the
+  // page cache when the file was just used; out of core, from disk).
+  uint64_t content = h.contentHash;
+  if (verifyContent) {
+    ::madvise(base, size, MADV_SEQUENTIAL);
+    content = g.contentHashWithPool(poolHash(g.voxels));
+    ::madvise(base, size, MADV_NORMAL);
+  }
+  if (content != h.contentHash) {
+    whyNot = "corrupt (content hash differs)";
+    return std::nullopt;
+  }
+  g.knownContentHash = content;
+  return c;
+}
+
+BrickCacheWriter::BrickCacheWriter(const std::filesystem::path& path, std::string key) : path_(path), key_(std::move(key)) {
+  std::error_code ec;
+  std::filesystem::create_directories(path.parent_path(), ec);
+  tmp_ = temporaryPathFor(path);
+  fd_ = ::open(tmp_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd_ < 0) throw OutputError(fmt::format("{}: cannot be written ({})", tmp_.string(), std::strerror(errno)));
+  const std::vector<char> zero(kHeaderBlock, 0);
+  write(zero.data(), zero.size());  // the header block, written last
+  XXH3_state_t* st = XXH3_createState();
+  XXH3_64bits_reset(st);
+  hash_ = std::shared_ptr<void>(st, [](void* p) { XXH3_freeState(static_cast<XXH3_state_t*>(p)); });
+}
+
+BrickCacheWriter::~BrickCacheWriter() {
+  if (fd_ >= 0) ::close(fd_);
+  if (!tmp_.empty()) {
+    std::error_code ec;
+    std::filesystem::remove(tmp_, ec);
+  }
+}
+
+void BrickCacheWriter::write(const void* data, uint64_t bytes) {
+  const char* p = static_cast<const char*>(data);
+  while (bytes > 0) {
+    const ssize_t n = ::write(fd_, p, std::min<uint64_t>(bytes, uint64_t(1) << 30));
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0)
+      throw OutputError(fmt::format("{}: cannot be written ({})", tmp_.string(), n < 0 ? std::strerror(errno) : "no space"));
+    p += n;
+    bytes -= uint64_t(n);
+    written_ += uint64_t(n);
+  }
+}
+
+BlockPool::SegmentSink BrickCacheWriter::sink() {
+  return [this](const uint32_t* words, uint64_t used, uint64_t bytes) {
+    XXH3_64bits_update(static_cast<XXH3_state_t*>(hash_.get()), words, used);
+    write(words, bytes);
+    // Written pages need not stay in memory: out of core, the build's own
+    // writes would otherwise fill the page cache (and a memory cgroup) with dirty data.
+    const off_t end = off_t(written_);
+    ::sync_file_range(fd_, end - off_t(bytes), off_t(bytes), SYNC_FILE_RANGE_WAIT_BEFORE | SYNC_FILE_RANGE_WRITE |
+                                                                SYNC_FILE_RANGE_WAIT_AFTER);
+    ::posix_fadvise(fd_, end - off_t(bytes), off_t(bytes), POSIX_FADV_DONTNEED);
+  };
+}
+
+void BrickCacheWriter::commit(const BrickGrid& g, const VolumeField& facts, const std::vector<std::string>& warnings) {
+  FileHeader h;
+  std::memset(&h, 0, sizeof(h));  // padding too: the checksum covers the header's bytes
+  std::memcpy(h.magic, kMagic, 8);
+  h.format = kBrickCacheFormat;
+  h.storage = g.storage;
+  std::snprintf(h.key, sizeof(h.key), "%s", key_.c_str());
+  h.poolBlocks = g.voxels.blocks();
+  h.wordsPerBlock = g.voxels.wordsPerBlock();
+  h.poolBytes = written_ - kHeaderBlock;
+  const std::vector<char> zero(kHeaderBlock, 0);
+  auto pad = [&] { write(zero.data(), alignUp(written_) - written_); };
+  pad();
+  h.headersOffset = written_;
+  h.headerCount = g.headers.size();
+  write(g.headers.data(), g.headers.size() * sizeof(gpu::BrickHeader));
+  h.emissionOffset = written_;
+  h.emissionCount = g.emission.size();
+  write(g.emission.data(), g.emission.size() * sizeof(gpu::AliasSlot));
+  const std::string factsText = factsJson(facts, warnings).dump();
+  h.factsOffset = written_;
+  h.factsBytes = factsText.size();
+  write(factsText.data(), factsText.size());
+  h.fileBytes = written_;
+  h.info = g.info;
+  h.originVoxel = g.originVoxel;
+  h.brickWorldVolume = g.brickWorldVolume;
+  h.stats = g.stats;
+  h.contentHash = g.contentHashWithPool(XXH3_64bits_digest(static_cast<XXH3_state_t*>(hash_.get())));
+  h.checksum = headerChecksum(h, factsText);
+  if (::pwrite(fd_, &h, sizeof(h), 0) != ssize_t(sizeof(h)) || ::fsync(fd_) != 0)
+    throw OutputError(fmt::format("{}: cannot be written ({})", tmp_.string(), std::strerror(errno)));
+  ::close(fd_);
+  fd_ = -1;
+  replaceWith(tmp_, path_);
+  tmp_.clear();
+}
+
+}  // namespace ember

@@ -1,0 +1,82 @@
+// Brick cache files: a built brick grid on disk, so the second render of a big
+// volume maps its bricks instead of reading the VDB and building them again,
+// and so a pool larger than memory can be rendered out of core (the device
+// reads the mapped file in place; the operating system pages it in and out).
+//
+// Layout (docs/design.md, "Brick cache"): a 4 KiB header block, then the voxel
+// pool's segments end to end (4 KiB-aligned, so each is imported as a device
+// page in place), then the brick headers, the emission table and a JSON record
+// of the field's facts (grid names, bounds, load warnings). The key is the
+// VDB's content hash and the scene settings that shape bricks
+// (brickShapingFields); the header also holds a checksum of itself and the
+// facts, and the grid's content hash, which reading recomputes over the whole
+// file: a truncated, corrupt or stale cache is reported and rebuilt, never used.
+#pragma once
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "scene/scene.h"
+#include "volume/brick_grid.h"
+#include "volume/volume_field.h"
+
+namespace ember {
+
+// Bumped whenever the bricks a build makes, or this file layout, change.
+inline constexpr uint32_t kBrickCacheFormat = 1;
+
+// EMBER_CACHE_DIR, else $XDG_CACHE_HOME/ember/bricks, else ~/.cache/ember/bricks.
+std::filesystem::path defaultBrickCacheDir();
+
+// XXH3-64 of a file's bytes, as 16 hex digits (streamed; throws InputError naming it).
+std::string fileContentHash(const std::filesystem::path& file);
+
+// The cache key of a volume whose grid names are resolved: the VDB's content
+// hash, the settings that shape its bricks and kBrickCacheFormat, as 16 hex digits.
+std::string brickCacheKey(const VolumeSpec& volume, const std::string& vdbContentHash);
+
+// Where the cache of `volume` under `key` lives in `dir`: "<vdb stem>-<key>.bricks".
+std::filesystem::path brickCachePath(const std::filesystem::path& dir, const VolumeSpec& volume, const std::string& key);
+
+struct CachedBricks {
+  BrickGrid grid;            // pool mapped from the file; knownContentHash verified
+  VolumeField facts;         // grid names, bounds, temperature range (no bricks)
+  std::vector<std::string> warnings;  // what loading the VDB warned about, said again
+};
+
+// The cache at `path` if it exists, is whole and holds `key`; otherwise
+// nullopt and, in `whyNot`, why ("none", or what is wrong with it).
+// `verifyContent` false skips recomputing the content hash (a file this
+// process has just written and computed it for).
+std::optional<CachedBricks> readBrickCache(const std::filesystem::path& path, const std::string& key, std::string& whyNot,
+                                           bool verifyContent = true);
+
+// Writes a cache while the grid is built: the pool goes to the file segment by
+// segment (BlockPool's sink), the rest at commit(). Until commit() the file
+// is a temporary one next to `path`; an error or destruction without commit()
+// removes it, so a full disk or an interrupted build leaves no partial cache.
+class BrickCacheWriter {
+ public:
+  BrickCacheWriter(const std::filesystem::path& path, std::string key);
+  ~BrickCacheWriter();
+  BrickCacheWriter(const BrickCacheWriter&) = delete;
+  BrickCacheWriter& operator=(const BrickCacheWriter&) = delete;
+
+  // The sink for the pool being built (throws OutputError when the disk is full).
+  BlockPool::SegmentSink sink();
+  // Writes the grid's headers, emission table and facts, then renames the
+  // file into place. The pool must have been built through sink() and finished.
+  void commit(const BrickGrid& grid, const VolumeField& facts, const std::vector<std::string>& warnings);
+
+ private:
+  void write(const void* data, uint64_t bytes);
+  std::filesystem::path path_, tmp_;
+  std::string key_;
+  int fd_ = -1;
+  uint64_t written_ = 0;
+  std::shared_ptr<void> hash_;  // XXH3 state over the pool as it is written
+};
+
+}  // namespace ember
