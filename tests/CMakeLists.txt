@@ -46,7 +46,7 @@ add_executable(ember_gpu_tests
 target_include_directories(ember_gpu_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(ember_gpu_tests PRIVATE ember_core GTest::gtest_main)
 set_target_properties(ember_gpu_tests PROPERTIES
-  CROSSCOMPILING_EMULATOR "${CMAKE_COMMAND};-E;env;EMBER_VALIDATION=1;LP_NUM_THREADS=2")
+  CROSSCOMPILING_EMULATOR "${CMAKE_COMMAND};-E;env;EMBER_VALIDATION=1;LP_NUM_THREADS=2;EMBER_CACHE_DIR=${CMAKE_BINARY_DIR}/test-brick-cache")
 gtest_discover_tests(ember_gpu_tests DISCOVERY_MODE PRE_TEST PROPERTIES LABELS gpu TIMEOUT 600)
 
 # Volumes and scenes the CLI tests use, made by the ember binary itself.
@@ -59,7 +59,7 @@ add_test(NAME make_test_scenes
 set_tests_properties(make_test_scenes PROPERTIES FIXTURES_SETUP test_scenes LABELS cli TIMEOUT 300)
 
 add_executable(ember_cli_tests cli/bad_input_test.cpp cli/render_test.cpp cli/converge_test.cpp cli/faults_test.cpp
-  cli/fuzz_input_test.cpp cli/vdb_inputs_test.cpp support/reference_ray.cpp)
+  cli/fuzz_input_test.cpp cli/vdb_inputs_test.cpp cli/brick_cache_test.cpp support/reference_ray.cpp)
 target_link_libraries(ember_cli_tests PRIVATE ember_core GTest::gtest_main)
 target_include_directories(ember_cli_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(ember_cli_tests PRIVATE
@@ -67,6 +67,6 @@ target_compile_definitions(ember_cli_tests PRIVATE
   EMBER_TEST_SCENES="${EMBER_TEST_SCENES}"
   EMBER_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 set_target_properties(ember_cli_tests PROPERTIES
-  CROSSCOMPILING_EMULATOR "${CMAKE_COMMAND};-E;env;EMBER_VALIDATION=1;LP_NUM_THREADS=2")
+  CROSSCOMPILING_EMULATOR "${CMAKE_COMMAND};-E;env;EMBER_VALIDATION=1;LP_NUM_THREADS=2;EMBER_CACHE_DIR=${CMAKE_BINARY_DIR}/test-brick-cache")
 gtest_discover_tests(ember_cli_tests DISCOVERY_MODE PRE_TEST
   PROPERTIES LABELS cli TIMEOUT 600 FIXTURES_REQUIRED test_scenes)

@@ -197,6 +197,7 @@ void renderFrame(const RenderArgs& a, const Scene& frameScene) {
   checkRenderFitsMemory(ctx, rs, grid, scene.path.string());
   Renderer renderer(ctx, grid, rs);
   const double voxelMiB = double(grid.voxels.bytes()) / (1 << 20);
+  const bool paged = grid.voxels.fileBacked() && ctx.canImportHostMemory();
   grid.voxels.release();  // the device's pages hold them now (on lavapipe: host memory too)
   if (a.profile) renderer.enableProfiling();
   if (firstSample > 0) {
@@ -205,10 +206,11 @@ void renderFrame(const RenderArgs& a, const Scene& frameScene) {
   }
   if (!a.quiet) {
     std::cerr << "ember: memory: " << describeMemory(renderer.plan()) << "\n";
-    std::cerr << fmt::format("ember: voxel pool: {:.1f} MiB of {} storage in {} device buffer{} (read by device address); "
+    std::cerr << fmt::format("ember: voxel pool: {:.1f} MiB of {} storage in {} device buffer{} (read by device address{}); "
                              "volume loaded and bricked in {:.2f} s, peak memory so far {:.0f} MiB; brick cache: {}\n",
                              voxelMiB, storageName(grid.storage), renderer.voxelPageCount(),
-                             renderer.voxelPageCount() == 1 ? "" : "s", loadSeconds, peakMemoryMiB(), loaded.cache);
+                             renderer.voxelPageCount() == 1 ? "" : "s",
+                             paged ? "; mapped from the brick cache in place, paged in and out by the OS" : "", loadSeconds, peakMemoryMiB(), loaded.cache);
   }
 
   ProgressiveOptions po;

@@ -39,8 +39,9 @@ DeviceLimits deviceLimits(const vkx::Context& ctx) {
   return l;
 }
 
-uint64_t sceneUploadBytes(const BrickGrid& grid, const EnvironmentLight* environment) {
-  uint64_t b = grid.headers.size() * sizeof(gpu::BrickHeader) + grid.voxels.bytes() +
+uint64_t sceneUploadBytes(const vkx::Context& ctx, const BrickGrid& grid, const EnvironmentLight* environment) {
+  const bool paged = grid.voxels.fileBacked() && ctx.canImportHostMemory();
+  uint64_t b = grid.headers.size() * sizeof(gpu::BrickHeader) + (paged ? 0 : grid.voxels.bytes()) +
                grid.emission.size() * sizeof(gpu::AliasSlot) + sizeof(gpu::FrameConstants);
   if (environment && environment->isMap())
     b += environment->texels.size() * sizeof(gpu::EnvironmentTexel) + environment->alias.size() * sizeof(gpu::AliasSlot);
@@ -49,7 +50,7 @@ uint64_t sceneUploadBytes(const BrickGrid& grid, const EnvironmentLight* environ
 
 void checkRenderFitsMemory(const vkx::Context& ctx, const RenderSettings& s, const BrickGrid& grid, const std::string& where) {
   const DeviceLimits limits = deviceLimits(ctx);
-  const WavePlan plan = planWaves(s, limits, sceneUploadBytes(grid, s.environment.get()));
+  const WavePlan plan = planWaves(s, limits, sceneUploadBytes(ctx, grid, s.environment.get()));
   const bool cpu = ctx.properties().deviceType == vk::PhysicalDeviceType::eCpu;
   const uint64_t need = cpu ? plan.totalBytes() : plan.deviceBytes();
   if (limits.heapBytes == 0 || need <= limits.heapBytes) return;
@@ -77,7 +78,7 @@ Renderer::Renderer(const vkx::Context& ctx, const BrickGrid& grid, const RenderS
   if (film.width == 0 || film.height == 0 || uint64_t(film.x) + film.width > settings.width ||
       uint64_t(film.y) + film.height > settings.height)
     throw std::logic_error("Renderer: the film rectangle lies outside the image");
-  plan_ = planWaves(settings, deviceLimits(ctx), sceneUploadBytes(grid, settings.environment.get()));
+  plan_ = planWaves(settings, deviceLimits(ctx), sceneUploadBytes(ctx, grid, settings.environment.get()));
   const uint32_t effects = frameEffects(settings, grid);
   spec_.filter = settings.filter;
   spec_.storage = grid.storage;

@@ -68,7 +68,9 @@ RenderSettings settingsFromScene(const Scene& scene, std::shared_ptr<const Envir
 // The limits a wave plan must respect on this device.
 DeviceLimits deviceLimits(const vkx::Context& ctx);
 // Bytes of scene data a render uploads: brick headers, voxels, emission and environment tables.
-uint64_t sceneUploadBytes(const BrickGrid& grid, const EnvironmentLight* environment);
+// A voxel pool mapped from a brick cache file and imported in place is not
+// counted: the operating system pages it in and out (out of core).
+uint64_t sceneUploadBytes(const vkx::Context& ctx, const BrickGrid& grid, const EnvironmentLight* environment);
 
 // Throws InputError starting with `where` when the render's memory (render/wave_plan.h)
 // exceeds the device's heap; on a CPU device (lavapipe) host copies count too.

@@ -45,6 +45,7 @@ void BlockPool::finish() {
 BlockPool BlockPool::view(uint32_t wordsPerBlock, uint64_t blocks, const uint32_t* base, std::shared_ptr<const void> owner) {
   BlockPool p(wordsPerBlock);
   p.blocks_ = blocks;
+  p.fileBacked_ = true;
   const uint64_t segmentWords = uint64_t(wordsPerBlock) << kSegmentShift;
   for (uint64_t k = 0; (k << kSegmentShift) < blocks; ++k)
     p.segments_.emplace_back(owner, base + k * segmentWords);  // aliasing: shares the owner's lifetime

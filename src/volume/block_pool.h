@@ -37,6 +37,8 @@ class BlockPool {
   BlockPool(uint32_t wordsPerBlock, SegmentSink sink) : wordsPerBlock_(wordsPerBlock), sink_(std::move(sink)) {}
   void finish();
   bool spilled() const { return bool(sink_); }
+  // Whether the blocks lie in a mapped file (view), which the OS pages in and out.
+  bool fileBacked() const { return fileBacked_; }
 
   // `blocks` blocks in segments laid end to end from `base` (each full segment
   // fullSegmentBytes() long), in memory that `owner` keeps alive (a mapped file).
@@ -68,6 +70,7 @@ class BlockPool {
   std::vector<std::shared_ptr<const uint32_t>> segments_;  // shared: device pages may use them in place
   uint32_t* last_ = nullptr;                                 // the writable last segment
   SegmentSink sink_;
+  bool fileBacked_ = false;
   void spillLast();
 };
 

@@ -92,13 +92,15 @@ TEST(Faults, VolumePastOneStorageBufferRenders) {
   scene = std::regex_replace(scene, std::regex("\"file\": *\"[^\"]*\""), "\"file\": \"big.vdb\"");
   writeText(dir / "big.json", scene);
   const std::string args = " --width 8 --height 8 --spp 1 --no-preview";
-  CliResult one = runEmber("render big.json -o one.exr" + args, dir);
+  // One 2 GiB page the pool is copied into, against the pool's own 62.5 MiB segments used in place.
+  CliResult one = runEmber("render big.json -o one.exr" + args, dir, "EMBER_NO_HOST_IMPORT=1");
   ASSERT_EQ(one.exitCode, 0) << one.err;
   std::smatch m;
   ASSERT_TRUE(std::regex_search(one.err, m, std::regex("voxel pool: ([0-9.]+) MiB of float storage in ([0-9]+) device buffer")))
       << one.err;
   EXPECT_GT(std::stod(m[1].str()), 128.0) << "the test volume must exceed one 128 MiB binding";
-  CliResult many = runEmber("render big.json -o many.exr" + args, dir, "EMBER_TEST_VOXEL_PAGE_BLOCKS=4096");
+  EXPECT_EQ(m[2].str(), "1");
+  CliResult many = runEmber("render big.json -o many.exr" + args, dir);
   ASSERT_EQ(many.exitCode, 0) << many.err;
   ASSERT_TRUE(std::regex_search(many.err, m, std::regex("in ([0-9]+) device buffers"))) << many.err;
   EXPECT_GT(std::stoi(m[1].str()), 2);

@@ -1,0 +1,200 @@
+// The brick cache (volume/brick_cache.h): a second render maps the bricks the
+// first one wrote and makes the same image; a truncated, corrupt or stale cache
+// is said to be so and rebuilt; a full disk leaves no partial cache and the
+// render goes on; and a volume whose bricks are twice the memory a render may
+// use renders out of core from its cache (a cgroup v1 memory limit; skipped
+// where /sys/fs/cgroup/memory is not writable).
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include <filesystem>
+#include <fstream>
+#include <regex>
+
+#include "io/exr.h"
+#include "support/cli_runner.h"
+
+using namespace ember;
+using namespace ember::test;
+namespace fs = std::filesystem;
+
+namespace {
+
+const fs::path kScenes = EMBER_TEST_SCENES;
+
+std::string scene() { return fmt::format("'{}'", (kScenes / "explosion.json").string()); }
+
+// The one cache file in `dir` ("" if none or several), and how many files are there at all.
+fs::path onlyCache(const fs::path& dir, size_t* files = nullptr) {
+  fs::path found;
+  size_t n = 0, caches = 0;
+  if (fs::exists(dir))
+    for (auto& e : fs::directory_iterator(dir)) {
+      ++n;
+      if (e.path().extension() == ".bricks") found = e.path(), ++caches;
+    }
+  if (files) *files = n;
+  return caches == 1 ? found : fs::path();
+}
+
+struct Rendered {
+  CliResult r;
+  std::string cache;  // stats-json brick_cache
+  double loadSeconds = 0;
+};
+
+Rendered render(const fs::path& dir, const std::string& out, const std::string& extra = "", const std::string& env = "") {
+  Rendered x;
+  x.r = runEmber(fmt::format("render {} -o {} --width 24 --height 24 --spp 2 --no-preview --stats-json {}.json --cache-dir cache {}",
+                             scene(), out, out, extra),
+                 dir, env);
+  if (x.r.exitCode == 0) {
+    auto j = nlohmann::json::parse(slurp(dir / (out + ".json")));
+    x.cache = j.at("brick_cache").get<std::string>();
+    x.loadSeconds = j.at("load_seconds").get<double>();
+  }
+  return x;
+}
+
+void expectSameImage(const fs::path& a, const fs::path& b) {
+  Image x = readExr(a), y = readExr(b);
+  ASSERT_EQ(x.rgb.size(), y.rgb.size());
+  size_t differ = 0;
+  for (size_t i = 0; i < x.rgb.size(); ++i) differ += x.rgb[i] != y.rgb[i];
+  EXPECT_EQ(differ, 0u) << a << " and " << b;
+}
+
+void overwrite(const fs::path& file, uint64_t offset, char byte) {
+  std::fstream f(file, std::ios::in | std::ios::out | std::ios::binary);
+  f.seekg(std::streamoff(offset));
+  char c = 0;
+  f.read(&c, 1);
+  f.seekp(std::streamoff(offset));
+  c = char(c ^ byte);
+  f.write(&c, 1);
+}
+
+}  // namespace
+
+TEST(BrickCache, SecondRenderUsesItAndMatches) {
+  fs::path dir = freshWorkDir("ember_brick_cache", "reuse");
+  Rendered off = render(dir, "off.exr", "--cache off");
+  ASSERT_EQ(off.r.exitCode, 0) << off.r.err;
+  EXPECT_EQ(off.cache, "off");
+  EXPECT_FALSE(fs::exists(dir / "cache"));
+  Rendered first = render(dir, "first.exr", "--cache on");
+  ASSERT_EQ(first.r.exitCode, 0) << first.r.err;
+  EXPECT_EQ(first.cache, "written");
+  size_t files = 0;
+  const fs::path cache = onlyCache(dir / "cache", &files);
+  ASSERT_FALSE(cache.empty()) << "one cache file";
+  EXPECT_EQ(files, 1u) << "no temporary left";
+  Rendered second = render(dir, "second.exr", "--cache on");
+  ASSERT_EQ(second.r.exitCode, 0) << second.r.err;
+  EXPECT_EQ(second.cache, "used");
+  EXPECT_NE(second.r.err.find("mapped from the brick cache"), std::string::npos) << second.r.err;
+  expectSameImage(dir / "off.exr", dir / "first.exr");
+  expectSameImage(dir / "off.exr", dir / "second.exr");
+  // The cache keys the settings that shape bricks: another sigma_t_scale is another cache.
+  std::string text = slurp(kScenes / "explosion.json");
+  text = std::regex_replace(text, std::regex("\"sigma_t_scale\": *[0-9.]+"), "\"sigma_t_scale\": 0.5");
+  text = std::regex_replace(text, std::regex("\"file\": *\"([^\"]*)\""), "\"file\": \"" + (kScenes / "$1").string() + "\"");
+  writeText(dir / "other.json", text);
+  CliResult other = runEmber("render other.json -o other.exr --width 24 --height 24 --spp 2 --quiet --no-preview --cache on "
+                             "--cache-dir cache",
+                             dir);
+  ASSERT_EQ(other.exitCode, 0) << other.err;
+  size_t caches = 0;
+  for (auto& e : fs::directory_iterator(dir / "cache")) caches += e.path().extension() == ".bricks";
+  EXPECT_EQ(caches, 2u);
+}
+
+// Each damage is named, the cache rebuilt, and the image is the same.
+TEST(BrickCache, TruncatedCorruptOrStaleIsRebuilt) {
+  fs::path dir = freshWorkDir("ember_brick_cache", "damaged");
+  ASSERT_EQ(render(dir, "ref.exr", "--cache on").cache, "written");
+  const fs::path cache = onlyCache(dir / "cache");
+  ASSERT_FALSE(cache.empty());
+  const uint64_t size = fs::file_size(cache);
+  struct Damage {
+    std::string name, said;
+    std::function<void()> apply;
+  };
+  const std::vector<Damage> damages = {
+      {"truncated", "truncated or corrupt", [&] { fs::resize_file(cache, size / 2); }},
+      {"empty", "not a brick cache", [&] { fs::resize_file(cache, 0); }},
+      {"a voxel flipped", "content hash differs", [&] { overwrite(cache, 4096 + 12345, 0x10); }},
+      {"a byte of the facts flipped", "header checksum differs", [&] { overwrite(cache, size - 10, 0x01); }},
+      {"another key", "stale (another key)", [&] { overwrite(cache, 20, 0x01); }},
+      {"another format", "stale (format", [&] { overwrite(cache, 8, 0x02); }},
+  };
+  for (const Damage& d : damages) {
+    d.apply();
+    Rendered r = render(dir, "again.exr", "--cache on");
+    ASSERT_EQ(r.r.exitCode, 0) << d.name << ": " << r.r.err;
+    EXPECT_EQ(r.cache, "rebuilt") << d.name;
+    EXPECT_NE(r.r.err.find(d.said), std::string::npos) << d.name << ": " << r.r.err;
+    expectSameImage(dir / "ref.exr", dir / "again.exr");
+    EXPECT_EQ(fs::file_size(cache), size) << d.name << ": rebuilt whole";
+    EXPECT_EQ(render(dir, "used.exr", "--cache on").cache, "used") << d.name;
+  }
+}
+
+// No space for the cache: the render says so on one warning line, renders from
+// memory, and leaves neither a cache nor a temporary file. A real full disk: a
+// 1 MiB tmpfs (root with mount rights; skipped otherwise). A file-size limit
+// (ulimit -f) is no stand-in: lavapipe's memfd-backed allocations obey it too.
+TEST(BrickCache, FullDiskLeavesNoPartialCache) {
+  fs::path dir = freshWorkDir("ember_brick_cache", "full");
+  Rendered ref = render(dir, "ref.exr", "--cache off");
+  ASSERT_EQ(ref.r.exitCode, 0) << ref.r.err;
+  fs::create_directories(dir / "cache");
+  if (std::system(fmt::format("mount -t tmpfs -o size=1m tmpfs '{}' 2>/dev/null", (dir / "cache").string()).c_str()) != 0)
+    GTEST_SKIP() << "no rights to mount a tmpfs (needs root)";
+  Rendered r = render(dir, "full.exr", "--cache on");
+  size_t files = 0;
+  onlyCache(dir / "cache", &files);
+  (void)std::system(fmt::format("umount '{}'", (dir / "cache").string()).c_str());
+  ASSERT_EQ(r.r.exitCode, 0) << r.r.err;
+  EXPECT_EQ(r.cache, "not");
+  EXPECT_NE(r.r.err.find("warning: brick cache not written"), std::string::npos) << r.r.err;
+  EXPECT_NE(r.r.err.find("No space left on device"), std::string::npos) << r.r.err;
+  expectSameImage(dir / "ref.exr", dir / "full.exr");
+  EXPECT_EQ(files, 0u) << "no cache and no temporary";
+}
+
+// Out of core: bricks of at least twice the memory limit render, from the
+// cache file mapped in place, the same image as without the limit.
+TEST(OutOfCore, BricksTwiceTheMemoryLimitRender) {
+  const fs::path cgroups = "/sys/fs/cgroup/memory";
+  const fs::path group = cgroups / fmt::format("ember-out-of-core-{}", ::getpid());
+  std::error_code ec;
+  if (!fs::create_directory(group, ec) || !fs::exists(group / "memory.limit_in_bytes"))
+    GTEST_SKIP() << "cannot create a cgroup v1 memory group under " << cgroups << " (needs root and the memory controller)";
+  fs::path dir = freshWorkDir("ember_brick_cache", "out_of_core");
+  ASSERT_EQ(runEmber("mkvol explosion big.vdb --res 480", dir).exitCode, 0);
+  std::string text = slurp(kScenes / "explosion.json");
+  writeText(dir / "big.json", std::regex_replace(text, std::regex("\"file\": *\"[^\"]*\""), "\"file\": \"big.vdb\""));
+  const std::string args = "render big.json --width 32 --height 32 --spp 1 --no-preview --cache on --cache-dir cache";
+  CliResult free = runEmber(args + " -o free.exr", dir);  // builds the cache (building holds the VDB's grids)
+  ASSERT_EQ(free.exitCode, 0) << free.err;
+  const fs::path cache = onlyCache(dir / "cache");
+  ASSERT_FALSE(cache.empty());
+  const uint64_t limit = uint64_t(320) << 20;
+  ASSERT_GE(fs::file_size(cache), 2 * limit) << "the bricks must be at least twice the limit";
+  writeText(group / "memory.limit_in_bytes", std::to_string(limit));
+  writeText(group / "memory.memsw.limit_in_bytes", std::to_string(limit));  // no swapping around it, where swap accounting is on
+  CliResult limited = runEmber(args + " -o limited.exr", dir, fmt::format("echo $$ > '{}/cgroup.procs' &&", group.string()));
+  const std::string failcnt = slurp(group / "memory.failcnt");
+  const std::string maxUsage = slurp(group / "memory.max_usage_in_bytes");
+  fs::remove(group, ec);
+  ASSERT_EQ(limited.exitCode, 0) << limited.err;
+  EXPECT_NE(limited.err.find("brick cache: used"), std::string::npos) << limited.err;
+  EXPECT_LE(std::stoull(maxUsage), limit);
+  std::cerr << "cgroup limit " << (limit >> 20) << " MiB, bricks " << (fs::file_size(cache) >> 20) << " MiB, limit hit "
+            << failcnt.substr(0, failcnt.find('\n')) << " times\n";
+  expectSameImage(dir / "free.exr", dir / "limited.exr");
+}
