@@ -31,10 +31,18 @@ VoxelPages uploadVoxelPages(const vkx::Context& ctx, const BrickGrid& grid, uint
   VoxelPages v;
   v.shift = shift;
   const uint64_t blockWords = gpu::brick_block_words(grid.storage);
-  const uint64_t blocks = grid.voxels.blocks();  // the pool always holds block 0
-  if (grid.voxels.wordsPerBlock() != blockWords) throw std::logic_error("uploadVoxelPages: pool blocks of another storage");
+  const uint64_t blocks = grid.voxels.blocks();  // a built pool always holds block 0
+  if (blocks > 0 && grid.voxels.wordsPerBlock() != blockWords)
+    throw std::logic_error("uploadVoxelPages: pool blocks of another storage");
   const uint64_t perPage = uint64_t(1) << shift;
   std::vector<uint64_t> addresses;
+  if (blocks == 0) {
+    // A grid assembled without a pool (tests of the headers alone): one zero
+    // block, as shaders read block 0 for constant bricks.
+    vkx::Buffer page = ctx.createAddressedBuffer(blockWords * 4, "brickVoxels");
+    addresses.push_back(page.address);
+    v.pages.push_back(std::move(page));
+  }
   v.inPlace = shift == BlockPool::kSegmentShift && ctx.canImportHostMemory() &&
               BlockPool::kSegmentAlignment % ctx.hostImportAlignment() == 0;
   for (uint64_t k = 0; v.inPlace && k < grid.voxels.segmentCount(); ++k) {

@@ -2,6 +2,11 @@
 
 #include <openvdb/openvdb.h>
 #include <openvdb/tools/Prune.h>
+#include <tbb/blocked_range.h>
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for.h>
+
+#include <glm/glm.hpp>
 
 #include <cmath>
 #include <unistd.h>
@@ -80,30 +85,56 @@ void writeExplosionVdb(const std::filesystem::path& out, const ExplosionParams& 
   density->setName("density");
   temperature->setName("temperature");
   density->setGridClass(openvdb::GRID_FOG_VOLUME);
-  auto da = density->getAccessor();
-  auto ta = temperature->getAccessor();
+  // Finer turbulence for big volumes, so that at 1024^3 and up the smoke has
+  // detail at the scale of a few voxels (at most 3 extra octaves, each half the size).
+  const int fineOctaves = n >= 512 ? std::min(3, int(std::log2(float(n) / 256.0f))) : 0;
   const int h = n / 2;
-  for (int k = -h; k < n - h; ++k)
-    for (int j = -h; j < n - h; ++j)
-      for (int i = -h; i < n - h; ++i) {
-        float x = float(i) * voxel, y = float(j) * voxel, z = float(k) * voxel;
-        float r = std::sqrt(x * x + y * y + z * z);
-        if (r > 1.2f) continue;
-        // Billowing surface: large-scale displacement plus finer detail.
-        float disp = 0.22f * fbm(2.2f * x, 2.2f * y, 2.2f * z, p.seed, 4);
-        float radius = 0.78f + disp;
-        float inside = smoothstep(radius + 0.06f, radius - 0.04f, r);
-        if (inside <= 0.0f) continue;
-        float detail = 0.5f + 0.5f * fbm(6.0f * x, 6.0f * y, 6.0f * z, p.seed + 17u, 3);
-        // Thin hot core, denser smoky rim.
-        float rim = smoothstep(0.25f * radius, 0.9f * radius, r);
-        float d = inside * (0.15f + 0.85f * rim) * (0.4f + 0.9f * detail);
-        float heat = std::sqrt(std::clamp(1.0f - r / (0.95f * radius), 0.0f, 1.0f));
-        float t = 3000.0f * heat * (0.7f + 0.4f * detail);
-        openvdb::Coord c(i, j, k);
-        if (d > 1e-4f) da.setValue(c, d);
-        if (t > 1.0f) ta.setValue(c, t);
-      }
+  auto floor8 = [](int v) { return v >= 0 ? v / 8 : -((-v + 7) / 8); };
+  // Leaf-aligned slabs of 8 voxels in z, in parallel: each thread fills its own
+  // trees (disjoint leaves), merged at the end. 8^3 blocks that lie wholly
+  // beyond the largest radius the displacement reaches (0.78 + 0.22 * 0.9375
+  // + 0.06 < 1.05) are skipped: their voxels would write nothing.
+  using Trees = std::pair<openvdb::FloatTree::Ptr, openvdb::FloatTree::Ptr>;
+  tbb::enumerable_thread_specific<Trees> local(
+      [] { return Trees(std::make_shared<openvdb::FloatTree>(0.0f), std::make_shared<openvdb::FloatTree>(0.0f)); });
+  const float halfDiagonal = std::sqrt(3.0f) * 4.0f * voxel;
+  tbb::parallel_for(tbb::blocked_range<int>(floor8(-h), floor8(n - h - 1) + 1), [&](const tbb::blocked_range<int>& r) {
+    Trees& t = local.local();
+    openvdb::tree::ValueAccessor<openvdb::FloatTree> da(*t.first), ta(*t.second);
+    for (int bz = r.begin(); bz != r.end(); ++bz)
+      for (int by = floor8(-h); by <= floor8(n - h - 1); ++by)
+        for (int bx = floor8(-h); bx <= floor8(n - h - 1); ++bx) {
+          const glm::vec3 centre = (glm::vec3(bx, by, bz) * 8.0f + 3.5f) * voxel;
+          if (glm::length(centre) - halfDiagonal >= 1.05f) continue;
+          for (int k = std::max(-h, bz * 8); k < std::min(n - h, bz * 8 + 8); ++k)
+            for (int j = std::max(-h, by * 8); j < std::min(n - h, by * 8 + 8); ++j)
+              for (int i = std::max(-h, bx * 8); i < std::min(n - h, bx * 8 + 8); ++i) {
+                float x = float(i) * voxel, y = float(j) * voxel, z = float(k) * voxel;
+                float r = std::sqrt(x * x + y * y + z * z);
+                if (r > 1.2f) continue;
+                // Billowing surface: large-scale displacement plus finer detail.
+                float disp = 0.22f * fbm(2.2f * x, 2.2f * y, 2.2f * z, p.seed, 4);
+                float radius = 0.78f + disp;
+                float inside = smoothstep(radius + 0.06f, radius - 0.04f, r);
+                if (inside <= 0.0f) continue;
+                float detail = 0.5f + 0.5f * fbm(6.0f * x, 6.0f * y, 6.0f * z, p.seed + 17u, 3);
+                if (fineOctaves > 0)
+                  detail = std::clamp(detail + 0.3f * fbm(48.0f * x, 48.0f * y, 48.0f * z, p.seed + 29u, fineOctaves), 0.0f, 1.0f);
+                // Thin hot core, denser smoky rim.
+                float rim = smoothstep(0.25f * radius, 0.9f * radius, r);
+                float d = inside * (0.15f + 0.85f * rim) * (0.4f + 0.9f * detail);
+                float heat = std::sqrt(std::clamp(1.0f - r / (0.95f * radius), 0.0f, 1.0f));
+                float temp = 3000.0f * heat * (0.7f + 0.4f * detail);
+                openvdb::Coord c(i, j, k);
+                if (d > 1e-4f) da.setValue(c, d);
+                if (temp > 1.0f) ta.setValue(c, temp);
+              }
+        }
+  });
+  for (Trees& t : local) {
+    density->tree().merge(*t.first);
+    temperature->tree().merge(*t.second);
+  }
   openvdb::tools::prune(density->tree());
   openvdb::tools::prune(temperature->tree());
   writeGrids(out, {density, temperature});

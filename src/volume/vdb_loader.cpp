@@ -6,6 +6,7 @@
 #include <openvdb/tools/GridTransformer.h>
 #include <openvdb/tools/Interpolation.h>
 #include <openvdb/tools/LevelSetUtil.h>
+#include <openvdb/tools/Morphology.h>
 #include <openvdb/tree/LeafManager.h>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -452,6 +453,23 @@ static VolumeField loadVolumeFieldOf(const VolumeSpec& spec, const std::function
                      emission.name));
 
   auto floor8 = [](int v) { return v >= 0 ? v / 8 : -((-v + 7) / 8); };
+  {
+    // Bricks that can store a block: one mask voxel per brick with a leaf or an
+    // active tile, dilated by one brick.
+    openvdb::MaskTree bricks;
+    for (const Channel* c : {&density, &emission}) {
+      if (!c->grid) continue;
+      for (auto leaf = c->grid->tree().cbeginLeaf(); leaf; ++leaf) bricks.setValueOn(leaf->origin() >> 3);
+      openvdb::FloatTree::ValueOnCIter tiles = c->grid->tree().cbeginValueOn();
+      tiles.setMaxDepth(openvdb::FloatTree::ValueOnCIter::LEAF_DEPTH - 1);
+      for (; tiles; ++tiles) {
+        openvdb::CoordBBox b = tiles.getBoundingBox();
+        bricks.fill(openvdb::CoordBBox(b.min() >> 3, b.max() >> 3), true, true);
+      }
+    }
+    openvdb::tools::dilateActiveValues(bricks, 1, openvdb::tools::NN_FACE_EDGE_VERTEX, openvdb::tools::EXPAND_TILES);
+    field.storedBrickBound = bricks.activeVoxelCount();
+  }
   field.brickMin = glm::ivec3(floor8(bbox.min().x()), floor8(bbox.min().y()), floor8(bbox.min().z()));
   field.brickMax = glm::ivec3(floor8(bbox.max().x()), floor8(bbox.max().y()), floor8(bbox.max().z()));
 

@@ -52,6 +52,10 @@ struct VolumeField {
   std::string densityGrid, emissionGrid;  // the grids used, as the file names them ("" : none)
   float temperatureMax = 0.0f;           // blackbody emission: the temperature grid's largest value (before mapping)
   uint64_t fileBytes = 0;
+  // At most this many bricks store a block (the grids' leaves and tiles, dilated
+  // by one brick: a block reads its neighbours); 0: unknown. Lets a build be
+  // refused before it starts when its pool cannot fit memory or disk.
+  uint64_t storedBrickBound = 0;
 
   bool empty() const { return brickMax.x < brickMin.x; }
   // Slab z's non-zero bricks, from whichever form the field has.

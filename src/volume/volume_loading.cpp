@@ -2,9 +2,15 @@
 
 #include <fmt/format.h>
 
+#include <sys/statvfs.h>
+#include <unistd.h>
+
 #include <chrono>
+#include <cstdio>
 
 #include "io/atomic_file.h"
+#include "shared/brick_layout.h"
+#include "vk/host_memory.h"
 #include "volume/brick_cache.h"
 #include "volume/vdb_loader.h"
 
@@ -13,6 +19,33 @@ namespace {
 
 double since(std::chrono::steady_clock::time_point t) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+}
+
+std::string formatGiB(double bytes) { return fmt::format("{:.2f} GiB", bytes / double(1ull << 30)); }
+
+// What this process may still hold: its cgroup limit (or the machine's RAM)
+// less what it holds now (the VDB's grids among it).
+uint64_t memoryLeftBytes() {
+  uint64_t limit = vkx::processMemoryLimitBytes();
+  const long pages = ::sysconf(_SC_PHYS_PAGES), pageSize = ::sysconf(_SC_PAGESIZE);
+  const uint64_t ram = pages > 0 && pageSize > 0 ? uint64_t(pages) * uint64_t(pageSize) : 0;
+  if (limit == 0 || (ram > 0 && ram < limit)) limit = ram;
+  uint64_t resident = 0;
+  if (FILE* f = std::fopen("/proc/self/statm", "r")) {
+    unsigned long size = 0, rss = 0;
+    if (std::fscanf(f, "%lu %lu", &size, &rss) == 2) resident = uint64_t(rss) * uint64_t(pageSize);
+    std::fclose(f);
+  }
+  return limit > resident ? limit - resident : 0;
+}
+
+uint64_t diskFreeBytes(const std::filesystem::path& dir) {
+  std::error_code ec;
+  std::filesystem::path p = dir;
+  while (!p.empty() && !std::filesystem::exists(p, ec)) p = p.parent_path();  // the folder may not exist yet
+  struct statvfs s {};
+  if (p.empty() || ::statvfs(p.c_str(), &s) != 0) return UINT64_MAX;
+  return uint64_t(s.f_bavail) * uint64_t(s.f_frsize);
 }
 
 // The field's facts without its bricks (or the grids they stream from).
@@ -38,10 +71,32 @@ LoadedVolume loadVolume(const VolumeSpec& volume, const VolumeLoadOptions& optio
   const uint64_t vdbBytes = std::filesystem::file_size(volume.file, ec);
   const bool useCache = options.cache == BrickCacheMode::On ||
                         (options.cache == BrickCacheMode::Auto && !ec && vdbBytes >= kAutoCacheVdbBytes);
+  const std::filesystem::path dir = options.cacheDir.empty() ? defaultBrickCacheDir() : options.cacheDir;
+  // Before any brick is built: a pool that fits neither memory nor (cached)
+  // the cache's disk is refused on one line, never left to an out-of-memory kill.
+  auto checkFits = [&](const VolumeField& field, bool toDisk) {
+    const uint64_t need = field.storedBrickBound * uint64_t(gpu::brick_block_words(volume.storage)) * 4ull;
+    const uint64_t memory = memoryLeftBytes();
+    if (need <= memory) return;
+    const std::string what = fmt::format("{}{}: its bricks need up to {} ({} bricks of {} storage)",
+                                         volume.sceneFile.empty() ? "" : volume.sceneFile.string() + ": volume.file ",
+                                         volume.file.string(),
+                                         formatGiB(double(need)), field.storedBrickBound, storageName(volume.storage));
+    if (!toDisk)
+      throw InputError(fmt::format("{}, more than the {} of memory this process has left; --cache on renders it out of core "
+                                   "from a brick cache on disk, or a smaller volume.storage (u16, u8) shrinks it",
+                                   what, formatGiB(double(memory))));
+    const uint64_t disk = diskFreeBytes(dir);
+    if (need > disk)
+      throw InputError(fmt::format("{}, more than the {} of memory this process has left and the {} free in the brick cache "
+                                   "folder {} (--cache-dir); a smaller volume.storage (u16, u8) shrinks it",
+                                   what, formatGiB(double(memory)), formatGiB(double(disk)), dir.string()));
+  };
   auto build = [&](const std::function<void(const std::string&)>& w, BlockPool::SegmentSink sink) {
     auto t = std::chrono::steady_clock::now();
     VolumeField field = loadVolumeField(volume, w);
     out.readSeconds = since(t);
+    checkFits(field, bool(sink));
     t = std::chrono::steady_clock::now();
     BrickGrid grid = buildBrickGrid(field, volume.storage, 1.0f, std::move(sink));
     out.buildSeconds = since(t);
@@ -60,7 +115,6 @@ LoadedVolume loadVolume(const VolumeSpec& volume, const VolumeLoadOptions& optio
   auto t = std::chrono::steady_clock::now();
   const std::string key = brickCacheKey(volume, fileContentHash(volume.file));
   out.hashSeconds = since(t);
-  const std::filesystem::path dir = options.cacheDir.empty() ? defaultBrickCacheDir() : options.cacheDir;
   const std::filesystem::path path = brickCachePath(dir, volume, key);
   std::string whyNot;
   t = std::chrono::steady_clock::now();

@@ -5,6 +5,7 @@
 // use renders out of core from its cache (a cgroup v1 memory limit; skipped
 // where /sys/fs/cgroup/memory is not writable).
 #include <gtest/gtest.h>
+#include <fcntl.h>
 #include <unistd.h>
 
 #include <fmt/format.h>
@@ -185,6 +186,14 @@ TEST(OutOfCore, BricksTwiceTheMemoryLimitRender) {
   ASSERT_FALSE(cache.empty());
   const uint64_t limit = uint64_t(320) << 20;
   ASSERT_GE(fs::file_size(cache), 2 * limit) << "the bricks must be at least twice the limit";
+  // Page cache is charged to the cgroup that reads it first: drop the file's
+  // pages (the build outside the limit read them), so the limited render pays for its own.
+  {
+    const int fd = ::open(cache.c_str(), O_RDONLY);
+    ASSERT_GE(fd, 0);
+    EXPECT_EQ(::posix_fadvise(fd, 0, 0, POSIX_FADV_DONTNEED), 0);
+    ::close(fd);
+  }
   writeText(group / "memory.limit_in_bytes", std::to_string(limit));
   writeText(group / "memory.memsw.limit_in_bytes", std::to_string(limit));  // no swapping around it, where swap accounting is on
   CliResult limited = runEmber(args + " -o limited.exr", dir, fmt::format("echo $$ > '{}/cgroup.procs' &&", group.string()));
@@ -194,7 +203,44 @@ TEST(OutOfCore, BricksTwiceTheMemoryLimitRender) {
   ASSERT_EQ(limited.exitCode, 0) << limited.err;
   EXPECT_NE(limited.err.find("brick cache: used"), std::string::npos) << limited.err;
   EXPECT_LE(std::stoull(maxUsage), limit);
+  // It reached the limit with bricks twice its size: pages were evicted and read again.
+  EXPECT_GE(std::stoull(maxUsage), limit / 10 * 9) << "the render never came near the limit: it did not run out of core";
   std::cerr << "cgroup limit " << (limit >> 20) << " MiB, bricks " << (fs::file_size(cache) >> 20) << " MiB, limit hit "
-            << failcnt.substr(0, failcnt.find('\n')) << " times\n";
+            << failcnt.substr(0, failcnt.find('\n')) << " times (memory.failcnt), peak usage "
+            << (std::stoull(maxUsage) >> 20) << " MiB\n";
   expectSameImage(dir / "free.exr", dir / "limited.exr");
+}
+
+// A pool that fits neither the memory the process may use nor the cache's disk
+// is refused on one line after the VDB is read and before any brick is built,
+// never killed for memory; without the cache, the message offers it.
+TEST(OutOfCore, TooLargeForMemoryAndDiskIsRefusedFirst) {
+  const fs::path group = fs::path("/sys/fs/cgroup/memory") / fmt::format("ember-too-large-{}", ::getpid());
+  std::error_code ec;
+  if (!fs::create_directory(group, ec) || !fs::exists(group / "memory.limit_in_bytes"))
+    GTEST_SKIP() << "cannot create a cgroup v1 memory group (needs root and the memory controller)";
+  fs::path dir = freshWorkDir("ember_brick_cache", "too_large");
+  ASSERT_EQ(runEmber("mkvol explosion big.vdb --res 360", dir).exitCode, 0);
+  std::string text = slurp(kScenes / "explosion.json");
+  writeText(dir / "big.json", std::regex_replace(text, std::regex("\"file\": *\"[^\"]*\""), "\"file\": \"big.vdb\""));
+  writeText(group / "memory.limit_in_bytes", std::to_string(uint64_t(200) << 20));  // the bricks need about 290 MiB
+  const std::string enter = fmt::format("echo $$ > '{}/cgroup.procs' &&", group.string());
+  const std::string args = "render big.json --width 16 --height 16 --spp 1 --quiet --no-preview ";
+  CliResult memory = runEmber(args + "--cache off -o a.exr", dir, enter);
+  fs::create_directories(dir / "tiny");
+  const bool tmpfs = std::system(fmt::format("mount -t tmpfs -o size=1m tmpfs '{}' 2>/dev/null", (dir / "tiny").string()).c_str()) == 0;
+  CliResult disk = tmpfs ? runEmber(args + "--cache on --cache-dir tiny -o b.exr", dir, enter) : CliResult{};
+  if (tmpfs) (void)std::system(fmt::format("umount '{}'", (dir / "tiny").string()).c_str());
+  fs::remove(group, ec);
+  EXPECT_EQ(memory.exitCode, 1) << memory.err;
+  ASSERT_EQ(memory.errLines().size(), 1u) << memory.err;
+  EXPECT_TRUE(std::regex_search(memory.errLines()[0], std::regex("big\\.json: volume\\.file .*big\\.vdb: its bricks need up to [0-9.]+ GiB "
+                                                                 ".*more than the [0-9.]+ GiB of memory .*--cache on")))
+      << memory.err;
+  EXPECT_FALSE(fs::exists(dir / "a.exr"));
+  if (!tmpfs) GTEST_SKIP() << "no rights to mount a tmpfs: the full-disk half is skipped";
+  EXPECT_EQ(disk.exitCode, 1) << disk.err;
+  ASSERT_EQ(disk.errLines().size(), 1u) << disk.err;
+  EXPECT_NE(disk.errLines()[0].find("free in the brick cache folder"), std::string::npos) << disk.err;
+  EXPECT_FALSE(fs::exists(dir / "b.exr"));
 }
