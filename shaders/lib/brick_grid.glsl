@@ -71,14 +71,14 @@ ivec3 apron_position(ivec3 b, ivec3 v) { return v - EMBER_BRICK_SIZE * b + 1; }
 float voxel_sigma_t(ivec3 v) {
   ivec3 b = v >> 3;
   if (!brick_inside(b)) return 0.0;
-  return brick_sigma_t(brick_headers[brick_index(b)], brick_apron_index(apron_position(b, v)));
+  return brick_sigma_t(brick_header(brick_index(b)), brick_apron_index(apron_position(b, v)));
 }
 
 // All channels of one voxel: (sigma_t, k_e.rgb), through the brick that owns it.
 vec4 voxel_all(ivec3 v) {
   ivec3 b = v >> 3;
   if (!brick_inside(b)) return vec4(0.0);
-  return brick_voxel_all(brick_headers[brick_index(b)], brick_apron_index(apron_position(b, v)));
+  return brick_voxel_all(brick_header(brick_index(b)), brick_apron_index(apron_position(b, v)));
 }
 
 // Block index of the low corner of the trilinear cell at p in its region's brick b,
@@ -90,7 +90,7 @@ float grid_sigma_t(vec3 p) {
   if (SPEC_FILTER == EMBER_FILTER_NEAREST) return voxel_sigma_t(ivec3(floor(p + 0.5)));
   ivec3 b = region_brick(p);
   if (!brick_inside(b)) return 0.0;
-  BrickHeader h = brick_headers[brick_index(b)];
+  BrickHeader h = brick_header(brick_index(b));
   vec3 c = floor(p);
   vec3 f = p - c;
   uint base = brick_apron_index(apron_position(b, ivec3(c)));
@@ -104,7 +104,7 @@ vec4 grid_all(vec3 p) {
   if (SPEC_FILTER == EMBER_FILTER_NEAREST) return voxel_all(ivec3(floor(p + 0.5)));
   ivec3 b = region_brick(p);
   if (!brick_inside(b)) return vec4(0.0);
-  BrickHeader h = brick_headers[brick_index(b)];
+  BrickHeader h = brick_header(brick_index(b));
   vec3 c = floor(p);
   vec3 f = p - c;
   uint base = brick_apron_index(apron_position(b, ivec3(c)));

@@ -38,7 +38,7 @@ float emission_pdf_solid_angle(vec3 o, vec3 d) {
   float t_end = span.y - span.x;
   while (brick_inside(b.cell) && b.t < t_end) {
     float tb = min(dda_piece_end(b), t_end);
-    float p_b = brick_headers[brick_index(b.cell)].emission_pdf;
+    float p_b = brick_header(brick_index(b.cell)).emission_pdf;
     if (p_b > 0.0) {
       float r0 = span.x + b.t, r1 = span.x + tb;
       pdf += p_b * (r1 * r1 * r1 - r0 * r0 * r0) * (1.0 / 3.0);
@@ -68,7 +68,7 @@ float shadow_transmittance(vec3 o, vec3 d, float r, inout Rng rng, inout uint st
   Dda s = brick_dda_begin(entry, d, 0.0);
   uint budget = frame.max_steps;
   while (brick_inside(s.cell) && s.t < t_end && T > 0.0) {
-    BrickHeader h = brick_headers[brick_index(s.cell)];
+    BrickHeader h = brick_header(brick_index(s.cell));
     float m = h.sigma_t_majorant;
     vec2 piece = m > 0.0 ? brick_active_span(h, s.cell, entry, d, s.t, min(dda_piece_end(s), t_end)) : vec2(0.0);
     float ta = piece.x, tb = piece.y;

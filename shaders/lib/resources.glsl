@@ -24,7 +24,11 @@ EMBER_SPEC_CONSTANTS(EMBER_DECLARE_SPEC_CONSTANT)
 #undef EMBER_DECLARE_SPEC_CONSTANT
 
 layout(set = 0, binding = EMBER_BINDING_FRAME, scalar) readonly buffer FrameBuffer { FrameConstants frame; };
-layout(set = 0, binding = EMBER_BINDING_BRICK_HEADERS, scalar) readonly buffer BrickHeaders { BrickHeader brick_headers[]; };
+// The brick table, read through its device address (render/voxel_pages.h): a
+// 2048^3 box's 17 M headers (0.9 GiB) exceed one binding's 128 MiB on lavapipe.
+layout(set = 0, binding = EMBER_BINDING_BRICK_HEADERS, scalar) readonly buffer BrickHeaderTable { uint64_t brick_headers_address; };
+layout(buffer_reference, scalar, buffer_reference_align = 4) readonly buffer BrickHeaderArray { BrickHeader h[]; };
+BrickHeader brick_header(uint i) { return BrickHeaderArray(brick_headers_address).h[i]; }
 // The voxel pool in pages (render/voxel_pages.h), each read through its device
 // address, so the pool is not bound by one binding's range (lavapipe: 128 MiB).
 layout(set = 0, binding = EMBER_BINDING_BRICK_VOXELS, scalar) readonly buffer VoxelPages { uint64_t voxel_pages[]; };

@@ -7,7 +7,7 @@
 
 // One descriptor set (set 0) shared by every pass.
 #define EMBER_BINDING_FRAME 0         // FrameConstants (storage, read-only)
-#define EMBER_BINDING_BRICK_HEADERS 1 // BrickHeader[brick_count]
+#define EMBER_BINDING_BRICK_HEADERS 1 // uint64 device address of BrickHeader[brick_count]
 #define EMBER_BINDING_BRICK_VOXELS 2  // uint64[]: device address of each voxel page (blocks of quantised voxel channels)
 #define EMBER_BINDING_RAYS 3          // PathState[path slots of a wave]
 #define EMBER_BINDING_FILM 4          // FilmPixel[]: one chunk of the film (pixels film_base.. of the wave's push constants)

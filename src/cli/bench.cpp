@@ -82,7 +82,8 @@ void run(const BenchArgs& a) {
   const std::vector<glm::vec4> dense = denseField(grid, ctx.maxStorageBufferBytes());
   std::array<vkx::Buffer, EMBER_BINDING_COUNT> b;
   b[EMBER_BINDING_FRAME] = upload(ctx, &fc, sizeof(fc), "frame");
-  b[EMBER_BINDING_BRICK_HEADERS] = upload(ctx, grid.headers.data(), grid.headers.size() * sizeof(gpu::BrickHeader), "headers");
+  DeviceBrickTable table = uploadBrickTable(ctx, grid.headers);
+  b[EMBER_BINDING_BRICK_HEADERS] = std::move(table.address);
   b[EMBER_BINDING_BRICK_VOXELS] = std::move(pages.table);
   b[EMBER_BINDING_RAYS] = ctx.createStorageBuffer(uint64_t(a.lanes) * sizeof(gpu::PathState), "paths");
   b[EMBER_BINDING_FILM] = ctx.createStorageBuffer(64, "film");

@@ -110,8 +110,7 @@ Renderer::Renderer(const vkx::Context& ctx, const BrickGrid& grid, const RenderS
 
   frame_ = ctx.createStorageBuffer(sizeof(fc), "frameConstants");
   std::memcpy(frame_.mapped, &fc, sizeof(fc));
-  headers_ = ctx.createStorageBuffer(grid.headers.size() * sizeof(gpu::BrickHeader), "brickHeaders");
-  std::memcpy(headers_.mapped, grid.headers.data(), grid.headers.size() * sizeof(gpu::BrickHeader));
+  headers_ = uploadBrickTable(ctx, grid.headers);
   voxelPages_ = uploadVoxelPages(ctx, grid, fc.voxel_page_shift);
   // The megakernel keeps paths in registers: one-slot placeholders.
   paths_ = ctx.createStorageBuffer(std::max<uint64_t>(plan_.pathBytes, sizeof(gpu::PathState)), "paths");
@@ -137,7 +136,7 @@ Renderer::Renderer(const vkx::Context& ctx, const BrickGrid& grid, const RenderS
 
   std::array<const vkx::Buffer*, EMBER_BINDING_COUNT> b{};
   b[EMBER_BINDING_FRAME] = &frame_;
-  b[EMBER_BINDING_BRICK_HEADERS] = &headers_;
+  b[EMBER_BINDING_BRICK_HEADERS] = &headers_.address;
   b[EMBER_BINDING_BRICK_VOXELS] = &voxelPages_.table;
   b[EMBER_BINDING_RAYS] = &paths_;
   b[EMBER_BINDING_FILM] = &filmChunks_[0];

@@ -146,7 +146,8 @@ class Renderer {
   RenderSettings settings_;
   vkx::SpecConstants spec_;
   WavePlan plan_;
-  vkx::Buffer frame_, headers_, paths_, counters_, emission_, environmentTexels_, environmentAlias_, pathList_;
+  DeviceBrickTable headers_;
+  vkx::Buffer frame_, paths_, counters_, emission_, environmentTexels_, environmentAlias_, pathList_;
   VoxelPages voxelPages_;
   std::vector<vkx::Buffer> filmChunks_;  // film pixels [k * plan_.chunkPixels, ...) in chunk k
   std::unique_ptr<vkx::ComputePasses> passes_;

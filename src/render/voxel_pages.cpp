@@ -27,6 +27,15 @@ uint64_t voxelPageCount(const BrickGrid& grid, uint32_t shift) {
   return (blocks + (uint64_t(1) << shift) - 1) >> shift;
 }
 
+DeviceBrickTable uploadBrickTable(const vkx::Context& ctx, const std::vector<gpu::BrickHeader>& headers) {
+  DeviceBrickTable t;
+  t.headers = ctx.createAddressedBuffer(headers.size() * sizeof(gpu::BrickHeader), "brickHeaders");
+  if (!headers.empty()) std::memcpy(t.headers.mapped, headers.data(), headers.size() * sizeof(gpu::BrickHeader));
+  t.address = ctx.createStorageBuffer(sizeof(uint64_t), "brickHeaderAddress");
+  std::memcpy(t.address.mapped, &t.headers.address, sizeof(uint64_t));
+  return t;
+}
+
 VoxelPages uploadVoxelPages(const vkx::Context& ctx, const BrickGrid& grid, uint32_t shift) {
   VoxelPages v;
   v.shift = shift;

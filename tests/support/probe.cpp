@@ -44,7 +44,8 @@ void runProbe(const char* shader, gpu::FrameConstants fc, const BrickGrid* grid,
   VoxelPages pages = uploadVoxelPages(ctx, grid ? *grid : none, fc.voxel_page_shift);
   std::array<vkx::Buffer, EMBER_BINDING_COUNT> b;
   b[EMBER_BINDING_FRAME] = upload(ctx, std::vector<gpu::FrameConstants>{fc}, "frame");
-  b[EMBER_BINDING_BRICK_HEADERS] = upload(ctx, grid ? grid->headers : std::vector<gpu::BrickHeader>{}, "headers");
+  DeviceBrickTable table = uploadBrickTable(ctx, grid ? grid->headers : std::vector<gpu::BrickHeader>{});
+  b[EMBER_BINDING_BRICK_HEADERS] = std::move(table.address);
   b[EMBER_BINDING_BRICK_VOXELS] = std::move(pages.table);
   b[EMBER_BINDING_RAYS] = upload(ctx, paths, "paths");
   b[EMBER_BINDING_FILM] = ctx.createStorageBuffer(64, "film");
