@@ -4,9 +4,11 @@
 #include <fmt/format.h>
 #include <sys/mman.h>
 #include <sys/stat.h>
+#include <sys/statvfs.h>
 #include <unistd.h>
 #include <xxhash.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdlib>
 #include <cstring>
@@ -212,6 +214,50 @@ std::optional<CachedBricks> readBrickCache(const std::filesystem::path& path, co
   g.knownContentHash = content;
   return c;
 }
+
+namespace {
+std::vector<std::pair<std::filesystem::file_time_type, std::filesystem::path>> cachesIn(const std::filesystem::path& dir,
+                                                                                         uint64_t& total) {
+  std::vector<std::pair<std::filesystem::file_time_type, std::filesystem::path>> out;
+  total = 0;
+  std::error_code ec;
+  for (auto it = std::filesystem::directory_iterator(dir, ec); !ec && it != std::filesystem::directory_iterator(); it.increment(ec)) {
+    const auto& p = it->path();
+    if (p.extension() != ".bricks" || p.filename().string().front() == '.') continue;  // not temporaries being written
+    std::error_code e2;
+    const uint64_t size = std::filesystem::file_size(p, e2);
+    if (e2) continue;
+    total += size;
+    out.emplace_back(std::filesystem::last_write_time(p, e2), p);
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+}  // namespace
+
+uint64_t brickCacheCapBytes(const std::filesystem::path& dir) {
+  if (const char* g = std::getenv("EMBER_CACHE_MAX_GIB"); g && *g) return uint64_t(std::max(0.0, std::atof(g)) * double(1ull << 30));
+  uint64_t total = 0;
+  cachesIn(dir, total);
+  struct statvfs s {};
+  if (::statvfs(dir.c_str(), &s) != 0) return UINT64_MAX;
+  return (uint64_t(s.f_bavail) * uint64_t(s.f_frsize) + total) / 2;
+}
+
+std::pair<uint64_t, uint64_t> evictBrickCaches(const std::filesystem::path& dir, const std::filesystem::path& keep,
+                                               uint64_t capBytes) {
+  uint64_t total = 0, count = 0, freed = 0;
+  for (auto& [time, p] : cachesIn(dir, total)) {
+    if (total <= capBytes) break;
+    std::error_code ec;
+    if (std::filesystem::equivalent(p, keep, ec)) continue;
+    const uint64_t size = std::filesystem::file_size(p, ec);
+    if (!ec && std::filesystem::remove(p, ec)) total -= size, freed += size, ++count;
+  }
+  return {count, freed};
+}
+
+void touchBrickCache(const std::filesystem::path& path) { ::utimensat(AT_FDCWD, path.c_str(), nullptr, 0); }
 
 BrickCacheWriter::BrickCacheWriter(const std::filesystem::path& path, std::string key) : path_(path), key_(std::move(key)) {
   std::error_code ec;

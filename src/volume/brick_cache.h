@@ -53,6 +53,20 @@ struct CachedBricks {
 std::optional<CachedBricks> readBrickCache(const std::filesystem::path& path, const std::string& key, std::string& whyNot,
                                            bool verifyContent = true);
 
+// How much the cache folder may hold: EMBER_CACHE_MAX_GIB, else half of its
+// disk's free space plus what its caches hold now (a sequence of frames must
+// not fill the disk).
+uint64_t brickCacheCapBytes(const std::filesystem::path& dir);
+
+// Deletes the least recently used caches in `dir` (by modification time, which
+// a use renews) other than `keep` until the caches hold at most `capBytes`;
+// returns how many and their bytes.
+std::pair<uint64_t, uint64_t> evictBrickCaches(const std::filesystem::path& dir, const std::filesystem::path& keep,
+                                               uint64_t capBytes);
+
+// Marks a cache as just used (its modification time), for evictBrickCaches.
+void touchBrickCache(const std::filesystem::path& path);
+
 // Writes a cache while the grid is built: the pool goes to the file segment by
 // segment (BlockPool's sink), the rest at commit(). Until commit() the file
 // is a temporary one next to `path`; an error or destruction without commit()

@@ -125,6 +125,7 @@ LoadedVolume loadVolume(const VolumeSpec& volume, const VolumeLoadOptions& optio
     out.field = std::move(cached->facts);
     out.fromCache = true;
     out.cache = fmt::format("used {}", path.string());
+    touchBrickCache(path);
     return out;
   }
 
@@ -145,6 +146,12 @@ LoadedVolume loadVolume(const VolumeSpec& volume, const VolumeLoadOptions& optio
     out.grid = std::move(mapped->grid);
     out.cache = whyNot == "none" ? fmt::format("written {}", path.string())
                                  : fmt::format("rebuilt {} (the old one was {})", path.string(), whyNot);
+    const uint64_t cap = brickCacheCapBytes(dir);
+    const auto [evicted, freed] = evictBrickCaches(dir, path, cap);
+    if (evicted)
+      out.cache += fmt::format("; evicted {} least recently used cache{} ({:.2f} GiB) to stay under {:.2f} GiB", evicted,
+                               evicted == 1 ? "" : "s", double(freed) / double(1ull << 30),
+                               double(cap) / double(1ull << 30));
   } catch (const OutputError& e) {
     // A full disk or an unwritable folder: no cache, and the render goes on from memory.
     warn(fmt::format("brick cache not written ({}); building the bricks in memory", e.what()));

@@ -111,6 +111,15 @@ TEST(BrickCache, SecondRenderUsesItAndMatches) {
   size_t caches = 0;
   for (auto& e : fs::directory_iterator(dir / "cache")) caches += e.path().extension() == ".bricks";
   EXPECT_EQ(caches, 2u);
+  // Past the folder's cap (EMBER_CACHE_MAX_GIB), the least recently used caches go.
+  writeText(dir / "third.json", std::regex_replace(text, std::regex("\"sigma_t_scale\": *[0-9.]+"), "\"sigma_t_scale\": 0.25"));
+  CliResult third = runEmber("render third.json -o third.exr --width 24 --height 24 --spp 2 --no-preview --cache on --cache-dir cache",
+                             dir, "EMBER_CACHE_MAX_GIB=0.000001");
+  ASSERT_EQ(third.exitCode, 0) << third.err;
+  EXPECT_NE(third.err.find("evicted 2 least recently used caches"), std::string::npos) << third.err;
+  caches = 0;
+  for (auto& e : fs::directory_iterator(dir / "cache")) caches += e.path().extension() == ".bricks";
+  EXPECT_EQ(caches, 1u) << "the one just written stays";
 }
 
 // Each damage is named, the cache rebuilt, and the image is the same.
