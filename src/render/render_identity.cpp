@@ -1,5 +1,7 @@
 #include "render/render_identity.h"
 
+#include "io/hasher.h"
+
 #include <sstream>
 
 #include <fmt/format.h>
@@ -28,23 +30,6 @@ const char* emissionModeName(EmissionMode m) {
   return m == EmissionMode::None ? "none" : m == EmissionMode::Grid ? "grid" : m == EmissionMode::Blackbody ? "blackbody" : "auto";
 }
 
-// Streams several arrays into one XXH3 hash.
-class Hasher {
- public:
-  Hasher() : state_(XXH3_createState()) { XXH3_64bits_reset(state_); }
-  ~Hasher() { XXH3_freeState(state_); }
-  Hasher(const Hasher&) = delete;
-  Hasher& operator=(const Hasher&) = delete;
-  template <class T>
-  void add(const std::vector<T>& v) { XXH3_64bits_update(state_, v.data(), v.size() * sizeof(T)); }
-  template <class T>
-  void addValue(const T& v) { XXH3_64bits_update(state_, &v, sizeof(T)); }
-  void addBytes(const void* p, size_t n) { XXH3_64bits_update(state_, p, n); }
-  std::string hex() const { return fmt::format("{:016x}", XXH3_64bits_digest(state_)); }
-
- private:
-  XXH3_state_t* state_;
-};
 
 }  // namespace
 

@@ -36,14 +36,12 @@ class BlockPool {
   using SegmentSink = std::function<void(const uint32_t* words, uint64_t used, uint64_t bytes)>;
   BlockPool(uint32_t wordsPerBlock, SegmentSink sink) : wordsPerBlock_(wordsPerBlock), sink_(std::move(sink)) {}
   void finish();
-  bool spilled() const { return bool(sink_); }
   // Whether the blocks lie in a mapped file (view), which the OS pages in and out.
   bool fileBacked() const { return fileBacked_; }
 
   // `blocks` blocks in segments laid end to end from `base` (each full segment
-  // fullSegmentBytes() long), in memory that `owner` keeps alive (a mapped file).
+  // 2^kSegmentShift blocks long), in memory that `owner` keeps alive (a mapped file).
   static BlockPool view(uint32_t wordsPerBlock, uint64_t blocks, const uint32_t* base, std::shared_ptr<const void> owner);
-  uint64_t fullSegmentBytes() const { return (uint64_t(wordsPerBlock_) * 4ull) << kSegmentShift; }
 
   // Appends one block of wordsPerBlock() words; returns its index.
   uint64_t append(const uint32_t* words);

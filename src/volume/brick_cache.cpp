@@ -6,7 +6,6 @@
 #include <sys/stat.h>
 #include <sys/statvfs.h>
 #include <unistd.h>
-#include <xxhash.h>
 
 #include <algorithm>
 #include <cerrno>
@@ -15,6 +14,7 @@
 #include <nlohmann/json.hpp>
 
 #include "io/atomic_file.h"
+#include "io/hasher.h"
 #include "render/render_identity.h"
 #include "shared/brick_layout.h"
 
@@ -48,13 +48,10 @@ static_assert(std::is_trivially_copyable_v<FileHeader>, "the header is written a
 
 uint64_t headerChecksum(FileHeader h, const std::string& facts) {
   h.checksum = 0;
-  XXH3_state_t* st = XXH3_createState();
-  XXH3_64bits_reset(st);
-  XXH3_64bits_update(st, &h, sizeof(h));
-  XXH3_64bits_update(st, facts.data(), facts.size());
-  const uint64_t c = XXH3_64bits_digest(st);
-  XXH3_freeState(st);
-  return c;
+  Hasher c;
+  c.addValue(h);
+  c.addBytes(facts.data(), facts.size());
+  return c.digest();
 }
 
 nlohmann::json factsJson(const VolumeField& f, const std::vector<std::string>& warnings) {
@@ -103,25 +100,21 @@ std::string fileContentHash(const std::filesystem::path& file) {
   const int fd = ::open(file.c_str(), O_RDONLY | O_CLOEXEC);
   if (fd < 0) throw InputError(fmt::format("{}: cannot be read ({})", file.string(), std::strerror(errno)));
   posix_fadvise(fd, 0, 0, POSIX_FADV_SEQUENTIAL);
-  XXH3_state_t* st = XXH3_createState();
-  XXH3_64bits_reset(st);
+  Hasher h;
   std::vector<char> buf(size_t(8) << 20);
   for (;;) {
     const ssize_t n = ::read(fd, buf.data(), buf.size());
     if (n < 0 && errno == EINTR) continue;
     if (n < 0) {
       const int e = errno;
-      XXH3_freeState(st);
       ::close(fd);
       throw InputError(fmt::format("{}: cannot be read ({})", file.string(), std::strerror(e)));
     }
     if (n == 0) break;
-    XXH3_64bits_update(st, buf.data(), size_t(n));
+    h.addBytes(buf.data(), size_t(n));
   }
-  const uint64_t h = XXH3_64bits_digest(st);
-  XXH3_freeState(st);
   ::close(fd);
-  return fmt::format("{:016x}", h);
+  return h.hex();
 }
 
 std::string brickCacheKey(const VolumeSpec& volume, const std::string& vdbContentHash) {
@@ -267,9 +260,6 @@ BrickCacheWriter::BrickCacheWriter(const std::filesystem::path& path, std::strin
   if (fd_ < 0) throw OutputError(fmt::format("{}: cannot be written ({})", tmp_.string(), std::strerror(errno)));
   const std::vector<char> zero(kHeaderBlock, 0);
   write(zero.data(), zero.size());  // the header block, written last
-  XXH3_state_t* st = XXH3_createState();
-  XXH3_64bits_reset(st);
-  hash_ = std::shared_ptr<void>(st, [](void* p) { XXH3_freeState(static_cast<XXH3_state_t*>(p)); });
 }
 
 BrickCacheWriter::~BrickCacheWriter() {
@@ -295,7 +285,7 @@ void BrickCacheWriter::write(const void* data, uint64_t bytes) {
 
 BlockPool::SegmentSink BrickCacheWriter::sink() {
   return [this](const uint32_t* words, uint64_t used, uint64_t bytes) {
-    XXH3_64bits_update(static_cast<XXH3_state_t*>(hash_.get()), words, used);
+    poolHash_.addBytes(words, used);
     write(words, bytes);
     // Written pages need not stay in memory: out of core, the build's own
     // writes would otherwise fill the page cache (and a memory cgroup) with dirty data.
@@ -334,7 +324,7 @@ void BrickCacheWriter::commit(const BrickGrid& g, const VolumeField& facts, cons
   h.originVoxel = g.originVoxel;
   h.brickWorldVolume = g.brickWorldVolume;
   h.stats = g.stats;
-  h.contentHash = g.contentHashWithPool(XXH3_64bits_digest(static_cast<XXH3_state_t*>(hash_.get())));
+  h.contentHash = g.contentHashWithPool(poolHash_.digest());
   h.checksum = headerChecksum(h, factsText);
   if (::pwrite(fd_, &h, sizeof(h), 0) != ssize_t(sizeof(h)) || ::fsync(fd_) != 0)
     throw OutputError(fmt::format("{}: cannot be written ({})", tmp_.string(), std::strerror(errno)));

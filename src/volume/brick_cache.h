@@ -18,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "io/hasher.h"
 #include "scene/scene.h"
 #include "volume/brick_grid.h"
 #include "volume/volume_field.h"
@@ -90,7 +91,7 @@ class BrickCacheWriter {
   std::string key_;
   int fd_ = -1;
   uint64_t written_ = 0;
-  std::shared_ptr<void> hash_;  // XXH3 state over the pool as it is written
+  Hasher poolHash_;  // over the pool as it is written (poolHash of the built grid)
 };
 
 }  // namespace ember

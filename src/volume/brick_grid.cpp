@@ -7,9 +7,9 @@
 #include <stdexcept>
 
 #include <tbb/blocked_range.h>
-#include <xxhash.h>
 #include <tbb/parallel_for.h>
 
+#include "io/hasher.h"
 #include "shared/bindings.h"
 #include "shared/brick_layout.h"
 #include "shared/sampling.h"
@@ -235,26 +235,18 @@ uint64_t BrickGrid::contentHash() const {
 }
 
 uint64_t BrickGrid::contentHashWithPool(uint64_t poolDigest) const {
-  XXH3_state_t* st = XXH3_createState();
-  XXH3_64bits_reset(st);
-  XXH3_64bits_update(st, &info, sizeof(info));
-  XXH3_64bits_update(st, headers.data(), headers.size() * sizeof(gpu::BrickHeader));
-  XXH3_64bits_update(st, emission.data(), emission.size() * sizeof(gpu::AliasSlot));
-  XXH3_64bits_update(st, &poolDigest, sizeof(poolDigest));
-  const uint64_t h = XXH3_64bits_digest(st);
-  XXH3_freeState(st);
-  return h;
+  Hasher h;
+  h.addValue(info);
+  h.add(headers);
+  h.add(emission);
+  h.addValue(poolDigest);
+  return h.digest();
 }
 
 uint64_t poolHash(const BlockPool& pool) {
-  XXH3_state_t* st = XXH3_createState();
-  XXH3_64bits_reset(st);
-  pool.forEachRun(0, pool.blocks(), [&](uint64_t, uint64_t n, const uint32_t* w) {
-    XXH3_64bits_update(st, w, n * pool.wordsPerBlock() * 4ull);
-  });
-  const uint64_t h = XXH3_64bits_digest(st);
-  XXH3_freeState(st);
-  return h;
+  Hasher h;
+  pool.forEachRun(0, pool.blocks(), [&](uint64_t, uint64_t n, const uint32_t* w) { h.addBytes(w, n * pool.wordsPerBlock() * 4ull); });
+  return h.digest();
 }
 
 glm::vec4 BrickGrid::voxel(glm::ivec3 v) const { return voxelThrough(glm::ivec3(v.x >> 3, v.y >> 3, v.z >> 3), v); }
