@@ -4,6 +4,7 @@ include(GoogleTest)
 add_executable(ember_unit_tests
   unit/gpu_types_test.cpp
   unit/brick_grid_test.cpp
+  unit/brick_table_test.cpp
   unit/scene_test.cpp
   unit/rng_test.cpp
   unit/phase_test.cpp

@@ -71,7 +71,7 @@ void bench_main(uint lane) {
 #if defined(BENCH_DDA)
     Dda s = brick_dda_begin(o, d, span.x);
     while (brick_inside(s.cell) && s.t < span.y && done < ops) {
-      checksum += brick_header(brick_index(s.cell)).sigma_t_majorant;
+      checksum += brick_at(s.cell).sigma_t_majorant;
       dda_advance(s);
       ++done;
     }

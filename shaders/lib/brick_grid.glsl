@@ -7,11 +7,6 @@
 
 const float EMBER_FAR = 3.0e38;
 
-uint brick_index(ivec3 b) {
-  uvec3 d = frame.grid.brick_dims;
-  return uint(b.x) + d.x * (uint(b.y) + d.y * uint(b.z));
-}
-
 bool brick_inside(ivec3 b) {
   return all(greaterThanEqual(b, ivec3(0))) && all(lessThan(b, ivec3(frame.grid.brick_dims)));
 }
@@ -71,32 +66,45 @@ ivec3 apron_position(ivec3 b, ivec3 v) { return v - EMBER_BRICK_SIZE * b + 1; }
 float voxel_sigma_t(ivec3 v) {
   ivec3 b = v >> 3;
   if (!brick_inside(b)) return 0.0;
-  return brick_sigma_t(brick_header(brick_index(b)), brick_apron_index(apron_position(b, v)));
+  return brick_sigma_t(brick_at(b), brick_apron_index(apron_position(b, v)));
 }
 
 // All channels of one voxel: (sigma_t, k_e.rgb), through the brick that owns it.
 vec4 voxel_all(ivec3 v) {
   ivec3 b = v >> 3;
   if (!brick_inside(b)) return vec4(0.0);
-  return brick_voxel_all(brick_header(brick_index(b)), brick_apron_index(apron_position(b, v)));
+  return brick_voxel_all(brick_at(b), brick_apron_index(apron_position(b, v)));
 }
 
 // Block index of the low corner of the trilinear cell at p in its region's brick b,
 // and the offsets of the other seven corners.
 const uint EMBER_CORNER_OFFSET[8] = uint[8](0u, 1u, 10u, 11u, 100u, 101u, 110u, 111u);
 
+// Filtered sigma_t at local index-space position p read through brick b's
+// block (header h): p lies in b's region [8b-0.5, 8b+7.5] (a DDA's current
+// brick), so no table lookup. The block holds every voxel the filter reads
+// there; positions a rounding outside still read inside the block (the corner
+// is clamped to it), and the value is the one b's majorant bounds.
+float brick_grid_sigma_t(BrickHeader h, ivec3 b, vec3 p) {
+  ivec3 lo = EMBER_BRICK_SIZE * b - 1;
+  if (SPEC_FILTER == EMBER_FILTER_NEAREST) {
+    ivec3 v = clamp(ivec3(floor(p + 0.5)), lo, lo + EMBER_BRICK_SIZE + 1);
+    return brick_sigma_t(h, brick_apron_index(apron_position(b, v)));
+  }
+  vec3 c = floor(p);
+  vec3 f = p - c;
+  uint base = brick_apron_index(apron_position(b, clamp(ivec3(c), lo, lo + EMBER_BRICK_SIZE)));
+  float s = 0.0;
+  for (uint k = 0u; k < 8u; ++k) s += trilinear_weight(f, k) * brick_sigma_t(h, base + EMBER_CORNER_OFFSET[k]);
+  return s;
+}
+
 // Filtered sigma_t at local index-space position p.
 float grid_sigma_t(vec3 p) {
   if (SPEC_FILTER == EMBER_FILTER_NEAREST) return voxel_sigma_t(ivec3(floor(p + 0.5)));
   ivec3 b = region_brick(p);
   if (!brick_inside(b)) return 0.0;
-  BrickHeader h = brick_header(brick_index(b));
-  vec3 c = floor(p);
-  vec3 f = p - c;
-  uint base = brick_apron_index(apron_position(b, ivec3(c)));
-  float s = 0.0;
-  for (uint k = 0u; k < 8u; ++k) s += trilinear_weight(f, k) * brick_sigma_t(h, base + EMBER_CORNER_OFFSET[k]);
-  return s;
+  return brick_grid_sigma_t(brick_at(b), b, p);
 }
 
 // Filtered (sigma_t, k_e.rgb) at local index-space position p.
@@ -104,7 +112,7 @@ vec4 grid_all(vec3 p) {
   if (SPEC_FILTER == EMBER_FILTER_NEAREST) return voxel_all(ivec3(floor(p + 0.5)));
   ivec3 b = region_brick(p);
   if (!brick_inside(b)) return vec4(0.0);
-  BrickHeader h = brick_header(brick_index(b));
+  BrickHeader h = brick_at(b);
   vec3 c = floor(p);
   vec3 f = p - c;
   uint base = brick_apron_index(apron_position(b, ivec3(c)));

@@ -120,7 +120,7 @@ vec3 line_integral(vec3 o, vec3 d, float s_end, float d_exit, float majorant_dep
   Dda b = brick_dda_begin(o, d, 0.0);
   while (brick_inside(b.cell) && b.t < s_end) {
     float brick_end = min(dda_piece_end(b), d_exit);
-    BrickHeader h = brick_header(brick_index(b.cell));
+    BrickHeader h = brick_at(b.cell);
     bool gate = density_gated && has_vacuum_emission() && brick_vacuum_emission(h);
     if (h.emission_bound > 0.0 && (!point || gate)) {
       Dda v = cell_dda_begin(o, d, b.cell, b.t);
@@ -173,7 +173,7 @@ vec3 residual_estimate(vec3 o, vec3 d, float t, bool collided, float d_exit, ino
   Dda b = brick_dda_begin(o_r, d_r, 0.0);
   while (brick_inside(b.cell) && b.t < d_exit) {
     float r_a = b.t, r_b = min(dda_piece_end(b), d_exit);
-    BrickHeader h = brick_header(brick_index(b.cell));
+    BrickHeader h = brick_at(b.cell);
     // Coarse model of this brick: the filtered field at the middle of the ray's span in it.
     vec4 coarse = (h.emission_bound > 0.0 || h.sigma_t_majorant > 0.0) ? grid_all(o_r + 0.5 * (r_a + r_b) * d_r) : vec4(0.0);
     if (r_b > r_start && (h.emission_bound > 0.0 || h.sigma_t_majorant > 0.0)) {

@@ -125,7 +125,7 @@ vec3 exact_radiance(vec3 o, vec3 d, float d_exit, inout uint steps, out float T_
       return vec3(L);
     }
     float brick_end = min(dda_piece_end(b), d_exit);
-    BrickHeader h = brick_header(brick_index(b.cell));
+    BrickHeader h = brick_at(b.cell);
     // A brick with majorant 0 and emission bound 0 changes neither L nor T.
     if (h.sigma_t_majorant > 0.0 || h.emission_bound > 0.0) {
       Dda v = cell_dda_begin(o, d, b.cell, b.t);

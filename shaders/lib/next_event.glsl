@@ -7,7 +7,7 @@
 #define EMBER_NEXT_EVENT_GLSL
 #include "lib/tracking.glsl"
 
-// Brick table index drawn from the alias table with two 32-bit uniforms; its
+// Dense brick index (x fastest over the table) drawn from the alias table with two 32-bit uniforms; its
 // probability is exactly what BrickHeader.emission_pdf holds (times the volume).
 uint emission_sample_brick(uvec2 bits) {
   AliasSlot s = emission_bricks[alias_slot(frame.emission_brick_count, bits.x)];
@@ -19,7 +19,7 @@ ivec3 brick_coord(uint index) {
   return ivec3(index % d.x, (index / d.x) % d.y, index / (d.x * d.y));
 }
 
-// A point y ~ p_V in local index space; `brick` receives its brick table index.
+// A point y ~ p_V in local index space; `brick` receives its dense brick index.
 vec3 emission_sample_point(inout Rng rng, out uint brick) {
   brick = emission_sample_brick(rng_next_bits(rng));
   return vec3(brick_coord(brick) * EMBER_BRICK_SIZE) - 0.5 +
@@ -38,7 +38,7 @@ float emission_pdf_solid_angle(vec3 o, vec3 d) {
   float t_end = span.y - span.x;
   while (brick_inside(b.cell) && b.t < t_end) {
     float tb = min(dda_piece_end(b), t_end);
-    float p_b = brick_header(brick_index(b.cell)).emission_pdf;
+    float p_b = brick_at(b.cell).emission_pdf;
     if (p_b > 0.0) {
       float r0 = span.x + b.t, r1 = span.x + tb;
       pdf += p_b * (r1 * r1 * r1 - r0 * r0 * r0) * (1.0 / 3.0);
@@ -68,7 +68,7 @@ float shadow_transmittance(vec3 o, vec3 d, float r, inout Rng rng, inout uint st
   Dda s = brick_dda_begin(entry, d, 0.0);
   uint budget = frame.max_steps;
   while (brick_inside(s.cell) && s.t < t_end && T > 0.0) {
-    BrickHeader h = brick_header(brick_index(s.cell));
+    BrickHeader h = brick_at(s.cell);
     float m = h.sigma_t_majorant;
     vec2 piece = m > 0.0 ? brick_active_span(h, s.cell, entry, d, s.t, min(dda_piece_end(s), t_end)) : vec2(0.0);
     float ta = piece.x, tb = piece.y;
@@ -82,7 +82,7 @@ float shadow_transmittance(vec3 o, vec3 d, float r, inout Rng rng, inout uint st
       ta += sample_exponential(rng_next(rng)) / m;
       if (ta >= tb) break;
       ++steps;
-      T *= max(0.0, 1.0 - grid_sigma_t(entry + ta * d) / m);
+      T *= max(0.0, 1.0 - brick_grid_sigma_t(h, s.cell, entry + ta * d) / m);
       if (T < EMBER_SHADOW_ROULETTE_T && T > 0.0) {
         // Roulette on a faint shadow ray: it goes on at weight EMBER_SHADOW_ROULETTE_T
         // with probability T / EMBER_SHADOW_ROULETTE_T (unbiased), else it is dark.

@@ -24,11 +24,18 @@ EMBER_SPEC_CONSTANTS(EMBER_DECLARE_SPEC_CONSTANT)
 #undef EMBER_DECLARE_SPEC_CONSTANT
 
 layout(set = 0, binding = EMBER_BINDING_FRAME, scalar) readonly buffer FrameBuffer { FrameConstants frame; };
-// The brick table, read through its device address (render/voxel_pages.h): a
-// 2048^3 box's 17 M headers (0.9 GiB) exceed one binding's 128 MiB on lavapipe.
-layout(set = 0, binding = EMBER_BINDING_BRICK_HEADERS, scalar) readonly buffer BrickHeaderTable { uint64_t brick_headers_address; };
+// The brick table, sparse in two levels (volume/brick_table.h), read through
+// device addresses (render/voxel_pages.h): a 2048^3 box's headers can exceed one
+// binding's 128 MiB on lavapipe.
+layout(set = 0, binding = EMBER_BINDING_BRICK_HEADERS, scalar) readonly buffer BrickTable { BrickTableAddresses brick_table; };
 layout(buffer_reference, scalar, buffer_reference_align = 4) readonly buffer BrickHeaderArray { BrickHeader h[]; };
-BrickHeader brick_header(uint i) { return BrickHeaderArray(brick_headers_address).h[i]; }
+layout(buffer_reference, scalar, buffer_reference_align = 4) readonly buffer BrickNodeArray { uint n[]; };
+// Header of brick b (inside the table): its node's first header, then b's place in the node.
+BrickHeader brick_at(ivec3 b) {
+  uint node = brick_node_index(brick_node_dims(frame.grid.brick_dims), b);
+  uint first = BrickNodeArray(brick_table.nodes).n[node];
+  return BrickHeaderArray(brick_table.headers).h[first + brick_node_slot(b)];
+}
 // The voxel pool in pages (render/voxel_pages.h), each read through its device
 // address, so the pool is not bound by one binding's range (lavapipe: 128 MiB).
 layout(set = 0, binding = EMBER_BINDING_BRICK_VOXELS, scalar) readonly buffer VoxelPages { uint64_t voxel_pages[]; };

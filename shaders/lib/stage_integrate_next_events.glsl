@@ -63,7 +63,7 @@ void integrate_next_events_path(inout PathState p) {
       vec3 d = (frame.grid.index_from_world * vec4(w, 0.0)).xyz;
       float T = shadow_transmittance(o, d, r, rng, steps);
       if (T > 0.0) {
-        float p_v = brick_header(brick).emission_pdf;
+        float p_v = brick_at(brick_coord(brick)).emission_pdf;
         float p_e = emission_pdf_solid_angle(o, d);
         float mis = p_e / (p_e + rho);
         p.radiance += beta * (rho * T * mis / (p_v * r * r)) * value.yzw;

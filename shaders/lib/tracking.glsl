@@ -32,7 +32,7 @@ float track_delta(vec3 o, vec3 d, float t_end, inout Rng rng, inout uint steps, 
   float tau = sample_exponential(rng_next(rng));  // optical depth left to the next tentative collision
   uint budget = frame.max_steps;
   while (brick_inside(s.cell) && s.t < t_end) {
-    BrickHeader h = brick_header(brick_index(s.cell));
+    BrickHeader h = brick_at(s.cell);
     float m = h.sigma_t_majorant;
     // sigma_t is 0 outside the active box: tentative collisions only inside it.
     vec2 piece = m > 0.0 ? brick_active_span(h, s.cell, o, d, s.t, min(dda_piece_end(s), t_end)) : vec2(0.0);
@@ -51,7 +51,7 @@ float track_delta(vec3 o, vec3 d, float t_end, inout Rng rng, inout uint steps, 
       }
       ta += dt;
       ++steps;
-      float sigma_t = grid_sigma_t(o + ta * d);
+      float sigma_t = brick_grid_sigma_t(h, s.cell, o + ta * d);
       if (rng_next(rng) * m < sigma_t) {
         collided = true;
         return ta;
@@ -70,7 +70,7 @@ float majorant_optical_depth(vec3 o, vec3 d, float t_end) {
   float depth = 0.0;
   while (brick_inside(s.cell) && s.t < t_end) {
     float tb = min(dda_piece_end(s), t_end);
-    depth += brick_header(brick_index(s.cell)).sigma_t_majorant * (tb - s.t);
+    depth += brick_at(s.cell).sigma_t_majorant * (tb - s.t);
     dda_advance(s);
   }
   return depth;

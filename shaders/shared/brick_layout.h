@@ -34,5 +34,24 @@ EMBER_INLINE uint brick_voxel_shift(uint storage, uint c) {
 
 EMBER_INLINE uint brick_quant_mask(uint storage) { return storage == EMBER_STORAGE_U16 ? 0xFFFFu : 0xFFu; }
 
+// The brick table's sparse top level (volume/brick_table.h): nodes of 4^3
+// bricks; a node whose bricks are all empty shares node 0's headers.
+#define EMBER_BRICK_NODE_SHIFT 2
+#define EMBER_BRICK_NODE_SIZE 4
+#define EMBER_BRICK_NODE_BRICKS 64
+
+// Nodes per axis over a table of `brick_dims` bricks.
+EMBER_INLINE uvec3 brick_node_dims(uvec3 brick_dims) { return (brick_dims + uvec3(EMBER_BRICK_NODE_SIZE - 1)) >> uint(EMBER_BRICK_NODE_SHIFT); }
+
+// Node of brick b (x fastest) and b's place among its node's headers.
+EMBER_INLINE uint brick_node_index(uvec3 node_dims, ivec3 b) {
+  uvec3 n = uvec3(b) >> uint(EMBER_BRICK_NODE_SHIFT);
+  return n.x + node_dims.x * (n.y + node_dims.y * n.z);
+}
+EMBER_INLINE uint brick_node_slot(ivec3 b) {
+  uvec3 m = uvec3(b) & uvec3(EMBER_BRICK_NODE_SIZE - 1);
+  return m.x + uint(EMBER_BRICK_NODE_SIZE) * (m.y + uint(EMBER_BRICK_NODE_SIZE) * m.z);
+}
+
 EMBER_END_NAMESPACE
 #endif

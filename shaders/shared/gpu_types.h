@@ -97,6 +97,13 @@ struct AliasSlot {
   uint threshold;
 };
 
+// What the EMBER_BINDING_BRICK_HEADERS buffer holds: device addresses of the
+// brick table's two levels (volume/brick_table.h).
+struct BrickTableAddresses {
+  uint64_t headers;         // BrickHeader[]: node 0's empty headers, then 64 per stored node
+  uint64_t nodes;           // uint per node of 4^3 bricks (x fastest): its first header
+};
+
 // Per brick-table cell. Voxel value = value_min + q * value_step (float storage:
 // the raw bits, min 0 and step 1 unused). A brick without voxels holds value_min.
 struct BrickHeader {

@@ -82,7 +82,7 @@ void run(const BenchArgs& a) {
   const std::vector<glm::vec4> dense = denseField(grid, ctx.maxStorageBufferBytes());
   std::array<vkx::Buffer, EMBER_BINDING_COUNT> b;
   b[EMBER_BINDING_FRAME] = upload(ctx, &fc, sizeof(fc), "frame");
-  DeviceBrickTable table = uploadBrickTable(ctx, grid.headers);
+  DeviceBrickTable table = uploadBrickTable(ctx, grid.table);
   b[EMBER_BINDING_BRICK_HEADERS] = std::move(table.address);
   b[EMBER_BINDING_BRICK_VOXELS] = std::move(pages.table);
   b[EMBER_BINDING_RAYS] = ctx.createStorageBuffer(uint64_t(a.lanes) * sizeof(gpu::PathState), "paths");

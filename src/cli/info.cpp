@@ -84,7 +84,9 @@ void run(const InfoArgs& a) {
                            grid.info.brick_dims.x, grid.info.brick_dims.y, grid.info.brick_dims.z, s.bricksWithVoxels,
                            s.bricksConstant, s.bricksEmpty);
   double perChannel = double(s.voxelBytes) / 4.0;
-  std::cout << fmt::format("storage: {}; brick headers {}\n", storageName(grid.storage), mib(double(s.headerBytes)));
+  std::cout << fmt::format("storage: {}; brick table {} ({} of {} nodes of 4^3 bricks stored; dense {})\n",
+                           storageName(grid.storage), mib(double(s.headerBytes)), grid.table.storedNodes(),
+                           grid.table.nodes.size(), mib(double(s.denseHeaderBytes)));
   std::cout << fmt::format("  sigma_t (from \"{}\"): {}\n", scene.volume.densityGrid, mib(perChannel));
   std::cout << fmt::format("  k_e rgb (from \"{}\"): {}\n",
                            scene.volume.emission.mode == EmissionMode::None ? "-" : scene.volume.emission.grid,

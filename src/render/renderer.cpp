@@ -41,7 +41,7 @@ DeviceLimits deviceLimits(const vkx::Context& ctx) {
 
 uint64_t sceneUploadBytes(const vkx::Context& ctx, const BrickGrid& grid, const EnvironmentLight* environment) {
   const bool paged = grid.voxels.fileBacked() && ctx.canImportHostMemory();
-  uint64_t b = grid.headers.size() * sizeof(gpu::BrickHeader) + (paged ? 0 : grid.voxels.bytes()) +
+  uint64_t b = grid.table.bytes() + (paged ? 0 : grid.voxels.bytes()) +
                grid.emission.size() * sizeof(gpu::AliasSlot) + sizeof(gpu::FrameConstants);
   if (environment && environment->isMap())
     b += environment->texels.size() * sizeof(gpu::EnvironmentTexel) + environment->alias.size() * sizeof(gpu::AliasSlot);
@@ -110,7 +110,7 @@ Renderer::Renderer(const vkx::Context& ctx, const BrickGrid& grid, const RenderS
 
   frame_ = ctx.createStorageBuffer(sizeof(fc), "frameConstants");
   std::memcpy(frame_.mapped, &fc, sizeof(fc));
-  headers_ = uploadBrickTable(ctx, grid.headers);
+  headers_ = uploadBrickTable(ctx, grid.table);
   voxelPages_ = uploadVoxelPages(ctx, grid, fc.voxel_page_shift);
   // The megakernel keeps paths in registers: one-slot placeholders.
   paths_ = ctx.createStorageBuffer(std::max<uint64_t>(plan_.pathBytes, sizeof(gpu::PathState)), "paths");

@@ -27,12 +27,18 @@ uint64_t voxelPageCount(const BrickGrid& grid, uint32_t shift) {
   return (blocks + (uint64_t(1) << shift) - 1) >> shift;
 }
 
-DeviceBrickTable uploadBrickTable(const vkx::Context& ctx, const std::vector<gpu::BrickHeader>& headers) {
+DeviceBrickTable uploadBrickTable(const vkx::Context& ctx, const BrickTable& table) {
   DeviceBrickTable t;
-  t.headers = ctx.createAddressedBuffer(headers.size() * sizeof(gpu::BrickHeader), "brickHeaders");
-  if (!headers.empty()) std::memcpy(t.headers.mapped, headers.data(), headers.size() * sizeof(gpu::BrickHeader));
-  t.address = ctx.createStorageBuffer(sizeof(uint64_t), "brickHeaderAddress");
-  std::memcpy(t.address.mapped, &t.headers.address, sizeof(uint64_t));
+  auto upload = [&](const void* data, uint64_t bytes, const char* name) {
+    vkx::Buffer b = ctx.createAddressedBuffer(std::max<uint64_t>(bytes, 4), name);
+    if (bytes > 0) std::memcpy(b.mapped, data, bytes);
+    return b;
+  };
+  t.headers = upload(table.headers.data(), table.headers.size() * sizeof(gpu::BrickHeader), "brickHeaders");
+  t.nodes = upload(table.nodes.data(), table.nodes.size() * sizeof(uint32_t), "brickNodes");
+  const gpu::BrickTableAddresses a{t.headers.address, t.nodes.address};
+  t.address = ctx.createStorageBuffer(sizeof(a), "brickTableAddresses");
+  std::memcpy(t.address.mapped, &a, sizeof(a));
   return t;
 }
 

@@ -35,14 +35,15 @@ uint32_t voxelPageShift(const vkx::Context& ctx, uint32_t storage, uint64_t maxP
 // Pages of 1 << shift blocks that the grid's pool fills.
 uint64_t voxelPageCount(const BrickGrid& grid, uint32_t shift);
 
-// The brick table on the device: an addressed buffer of the headers (up to one
-// allocation, 2 GiB on lavapipe, not one binding's 128 MiB) and the
-// EMBER_BINDING_BRICK_HEADERS buffer holding its device address.
+// The brick table on the device (volume/brick_table.h): addressed buffers of
+// the headers (up to one allocation, 2 GiB on lavapipe, not one binding's
+// 128 MiB) and of the nodes, and the EMBER_BINDING_BRICK_HEADERS buffer holding
+// their device addresses (gpu::BrickTableAddresses).
 struct DeviceBrickTable {
-  vkx::Buffer headers;
+  vkx::Buffer headers, nodes;
   vkx::Buffer address;
 };
-DeviceBrickTable uploadBrickTable(const vkx::Context& ctx, const std::vector<gpu::BrickHeader>& headers);
+DeviceBrickTable uploadBrickTable(const vkx::Context& ctx, const BrickTable& table);
 
 // The grid's blocks as pages of 1 << shift blocks: its segments in place when
 // shift is the segment shift and `ctx` imports host memory, else copied.

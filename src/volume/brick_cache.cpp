@@ -33,7 +33,8 @@ struct FileHeader {
   char key[24];                 // brickCacheKey, NUL-terminated
   uint64_t fileBytes;           // the whole file: a truncated one is refused before it is read
   uint64_t poolBlocks, wordsPerBlock, poolBytes;  // pool at kHeaderBlock, poolBytes long (padded segments)
-  uint64_t headersOffset, headerCount;
+  uint64_t headersOffset, headerCount;  // the brick table's headers (BrickTable.headers)
+  uint64_t nodesOffset, nodeCount;      // and nodes
   uint64_t emissionOffset, emissionCount;
   uint64_t factsOffset, factsBytes;
   gpu::BrickGridInfo info;
@@ -45,6 +46,11 @@ struct FileHeader {
 };
 static_assert(sizeof(FileHeader) <= kHeaderBlock, "the header fits its block");
 static_assert(std::is_trivially_copyable_v<FileHeader>, "the header is written as bytes");
+
+uint64_t nodeCount(glm::uvec3 brickDims) {
+  const glm::uvec3 n = gpu::brick_node_dims(brickDims);
+  return uint64_t(n.x) * n.y * n.z;
+}
 
 uint64_t headerChecksum(FileHeader h, const std::string& facts) {
   h.checksum = 0;
@@ -153,7 +159,9 @@ std::optional<CachedBricks> readBrickCache(const std::filesystem::path& path, co
   const bool consistent =
       h.fileBytes == size && h.wordsPerBlock * 4 == blockBytes && h.poolBlocks > 0 &&
       h.poolBytes >= h.poolBlocks * blockBytes && kHeaderBlock + h.poolBytes <= h.headersOffset &&
-      h.headerCount == uint64_t(h.info.brick_count) && h.headersOffset + h.headerCount * sizeof(gpu::BrickHeader) <= h.emissionOffset &&
+      h.headerCount % EMBER_BRICK_NODE_BRICKS == 0 && h.headerCount > 0 &&
+      h.headersOffset + h.headerCount * sizeof(gpu::BrickHeader) <= h.nodesOffset &&
+      h.nodeCount == nodeCount(h.info.brick_dims) && h.nodesOffset + h.nodeCount * sizeof(uint32_t) <= h.emissionOffset &&
       h.emissionOffset + h.emissionCount * sizeof(gpu::AliasSlot) <= h.factsOffset && h.factsOffset + h.factsBytes <= size;
   if (!consistent) {
     ::close(fd);
@@ -186,8 +194,17 @@ std::optional<CachedBricks> readBrickCache(const std::filesystem::path& path, co
   g.originVoxel = h.originVoxel;
   g.brickWorldVolume = h.brickWorldVolume;
   g.stats = h.stats;
-  g.headers.resize(h.headerCount);
-  std::memcpy(g.headers.data(), bytes + h.headersOffset, h.headerCount * sizeof(gpu::BrickHeader));
+  g.table.dims = h.info.brick_dims;
+  g.table.headers.resize(h.headerCount);
+  std::memcpy(g.table.headers.data(), bytes + h.headersOffset, h.headerCount * sizeof(gpu::BrickHeader));
+  g.table.nodes.resize(h.nodeCount);
+  std::memcpy(g.table.nodes.data(), bytes + h.nodesOffset, h.nodeCount * sizeof(uint32_t));
+  // A node past the headers would read outside them: checked before anything trusts the hash.
+  for (uint32_t first : g.table.nodes)
+    if (first % EMBER_BRICK_NODE_BRICKS != 0 || uint64_t(first) + EMBER_BRICK_NODE_BRICKS > h.headerCount) {
+      whyNot = "corrupt (a brick node points past the headers)";
+      return std::nullopt;
+    }
   g.emission.resize(h.emissionCount);
   std::memcpy(g.emission.data(), bytes + h.emissionOffset, h.emissionCount * sizeof(gpu::AliasSlot));
   g.voxels = BlockPool::view(uint32_t(h.wordsPerBlock), h.poolBlocks, reinterpret_cast<const uint32_t*>(bytes + kHeaderBlock),
@@ -310,8 +327,11 @@ void BrickCacheWriter::commit(const BrickGrid& g, const VolumeField& facts, cons
   auto pad = [&] { write(zero.data(), alignUp(written_) - written_); };
   pad();
   h.headersOffset = written_;
-  h.headerCount = g.headers.size();
-  write(g.headers.data(), g.headers.size() * sizeof(gpu::BrickHeader));
+  h.headerCount = g.table.headers.size();
+  write(g.table.headers.data(), g.table.headers.size() * sizeof(gpu::BrickHeader));
+  h.nodesOffset = written_;
+  h.nodeCount = g.table.nodes.size();
+  write(g.table.nodes.data(), g.table.nodes.size() * sizeof(uint32_t));
   h.emissionOffset = written_;
   h.emissionCount = g.emission.size();
   write(g.emission.data(), g.emission.size() * sizeof(gpu::AliasSlot));

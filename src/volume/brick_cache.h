@@ -26,7 +26,7 @@
 namespace ember {
 
 // Bumped whenever the bricks a build makes, or this file layout, change.
-inline constexpr uint32_t kBrickCacheFormat = 1;
+inline constexpr uint32_t kBrickCacheFormat = 2;  // 2: the sparse brick table
 
 // EMBER_CACHE_DIR, else $XDG_CACHE_HOME/ember/bricks, else ~/.cache/ember/bricks.
 std::filesystem::path defaultBrickCacheDir();

@@ -6,6 +6,7 @@
 #include <cstring>
 #include <stdexcept>
 
+#include <fmt/format.h>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
@@ -130,7 +131,7 @@ BuiltBrick buildBrick(const SlabWindow& w, int x, int y, uint32_t storage, float
                       std::vector<glm::vec4>& decoded, uint32_t* words, BrickGridStats& s) {
   BuiltBrick out;
   gpu::BrickHeader& h = out.header;
-  h = gpu::BrickHeader{EMBER_BRICK_NO_VOXELS, 0.0f, 0.0f, 0.0f, glm::vec4(0.0f), glm::vec4(0.0f), glm::uvec2(0u)};
+  h = emptyBrickHeader();
   // The 27 bricks the block reads: none with voxels or values, nothing to store.
   bool any = false;
   for (int dz = -1; dz <= 1 && !any; ++dz)
@@ -237,7 +238,9 @@ uint64_t BrickGrid::contentHash() const {
 uint64_t BrickGrid::contentHashWithPool(uint64_t poolDigest) const {
   Hasher h;
   h.addValue(info);
-  h.add(headers);
+  h.addValue(table.dims);
+  h.add(table.nodes);
+  h.add(table.headers);
   h.add(emission);
   h.addValue(poolDigest);
   return h.digest();
@@ -252,10 +255,8 @@ uint64_t poolHash(const BlockPool& pool) {
 glm::vec4 BrickGrid::voxel(glm::ivec3 v) const { return voxelThrough(glm::ivec3(v.x >> 3, v.y >> 3, v.z >> 3), v); }
 
 glm::vec4 BrickGrid::voxelThrough(glm::ivec3 b, glm::ivec3 v) const {
-  glm::uvec3 d = info.brick_dims;
-  if (b.x < 0 || b.y < 0 || b.z < 0 || uint32_t(b.x) >= d.x || uint32_t(b.y) >= d.y || uint32_t(b.z) >= d.z)
-    return glm::vec4(0.0f);
-  const gpu::BrickHeader& h = headers[size_t(b.x) + d.x * (size_t(b.y) + d.y * size_t(b.z))];
+  if (!table.inside(b)) return glm::vec4(0.0f);
+  const gpu::BrickHeader& h = table.at(b);
   if (h.voxel_block == EMBER_BRICK_NO_VOXELS) return h.value_min;
   const glm::ivec3 a = v - 8 * b + 1;
   if (glm::any(glm::lessThan(a, glm::ivec3(0))) || glm::any(glm::greaterThanEqual(a, glm::ivec3(EMBER_BRICK_APRON_SIZE))))
@@ -288,7 +289,9 @@ BrickGrid buildBrickGrid(const VolumeField& field, uint32_t storage, float major
   glm::ivec3 tableMin = bmin - 1;
   glm::ivec3 dims = bmax - bmin + 3;
   uint64_t count = uint64_t(dims.x) * uint64_t(dims.y) * uint64_t(dims.z);
-  if (count > (uint64_t(1) << 27)) throw std::runtime_error("brick table too large");
+  // Alias slots and the shaders name a brick by its dense index in 32 bits.
+  if (count >= (uint64_t(1) << 32))
+    throw std::runtime_error(fmt::format("brick table of {}x{}x{} bricks: more than 2^32", dims.x, dims.y, dims.z));
   g.info.brick_dims = glm::uvec3(dims);
   g.info.brick_count = uint32_t(count);
   g.originVoxel = tableMin * 8;
@@ -306,8 +309,10 @@ BrickGrid buildBrickGrid(const VolumeField& field, uint32_t storage, float major
                      glm::length(glm::dvec3(field.worldFromIndex[2])));
   g.info.voxel_world_length = float(std::min(axisLen.x, std::min(axisLen.y, axisLen.z)));
 
-  g.headers.resize(count);
-  std::vector<float> ownMeanLuminance(count, 0.0f);
+  BrickTableBuilder table(g.info.brick_dims);
+  std::vector<gpu::BrickHeader> slab(size_t(dims.x) * size_t(dims.y));
+  // Emission sampling weights of the bricks that can emit, by dense index.
+  std::vector<AliasEntry> entries;
   BrickGridStats& s = g.stats;
 
   // Slab by slab (table z), each slab's rows in parallel; blocks are appended in
@@ -353,11 +358,14 @@ BrickGrid buildBrickGrid(const VolumeField& field, uint32_t storage, float major
           if (blockIndex >= uint64_t(EMBER_BRICK_NO_VOXELS)) throw std::runtime_error("more than 2^32 - 1 stored bricks");
           b.header.voxel_block = uint32_t(blockIndex);
         }
-        g.headers[i] = b.header;
-        ownMeanLuminance[i] = b.ownMeanLuminance;
+        slab[size_t(x) + size_t(dims.x) * size_t(y)] = b.header;
+        if (b.header.emission_bound > 0.0f)
+          entries.push_back({uint32_t(i), double(b.ownMeanLuminance) + 0.05 * double(b.header.emission_bound)});
       }
     }
+    table.addSlab(slab.data());
   }
+  g.table = table.finish();
   // Offset 0 is a valid block even when no brick stores one: the shaders read it
   // for constant bricks and select their value (lib/brick_grid.glsl).
   const uint64_t storedWords = g.voxels.blocks() * wordsPerBrick;
@@ -370,16 +378,13 @@ BrickGrid buildBrickGrid(const VolumeField& field, uint32_t storage, float major
   // Emission distribution over the brick table: p_V per brick is the
   // probability the alias table realises, per world volume.
   g.brickWorldVolume = 512.0f * std::fabs(glm::determinant(glm::mat3(g.info.world_from_index)));
-  std::vector<AliasEntry> entries;
-  for (size_t i = 0; i < count; ++i)
-    if (g.headers[i].emission_bound > 0.0f)
-      entries.push_back({uint32_t(i), double(ownMeanLuminance[i]) + 0.05 * double(g.headers[i].emission_bound)});
   AliasTable dist = buildAliasTable(entries);
   g.emission = std::move(dist.slots);
   for (size_t k = 0; k < entries.size(); ++k)
-    g.headers[entries[k].index].emission_pdf = float(dist.probability[k] / double(g.brickWorldVolume));
+    g.table.stored(g.table.coord(entries[k].index)).emission_pdf = float(dist.probability[k] / double(g.brickWorldVolume));
   s.bricksTotal = count;
-  s.headerBytes = count * sizeof(gpu::BrickHeader);
+  s.headerBytes = g.table.bytes();
+  s.denseHeaderBytes = count * sizeof(gpu::BrickHeader);
   s.voxelBytes = storedWords * 4;
   glm::dvec3 ext = glm::dvec3(field.voxelMax - field.voxelMin + 1);
   s.denseFloatBytes = field.voxelMax.x >= field.voxelMin.x ? uint64_t(ext.x * ext.y * ext.z * 4.0 * 4.0) : 0;

@@ -1,8 +1,9 @@
 // Sparse brick grid: the VolumeField compressed for the GPU. One brick per
 // 8^3 voxels (one per OpenVDB leaf), stored as a block of 10^3 voxels (its own
 // and a one-voxel apron, so a lookup reads one brick); bricks whose block is
-// constant need no voxel storage; a dense brick table (with one empty brick of margin per side) maps
-// brick coordinates to headers holding the quantisation range and the majorant.
+// constant need no voxel storage; the brick table (with one empty brick of margin per side;
+// sparse, volume/brick_table.h) maps brick coordinates to headers holding the
+// quantisation range and the majorant.
 #pragma once
 #include <array>
 #include <cstdint>
@@ -11,6 +12,7 @@
 
 #include "shared/gpu_types.h"
 #include "volume/block_pool.h"
+#include "volume/brick_table.h"
 #include "volume/volume_field.h"
 
 namespace ember {
@@ -19,7 +21,8 @@ struct BrickGridStats {
   uint64_t bricksTotal = 0, bricksWithVoxels = 0, bricksConstant = 0, bricksEmpty = 0;
   std::array<float, 4> maxQuantisationError{};   // per channel (sigma_t, k_e.rgb), absolute
   std::array<float, 4> maxValue{};
-  uint64_t headerBytes = 0, voxelBytes = 0;
+  uint64_t headerBytes = 0, voxelBytes = 0;     // the sparse table's bytes (nodes and headers), the pool's
+  uint64_t denseHeaderBytes = 0;                 // a dense table's
   uint64_t denseFloatBytes = 0;   // density + 3 emission channels as dense float over the active bbox
   uint64_t bricksVacuumEmission[2] = {0, 0};  // per filter (EMBER_FILTER_*): bricks flagged EMBER_BRICK_VACUUM_EMISSION
   uint64_t voxelsEmittingInMedium = 0;         // voxels with sigma_t > 0 and k_e > 0 (decoded)
@@ -27,7 +30,7 @@ struct BrickGridStats {
 
 struct BrickGrid {
   gpu::BrickGridInfo info{};                // index_from_world includes the scene transform
-  std::vector<gpu::BrickHeader> headers;    // brick table, x fastest
+  BrickTable table;                         // brick headers
   BlockPool voxels;                         // blocks of bricks with voxels (block 0 always exists)
   glm::ivec3 originVoxel{0};                // VDB index of local index (0,0,0)
   uint32_t storage = 0;
@@ -35,13 +38,14 @@ struct BrickGrid {
   // Emission sampling p_V: alias table over bricks whose filtered k_e can be
   // non-zero, each weighted by the mean luminance of its voxels plus 5% of its
   // bound (so every brick that can emit has p_V > 0, which unbiased MIS needs);
-  // headers hold the probability it realises (sampling/alias_table.h).
+  // headers hold the probability it realises (sampling/alias_table.h). Slots
+  // name bricks by their dense index over the table (x fastest: BrickTable::coord).
   std::vector<gpu::AliasSlot> emission;
   // Whether some brick has EMBER_BRICK_VACUUM_EMISSION for `filter` (EMBER_FILTER_*).
   bool hasVacuumEmission(uint32_t filter) const { return stats.bricksVacuumEmission[filter] > 0; }
   float brickWorldVolume = 0.0f;
 
-  // XXH3-64 of what the device receives (info, headers, the emission table and
+  // XXH3-64 of what the device receives (info, the table's nodes and headers, the emission table and
   // poolHash of the blocks): the render identity's volume.content. Computed on
   // each call unless `knownContentHash` holds it (a brick cache verified it on load).
   uint64_t contentHash() const;

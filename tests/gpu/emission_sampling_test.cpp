@@ -94,7 +94,7 @@ TEST_F(GpuTest, EmissionBricksFollowTheirPdf) {
   std::map<uint32_t, double> expected, observed;
   double total = 0;
   for (auto& e : grid.emission) {
-    double prob = double(grid.headers[e.own].emission_pdf) * grid.brickWorldVolume;
+    double prob = double(grid.table.at(grid.table.coord(e.own)).emission_pdf) * grid.brickWorldVolume;
     expected[e.own] = prob * n;
     total += prob;
   }
@@ -124,14 +124,15 @@ TEST_F(GpuTest, EmissionBricksFollowTheirPdfOnAMillionBricks) {
   grid.info.index_from_world = grid.info.world_from_index = glm::mat4(1.0f);
   grid.info.bounds_min = grid.info.bounds_max = glm::vec3(0.0f);  // rays miss it: the probe's p_e is 0
   grid.brickWorldVolume = 1.0f;
-  grid.headers.assign(grid.info.brick_count, gpu::BrickHeader{});
+  std::vector<gpu::BrickHeader> headers(grid.info.brick_count, gpu::BrickHeader{});
   std::mt19937_64 rng(21);
   std::lognormal_distribution<double> power(0.0, 3.0);
   std::vector<AliasEntry> entries(grid.info.brick_count);
   for (uint32_t i = 0; i < grid.info.brick_count; ++i) entries[i] = {i, power(rng)};
   AliasTable table = buildAliasTable(entries);
   grid.emission = table.slots;
-  for (uint32_t i = 0; i < grid.info.brick_count; ++i) grid.headers[i].emission_pdf = float(table.probability[i]);
+  for (uint32_t i = 0; i < grid.info.brick_count; ++i) headers[i].emission_pdf = float(table.probability[i]);
+  grid.table = BrickTable::fromDense(grid.info.brick_dims, headers);
   std::vector<double> observed(grid.info.brick_count, 0.0);
   const uint32_t batch = 1u << 20, batches = 8;
   std::mt19937 bits(12);
@@ -145,7 +146,7 @@ TEST_F(GpuTest, EmissionBricksFollowTheirPdfOnAMillionBricks) {
     }
   }
   std::vector<double> expected(grid.info.brick_count);
-  for (uint32_t i = 0; i < grid.info.brick_count; ++i) expected[i] = double(grid.headers[i].emission_pdf) * batch * batches;
+  for (uint32_t i = 0; i < grid.info.brick_count; ++i) expected[i] = double(headers[i].emission_pdf) * batch * batches;
   test::ChiSquare c = test::chiSquare(observed, expected);
   EXPECT_TRUE(c.passes()) << c.statistic << " against " << c.limit << " at " << c.degreesOfFreedom << " degrees of freedom";
   // Negative control: a pdf 3% off on alternate bricks (renormalised) must fail.

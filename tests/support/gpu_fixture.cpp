@@ -32,7 +32,7 @@ MeanAndError meanOfRuns(const std::vector<double>& runs) {
 }
 
 void dropVacuumEmissionFlags(BrickGrid& grid) {
-  for (auto& h : grid.headers) h.active_box &= glm::uvec2(~EMBER_BRICK_VACUUM_EMISSION);
+  for (auto& h : grid.table.headers) h.active_box &= glm::uvec2(~EMBER_BRICK_VACUUM_EMISSION);
   grid.stats.bricksVacuumEmission[0] = grid.stats.bricksVacuumEmission[1] = 0;
 }
 

@@ -44,7 +44,7 @@ void runProbe(const char* shader, gpu::FrameConstants fc, const BrickGrid* grid,
   VoxelPages pages = uploadVoxelPages(ctx, grid ? *grid : none, fc.voxel_page_shift);
   std::array<vkx::Buffer, EMBER_BINDING_COUNT> b;
   b[EMBER_BINDING_FRAME] = upload(ctx, std::vector<gpu::FrameConstants>{fc}, "frame");
-  DeviceBrickTable table = uploadBrickTable(ctx, grid ? grid->headers : std::vector<gpu::BrickHeader>{});
+  DeviceBrickTable table = uploadBrickTable(ctx, grid ? grid->table : BrickTable{});
   b[EMBER_BINDING_BRICK_HEADERS] = std::move(table.address);
   b[EMBER_BINDING_BRICK_VOXELS] = std::move(pages.table);
   b[EMBER_BINDING_RAYS] = upload(ctx, paths, "paths");

@@ -64,7 +64,7 @@ TEST_P(BrickGridStorage, DecodeEqualsSourceWithinQuantisationBound) {
                        glm::all(glm::lessThan(t, glm::ivec3(g.info.brick_dims)));
         gpu::BrickHeader h{};
         h.voxel_block = EMBER_BRICK_NO_VOXELS;
-        if (inTable) h = g.headers[size_t(t.x) + g.info.brick_dims.x * (size_t(t.y) + g.info.brick_dims.y * size_t(t.z))];
+        if (inTable) h = g.table.at(t);
         for (int c = 0; c < 4; ++c) {
           // Bound: half a quantisation step (plus float rounding of min + q*step).
           double bound = GetParam() == EMBER_STORAGE_FLOAT || h.voxel_block == EMBER_BRICK_NO_VOXELS
@@ -90,7 +90,7 @@ TEST_P(BrickGridStorage, MajorantBoundsEveryFilteredValue) {
   for (uint32_t bz = 0; bz < d.z; ++bz)
     for (uint32_t by = 0; by < d.y; ++by)
       for (uint32_t bx = 0; bx < d.x; ++bx) {
-        const gpu::BrickHeader& h = g.headers[bx + d.x * (by + d.y * bz)];
+        const gpu::BrickHeader& h = g.table.at(glm::ivec3(bx, by, bz));
         for (int s = 0; s < 200; ++s) {
           // A point of the brick's region [8b-0.5, 8b+7.5]^3, corners included.
           glm::vec3 t(u(rng), u(rng), u(rng));
@@ -120,7 +120,7 @@ TEST(BrickGrid, ConstantAndEmptyBricksHaveNoVoxelStorage) {
   EXPECT_EQ(g.stats.bricksTotal, 7u * 7u * 7u);
   EXPECT_EQ(g.stats.bricksWithVoxels + g.stats.bricksEmpty, g.stats.bricksTotal - 27u);
   EXPECT_EQ(g.stats.voxelBytes, g.stats.bricksWithVoxels * uint64_t(EMBER_BRICK_APRON_VOXELS) * 4u);
-  const gpu::BrickHeader& centre = g.headers[size_t(3 + 7 * (3 + 7 * 3))];
+  const gpu::BrickHeader& centre = g.table.at(glm::ivec3(3));
   EXPECT_EQ(centre.voxel_block, EMBER_BRICK_NO_VOXELS);
   EXPECT_EQ(centre.value_min, glm::vec4(2, 1, 1, 1));
   // Two far-apart voxels: bricks between them touch neither and store nothing.
