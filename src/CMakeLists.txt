@@ -5,6 +5,7 @@ add_library(ember_core STATIC
   vk/pass_profiler.cpp
   vk/pipeline_cache.cpp
   scene/scene.cpp
+  scene/motion.cpp
   scene/effects.cpp
   scene/frame_pattern.cpp
   volume/volume_field.cpp

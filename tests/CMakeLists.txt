@@ -28,6 +28,7 @@ gtest_discover_tests(ember_unit_tests DISCOVERY_MODE PRE_TEST PROPERTIES LABELS 
 add_executable(ember_gpu_tests
   gpu/canary_test.cpp
   gpu/estimator_test.cpp
+  gpu/motion_test.cpp
   gpu/determinism_test.cpp
   gpu/equilibrium_test.cpp
   gpu/technique_agreement_test.cpp

@@ -4,6 +4,7 @@
 #ifndef EMBER_BRICK_GRID_GLSL
 #define EMBER_BRICK_GRID_GLSL
 #include "lib/resources.glsl"
+#include "lib/motion.glsl"
 
 const float EMBER_FAR = 3.0e38;
 

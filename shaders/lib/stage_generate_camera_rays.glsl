@@ -2,6 +2,7 @@
 #ifndef EMBER_STAGE_GENERATE_CAMERA_RAYS_GLSL
 #define EMBER_STAGE_GENERATE_CAMERA_RAYS_GLSL
 #include "lib/resources.glsl"
+#include "lib/motion.glsl"
 
 PathState generate_camera_ray(uint pixel, uint sample_index) {
   uvec2 size = frame.film_size;
@@ -33,6 +34,13 @@ PathState generate_camera_ray(uint pixel, uint sample_index) {
   p.alive = 1u;
   p.emission_weight = 1.0;
   p.environment_weight = 1.0;
+  // One time per path in the shutter, from its own stream (dimension
+  // EMBER_RNG_TIME_DIMENSION), so the path's other draws are those of a static render.
+  p.time = 0.0;
+  if (has_motion()) {
+    Rng time_rng = rng_make(pixel, sample_index, frame.seed, EMBER_RNG_TIME_DIMENSION);
+    p.time = mix(frame.motion.shutter.x, frame.motion.shutter.y, rng_next(time_rng));
+  }
   return p;
 }
 

@@ -7,6 +7,7 @@
 
 void integrate_next_events_path(inout PathState p) {
   if (p.alive == 0u) return;
+  GridFrame gf = grid_frame(p.time);  // the volume where it is at the path's time (lib/motion.glsl)
   Rng rng = rng_make(p.pixel, p.sample_index, frame.seed, p.rng_dimension);
   vec3 beta = p.throughput * frame.albedo;
   uint steps = 0u;
@@ -17,8 +18,8 @@ void integrate_next_events_path(inout PathState p) {
     vec3 w = environment_sample(rng, p_env);
     if (p_env > 0.0) {
       float rho = hg_eval(dot(p.direction, w), frame.phase_g);
-      vec3 o = (frame.grid.index_from_world * vec4(p.origin, 1.0)).xyz;
-      vec3 d = (frame.grid.index_from_world * vec4(w, 0.0)).xyz;
+      vec3 o = (gf.index_from_world * vec4(p.origin, 1.0)).xyz;
+      vec3 d = (gf.index_from_world * vec4(w, 0.0)).xyz;
       float T = shadow_transmittance(o, d, EMBER_FAR, rng, steps);
       // rho T L / p_env times the MIS weight p_env / (p_env + rho)
       if (T > 0.0) p.radiance += beta * (rho * T / (p_env + rho)) * environment_radiance(w);
@@ -31,7 +32,7 @@ void integrate_next_events_path(inout PathState p) {
   }
   uint brick;
   vec3 y_local = emission_sample_point(rng, brick);
-  vec3 y = (frame.grid.world_from_index * vec4(y_local, 1.0)).xyz;
+  vec3 y = (gf.world_from_index * vec4(y_local, 1.0)).xyz;
   vec3 to_y = y - p.origin;
   float r = length(to_y);
   if (SPEC_TECHNIQUE == EMBER_TECHNIQUE_FNEE) {
@@ -41,8 +42,8 @@ void integrate_next_events_path(inout PathState p) {
     if (r > 0.0) {
       vec3 w = to_y / r;
       float rho = hg_eval(dot(p.direction, w), frame.phase_g);
-      vec3 o = (frame.grid.index_from_world * vec4(p.origin, 1.0)).xyz;
-      vec3 d = (frame.grid.index_from_world * vec4(w, 0.0)).xyz;
+      vec3 o = (gf.index_from_world * vec4(p.origin, 1.0)).xyz;
+      vec3 d = (gf.index_from_world * vec4(w, 0.0)).xyz;
       float p_e = emission_pdf_solid_angle(o, d);
       vec2 span = grid_clip(o, d);
       if (p_e > 0.0 && span.x < span.y) {
@@ -59,8 +60,8 @@ void integrate_next_events_path(inout PathState p) {
     if (max_component(value.yzw) > 0.0) {
       vec3 w = to_y / r;
       float rho = hg_eval(dot(p.direction, w), frame.phase_g);
-      vec3 o = (frame.grid.index_from_world * vec4(p.origin, 1.0)).xyz;
-      vec3 d = (frame.grid.index_from_world * vec4(w, 0.0)).xyz;
+      vec3 o = (gf.index_from_world * vec4(p.origin, 1.0)).xyz;
+      vec3 d = (gf.index_from_world * vec4(w, 0.0)).xyz;
       float T = shadow_transmittance(o, d, r, rng, steps);
       if (T > 0.0) {
         float p_v = brick_at(brick_coord(brick)).emission_pdf;

@@ -6,6 +6,7 @@
 
 void scatter_path(inout PathState p) {
   if (p.alive == 0u) return;
+  GridFrame gf = grid_frame(p.time);  // the volume where it is at the path's time (lib/motion.glsl)
   Rng rng = rng_make(p.pixel, p.sample_index, frame.seed, p.rng_dimension);
   p.throughput *= frame.albedo;  // collision estimator of in-scattering: sigma_s / sigma_t
   p.depth += 1u;
@@ -32,14 +33,14 @@ void scatter_path(inout PathState p) {
     } else {
       uint brick;
       vec3 y_local = emission_sample_point(rng, brick);
-      vec3 to_y = (frame.grid.world_from_index * vec4(y_local, 1.0)).xyz - p.origin;
+      vec3 to_y = (gf.world_from_index * vec4(y_local, 1.0)).xyz - p.origin;
       w = length(to_y) > 0.0 ? normalize(to_y) : w_in;
     }
     float rho = hg_eval(dot(w_in, w), frame.phase_g);
     float p_e = 0.0;
     if (has_emission()) {
-      vec3 o = (frame.grid.index_from_world * vec4(p.origin, 1.0)).xyz;
-      vec3 d = (frame.grid.index_from_world * vec4(w, 0.0)).xyz;
+      vec3 o = (gf.index_from_world * vec4(p.origin, 1.0)).xyz;
+      vec3 d = (gf.index_from_world * vec4(w, 0.0)).xyz;
       p_e = emission_pdf_solid_angle(o, d);
     }
     float q = !has_emission() ? rho : c * rho + (1.0 - c) * p_e;
@@ -56,8 +57,8 @@ void scatter_path(inout PathState p) {
     if (SPEC_TECHNIQUE != EMBER_TECHNIQUE_PT && has_environment())
       p.environment_weight = rho / (rho + environment_pdf(p.direction));
     if (SPEC_TECHNIQUE != EMBER_TECHNIQUE_PT && has_emission()) {
-      vec3 o = (frame.grid.index_from_world * vec4(p.origin, 1.0)).xyz;
-      vec3 d = (frame.grid.index_from_world * vec4(p.direction, 0.0)).xyz;
+      vec3 o = (gf.index_from_world * vec4(p.origin, 1.0)).xyz;
+      vec3 d = (gf.index_from_world * vec4(p.direction, 0.0)).xyz;
       p.emission_weight = rho / (rho + emission_pdf_solid_angle(o, d));
     }
   }

@@ -7,9 +7,10 @@
 
 void track_segments_path(inout PathState p) {
   if (p.alive == 0u) return;
+  GridFrame gf = grid_frame(p.time);  // the volume where it is at the path's time (lib/motion.glsl)
   Rng rng = rng_make(p.pixel, p.sample_index, frame.seed, p.rng_dimension);
-  vec3 o = (frame.grid.index_from_world * vec4(p.origin, 1.0)).xyz;     // local index space
-  vec3 d = (frame.grid.index_from_world * vec4(p.direction, 0.0)).xyz;  // index units per world unit
+  vec3 o = (gf.index_from_world * vec4(p.origin, 1.0)).xyz;     // local index space
+  vec3 d = (gf.index_from_world * vec4(p.direction, 0.0)).xyz;  // index units per world unit
   vec2 span = grid_clip(o, d);
   bool scatters = false;
   if (SPEC_ESTIMATOR == EMBER_ESTIMATOR_EXACT) {

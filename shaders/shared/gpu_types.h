@@ -2,6 +2,7 @@
 // followed by a 4-byte scalar; layouts are pinned by tests/unit/gpu_types_test.cpp.
 #ifndef EMBER_GPU_TYPES_H
 #define EMBER_GPU_TYPES_H
+#include "shared/bindings.h"
 #include "shared/language.h"
 
 EMBER_BEGIN_NAMESPACE
@@ -47,6 +48,26 @@ struct EnvironmentTexel {
   float pdf;                // 1/sr
 };
 
+// Transform blur (scene/motion.h): the volume's rigid motion over the shutter as
+// keys, interpolated per path time (lib/motion.glsl). The brick grid is built
+// at the shutter's open (BrickGridInfo's transforms); these map a path's world
+// at its time into the same local index space.
+struct MotionKey {
+  vec3 translate;           // world
+  float time;               // frames
+  vec3 rotate;              // radians about x, then y, then z
+  float pad;
+};
+
+struct MotionInfo {
+  mat4 index_from_object;   // local index space from the volume's frame before its rigid motion
+  mat4 object_from_index;   // its inverse
+  vec2 shutter;             // [open, close], frames
+  uint key_count;           // keys in use (>= 2 when EMBER_EFFECT_MOTION is on)
+  uint pad;
+  MotionKey keys[EMBER_MOTION_MAX_KEYS];
+};
+
 struct FrameConstants {
   CameraParams camera;
   BrickGridInfo grid;
@@ -66,6 +87,7 @@ struct FrameConstants {
   uvec2 film_origin;        // the film: this rectangle of the image (a crop, or all of it)
   uvec2 film_extent;
   uint voxel_page_shift;    // a voxel page holds 1 << voxel_page_shift blocks (render/voxel_pages.h)
+  MotionInfo motion;        // used where EMBER_EFFECT_MOTION is on
 };
 
 // Push constants of every pass: which part of the film and which samples a
@@ -140,6 +162,7 @@ struct PathState {
   uint alive;               // 1 while the path goes on; 0 once it left the volume or was terminated
   float emission_weight;    // MIS weight of the emission collected on the next segment (1 for camera rays)
   float environment_weight; // MIS weight of the environment seen if the next segment escapes
+  float time;               // in the shutter, frames: every lookup of the path sees the volume at this time
 };
 
 // Head of the compacted list of live paths (followed by their indices). The

@@ -84,6 +84,15 @@ RenderIdentity renderIdentity(const RenderSettings& rs, const VolumeSpec& v, con
   add("camera.projection", rs.camera.projection == EMBER_PROJECTION_ORTHOGRAPHIC ? "orthographic" : "perspective");
   if (rs.camera.projection == EMBER_PROJECTION_ORTHOGRAPHIC) add("camera.ortho_height", value(rs.camera.orthoHeight));
   else add("camera.fov_deg", value(rs.camera.fovDeg));
+  // Motion (scene/motion.h): named only when the volume moves, so static renders keep their identity.
+  if (rs.moves()) {
+    add("camera.shutter", fmt::format("{} {}", rs.camera.shutter.x, rs.camera.shutter.y));
+    std::string keys;
+    for (const TransformKey& k : rs.transformKeys)
+      keys += fmt::format("{}{}: {} / {} / {}", keys.empty() ? "" : "; ", k.time, value(k.translate), value(k.rotateDeg),
+                          value(k.scale));
+    add("volume.transform_keys", keys);
+  }
 
   add("integrator.estimator", estimatorName(rs.estimator));
   if (rs.estimator == EMBER_ESTIMATOR_COMBINED) add("integrator.combined_weight", combinedWeightName(rs.combinedWeight));

@@ -16,6 +16,7 @@ RenderSettings settingsFromScene(const Scene& scene, std::shared_ptr<const Envir
   rs.width = scene.width;
   rs.height = scene.height;
   rs.camera = scene.camera;
+  rs.transformKeys = scene.volume.transformKeys;
   rs.pixelJitter = scene.pixelJitter;
   rs.estimator = scene.integrator.estimator;
   rs.combinedWeight = scene.integrator.combinedWeight;
@@ -60,6 +61,28 @@ void checkRenderFitsMemory(const vkx::Context& ctx, const RenderSettings& s, con
                                double(limits.heapBytes) / double(1ull << 30), ctx.deviceName(), describeMemory(plan)));
 }
 
+// The keys as shaders interpolate them (lib/motion.glsl), and the grid's local
+// index space seen from the volume's frame before its rigid motion: the grid
+// was built with the transform at the shutter's open, T0 R0 S, so
+// index_from_object = index_from_world * T0 R0 (S stays in the grid's transform).
+static gpu::MotionInfo motionInfo(const RenderSettings& s, const BrickGrid& grid) {
+  gpu::MotionInfo m{};
+  m.shutter = s.camera.shutter;
+  m.key_count = uint32_t(s.transformKeys.size());
+  for (size_t i = 0; i < s.transformKeys.size(); ++i) {
+    const TransformKey& k = s.transformKeys[i];
+    m.keys[i].translate = k.translate;
+    m.keys[i].time = k.time;
+    m.keys[i].rotate = glm::radians(k.rotateDeg);
+  }
+  TransformKey open = transformAt(s.transformKeys, s.camera.shutter.x);
+  open.scale = glm::vec3(1.0f);
+  const glm::dmat4 indexFromObject = glm::dmat4(grid.info.index_from_world) * glm::dmat4(transformMatrix(open));
+  m.index_from_object = glm::mat4(indexFromObject);
+  m.object_from_index = glm::mat4(glm::inverse(indexFromObject));
+  return m;
+}
+
 uint32_t frameEffects(const RenderSettings& s, const BrickGrid& grid) {
   uint32_t e = 0u;
   if (s.scatters()) e |= EMBER_EFFECT_SCATTERING;
@@ -67,6 +90,7 @@ uint32_t frameEffects(const RenderSettings& s, const BrickGrid& grid) {
   if (s.environment) e |= EMBER_EFFECT_ENVIRONMENT;
   if (s.environment && s.environment->isMap()) e |= EMBER_EFFECT_ENVIRONMENT_MAP;
   if (!grid.emission.empty() && grid.hasVacuumEmission(s.filter)) e |= EMBER_EFFECT_VACUUM_EMISSION;
+  if (s.moves()) e |= EMBER_EFFECT_MOTION;
   return e;
 }
 
@@ -107,6 +131,7 @@ Renderer::Renderer(const vkx::Context& ctx, const BrickGrid& grid, const RenderS
   fc.pixel_jitter = settings.pixelJitter ? 1u : 0u;
   fc.effects = effects;
   fc.voxel_page_shift = voxelPageShift(ctx, grid.storage, settings.voxelPageBlocks);
+  if (effects & EMBER_EFFECT_MOTION) fc.motion = motionInfo(settings, grid);
 
   frame_ = ctx.createStorageBuffer(sizeof(fc), "frameConstants");
   std::memcpy(frame_.mapped, &fc, sizeof(fc));

@@ -26,7 +26,8 @@ struct RenderSettings {
   // The film: this rectangle of the image (width 0: all of it). Each pixel gets
   // the same samples as in a render of the whole image.
   FilmRect crop;
-  CameraSpec camera;
+  CameraSpec camera;             // camera.shutter: the interval paths draw their time from
+  std::vector<TransformKey> transformKeys;  // the volume's keys (scene/motion.h); moving ones turn motion on
   uint32_t estimator = EMBER_ESTIMATOR_COMBINED;
   uint32_t combinedWeight = EMBER_WEIGHT_RESIDUAL;
   uint32_t filter = EMBER_FILTER_TRILINEAR;
@@ -53,6 +54,7 @@ struct RenderSettings {
   // safety net against runaway loops; only extreme majorant-to-density contrasts reach it (tests lower it).
   uint32_t maxSteps = 1u << 26;
   bool scatters() const { return albedoScatters(albedo); }
+  bool moves() const { return transformMoves(transformKeys, camera.shutter.x, camera.shutter.y); }
   FilmRect filmRect() const { return crop.width > 0 ? crop : FilmRect{0, 0, width, height}; }
 };
 

@@ -51,7 +51,18 @@ std::vector<Effect> sceneEffects(const Scene& scene, const BrickGridStats& stats
     e.push_back({"environment", true, environment->description});
   else
     e.push_back({"environment", false, "the scene has no environment light"});
-  e.push_back({"motion", false, "the scene has no motion"});
+  {
+    const auto& keys = v.transformKeys;
+    const glm::vec2 sh = scene.camera.shutter;
+    if (transformMoves(keys, sh.x, sh.y))
+      e.push_back({"motion", true, fmt::format("volume.transform has {} keys moving it over the shutter [{}, {}] frames "
+                                               "(transform blur)", keys.size(), sh.x, sh.y)});
+    else if (keys.size() >= 2)
+      e.push_back({"motion", false, sh.x < sh.y ? fmt::format("volume.transform's keys do not move it over the shutter [{}, {}]", sh.x, sh.y)
+                                                : "camera.shutter is closed (open == close): no motion blur"});
+    else
+      e.push_back({"motion", false, "the scene has no motion (no transform keys)"});
+  }
   e.push_back({"filter", v.filter == EMBER_FILTER_TRILINEAR, filterName(v.filter)});
   e.push_back({"quantised storage", v.storage != EMBER_STORAGE_FLOAT, storageName(v.storage)});
   return e;

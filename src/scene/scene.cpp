@@ -35,6 +35,27 @@ class Reader {
     return j_.at(k);
   }
   Reader object(const std::string& k) { return Reader(file_, raw(k), key(k)); }
+  bool isArray(const std::string& k) const { return has(k) && j_.at(k).is_array(); }
+  // Each object of array k, as a Reader named k[i].
+  template <class F>
+  void forEachObject(const std::string& k, F f) {
+    const json& a = raw(k);
+    for (size_t i = 0; i < a.size(); ++i) {
+      Reader r(file_, a[i], fmt::format("{}[{}]", key(k), i));
+      f(r, i);
+    }
+  }
+  // [a, b] with lo <= a <= b <= hi.
+  glm::vec2 interval(const std::string& k, glm::vec2 def, double lo, double hi) {
+    if (!has(k)) return def;
+    const json& v = raw(k);
+    if (!v.is_array() || v.size() != 2 || !v[0].is_number() || !v[1].is_number())
+      fail(fmt::format("{} must be an array of 2 numbers [open, close], got {}", key(k), v.dump()));
+    const double a = v[0].get<double>(), b = v[1].get<double>();
+    if (!std::isfinite(a) || !std::isfinite(b) || a < lo || b > hi || a > b)
+      fail(fmt::format("{} = {}, must be [open, close] with {} <= open <= close <= {}", key(k), v.dump(), lo, hi));
+    return glm::vec2(float(a), float(b));
+  }
 
   double number(const std::string& k, double def, double lo, double hi) {
     if (!has(k)) return def;
@@ -189,6 +210,9 @@ const char* storageName(uint32_t s) {
 // camera.fov_deg  number     vertical field of view, (0, 180), default 35
 // camera.projection string   "perspective" (default) | "orthographic"
 // camera.ortho_height number orthographic view height in world units, > 0, default 2
+// camera.shutter  [2]        [open, close] in frames (0 is the frame rendered), open <= close, default [0, 0]:
+//                            each path draws one time uniformly in it and sees the volume there (motion blur;
+//                            a film camera's 180-degree shutter is [-0.25, 0.25])
 // film.width, film.height    integers in [1, 16384], default 256
 // film.jitter    boolean    default true: primary rays jitter over the pixel (box filter); false: through pixel
 //                            centres, so an exactly integrated (albedo 0) image has no noise at all
@@ -221,7 +245,11 @@ const char* storageName(uint32_t s) {
 //                            "refuse" (default: an error) | "fog" (OpenVDB sdfToFogVolume: 1 inside, 0 outside,
 //                            a linear ramp across the inner narrow band)
 // volume.transform object    {"scale" number|[3] > 0, "rotate_deg" [3] (x, then y, then z), "translate" [3]},
-//                            applied after the VDB's own index-to-world transform
+//                            applied after the VDB's own index-to-world transform;
+//                  or [keys]  transform blur: objects of the same keys plus "time" (frames, increasing), at most
+//                            EMBER_MOTION_MAX_KEYS; translate and the three angles are interpolated linearly
+//                            between keys (so a pair of keys may spin past half a turn) and held outside them;
+//                            scale must be the same in every key (rigid motion)
 // environment     object     light seen by rays that leave the volume; exactly one of:
 //   .radiance     [3]|number >= 0: constant radiance from every direction
 //   .file         string     lat-long (equirectangular) RGB image, e.g. EXR or HDR, relative to the scene
@@ -282,6 +310,7 @@ Scene loadScene(const std::filesystem::path& path) {
     else if (proj == "orthographic") cam.projection = EMBER_PROJECTION_ORTHOGRAPHIC;
     else c.fail(fmt::format("camera.projection = \"{}\", must be one of perspective, orthographic", proj));
     cam.orthoHeight = float(c.number("ortho_height", cam.orthoHeight, 1e-6, 1e9));
+    cam.shutter = c.interval("shutter", cam.shutter, -1e6, 1e6);
     glm::vec3 fwd = cam.lookAt - cam.position;
     if (glm::length(fwd) < 1e-12f) c.fail("camera.look_at equals camera.position");
     if (glm::length(cam.up) < 1e-12f || glm::length(glm::cross(glm::normalize(fwd), glm::normalize(cam.up))) < 1e-6f)
@@ -363,18 +392,38 @@ Scene loadScene(const std::filesystem::path& path) {
     if (levelSet == "refuse") vol.levelSet = LevelSetMode::Refuse;
     else if (levelSet == "fog") vol.levelSet = LevelSetMode::Fog;
     else v.fail(fmt::format("volume.level_set = \"{}\", must be one of refuse, fog", levelSet));
-    if (v.has("transform")) {
+    auto readKey = [](Reader& t, bool keyed) {
+      TransformKey k;
+      if (keyed) k.time = float(t.number("time", 0.0, -1e6, 1e6));
+      k.scale = t.vec3("scale", glm::vec3(1), 1e-9, 1e9);
+      k.rotateDeg = t.vec3("rotate_deg", glm::vec3(0), -1e6, 1e6);
+      k.translate = t.vec3("translate", glm::vec3(0));
+      return k;
+    };
+    if (v.isArray("transform")) {
+      std::vector<TransformKey>& keys = vol.transformKeys;
+      v.forEachObject("transform", [&](Reader& t, size_t i) {
+        if (!t.has("time")) t.fail(fmt::format("volume.transform[{}].time is required in a keyed transform", i));
+        keys.push_back(readKey(t, true));
+        if (i > 0 && !(keys[i].time > keys[i - 1].time))
+          t.fail(fmt::format("volume.transform[{}].time = {}, must be greater than the key before's {}", i, keys[i].time,
+                             keys[i - 1].time));
+        if (i > 0 && keys[i].scale != keys[0].scale)
+          t.fail(fmt::format("volume.transform[{}].scale differs from key 0's: keys move and rotate a volume, they do not "
+                             "scale it", i));
+      });
+      if (keys.empty()) v.fail("volume.transform is an empty array: give one key or more, or an object");
+      if (keys.size() > EMBER_MOTION_MAX_KEYS)
+        v.fail(fmt::format("volume.transform has {} keys, at most {} are supported", keys.size(), EMBER_MOTION_MAX_KEYS));
+    } else if (v.has("transform")) {
       Reader t = v.object("transform");
-      glm::vec3 s = t.vec3("scale", glm::vec3(1), 1e-9, 1e9);
-      glm::vec3 r = t.vec3("rotate_deg", glm::vec3(0), -1e4, 1e4);
-      glm::vec3 tr = t.vec3("translate", glm::vec3(0));
-      glm::mat4 m = glm::translate(glm::mat4(1), tr);
-      m = glm::rotate(m, glm::radians(r.z), glm::vec3(0, 0, 1));
-      m = glm::rotate(m, glm::radians(r.y), glm::vec3(0, 1, 0));
-      m = glm::rotate(m, glm::radians(r.x), glm::vec3(1, 0, 0));
-      vol.worldFromVdbWorld = glm::scale(m, s);
+      vol.transformKeys.push_back(readKey(t, false));
     }
   }
+  // The volume where the shutter opens: what bricks are built at (motion moves
+  // it from there per path). Without keys the identity.
+  if (!scene.volume.transformKeys.empty())
+    scene.volume.worldFromVdbWorld = transformMatrix(transformAt(scene.volume.transformKeys, scene.camera.shutter.x));
 
   if (root.has("environment")) {
     Reader e = root.object("environment");

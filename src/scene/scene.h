@@ -6,9 +6,11 @@
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include <glm/glm.hpp>
 
+#include "scene/motion.h"
 #include "shared/bindings.h"
 
 namespace ember {
@@ -25,6 +27,7 @@ struct CameraSpec {
   float fovDeg = 35.0f;
   uint32_t projection = EMBER_PROJECTION_PERSPECTIVE;
   float orthoHeight = 2.0f;  // world units, orthographic only
+  glm::vec2 shutter{0.0f};   // [open, close] in frames (scene/motion.h); open == close: no motion blur
 };
 
 // Auto: volume.emission names no grid; the loader picks temperature or flame
@@ -78,7 +81,8 @@ struct VolumeSpec {
   uint32_t filter = EMBER_FILTER_TRILINEAR;
   uint32_t storage = EMBER_STORAGE_FLOAT;
   LevelSetMode levelSet = LevelSetMode::Refuse;
-  glm::mat4 worldFromVdbWorld{1.0f};  // optional scene transform after the VDB's own
+  glm::mat4 worldFromVdbWorld{1.0f};  // optional scene transform after the VDB's own (keyed: at the shutter's open)
+  std::vector<TransformKey> transformKeys;  // volume.transform as keys (scene/motion.h); empty: static
   bool scatters() const { return albedoScatters(albedo); }
 };
 

@@ -20,7 +20,9 @@ TEST(GpuTypes, LayoutsMatchScalarBlockLayout) {
   EXPECT_EQ(offsetof(EnvironmentInfo, present), 76u);
   EXPECT_EQ(offsetof(EnvironmentInfo, alias_count), 88u);
   EXPECT_EQ(sizeof(EnvironmentTexel), 16u);
-  EXPECT_EQ(sizeof(FrameConstants), 416u);
+  EXPECT_EQ(offsetof(FrameConstants, motion), 416u);
+  EXPECT_EQ(sizeof(MotionInfo), 144u + 32u * EMBER_MOTION_MAX_KEYS);
+  EXPECT_EQ(sizeof(FrameConstants), 416u + sizeof(MotionInfo));
   EXPECT_EQ(offsetof(FrameConstants, emission_max), 384u);
   EXPECT_EQ(offsetof(FrameConstants, pixel_jitter), 388u);
   EXPECT_EQ(offsetof(FrameConstants, effects), 392u);
@@ -40,7 +42,8 @@ TEST(GpuTypes, LayoutsMatchScalarBlockLayout) {
   EXPECT_EQ(sizeof(BrickHeader), 56u);
   EXPECT_EQ(offsetof(BrickHeader, active_box), 48u);
   EXPECT_EQ(offsetof(BrickHeader, value_min), 16u);
-  EXPECT_EQ(sizeof(PathState), 80u);
+  EXPECT_EQ(sizeof(PathState), 84u);
+  EXPECT_EQ(offsetof(PathState, time), 80u);
   EXPECT_EQ(offsetof(PathState, depth), 64u);
   EXPECT_EQ(offsetof(PathState, steps), 60u);
   EXPECT_EQ(sizeof(FilmPixel), 64u);

@@ -136,3 +136,43 @@ TEST(Scene, ErrorsNameTheFileAndTheField) {
   EXPECT_NE(errorOf("{\"volume\": ").find("malformed JSON"), std::string::npos);
   EXPECT_THROW(loadScene("/nonexistent/scene.json"), InputError);
 }
+
+TEST(Scene, TransformKeysAndShutter) {
+  // One key in an array, or the object form: the same transform, bit for bit.
+  Scene object = loadScene(writeScene("tro.json", R"({"volume": {"file": "v.vdb",
+    "transform": {"translate": [1, 2, 3], "rotate_deg": [10, 20, 30], "scale": 2}}})"));
+  Scene oneKey = loadScene(writeScene("tr1.json", R"({"volume": {"file": "v.vdb",
+    "transform": [{"time": 0, "translate": [1, 2, 3], "rotate_deg": [10, 20, 30], "scale": 2}]}})"));
+  EXPECT_EQ(object.volume.worldFromVdbWorld, oneKey.volume.worldFromVdbWorld);
+  EXPECT_NE(object.volume.worldFromVdbWorld, glm::mat4(1.0f));
+  // Keys: the bricks are built where the shutter opens; angles interpolate linearly.
+  Scene keyed = loadScene(writeScene("trk.json", R"({"camera": {"shutter": [-0.5, 0.5]}, "volume": {"file": "v.vdb",
+    "transform": [{"time": -1, "translate": [0, 0, 0]}, {"time": 1, "translate": [4, 0, 0], "rotate_deg": [0, 400, 0]}]}})"));
+  EXPECT_EQ(keyed.camera.shutter, glm::vec2(-0.5f, 0.5f));
+  ASSERT_EQ(keyed.volume.transformKeys.size(), 2u);
+  const TransformKey open = transformAt(keyed.volume.transformKeys, -0.5f);
+  EXPECT_EQ(open.translate, glm::vec3(1, 0, 0));
+  EXPECT_EQ(open.rotateDeg, glm::vec3(0, 100, 0));
+  EXPECT_EQ(keyed.volume.worldFromVdbWorld, transformMatrix(open));
+  EXPECT_TRUE(transformMoves(keyed.volume.transformKeys, -0.5f, 0.5f));
+  EXPECT_FALSE(transformMoves(keyed.volume.transformKeys, 0.5f, 0.5f)) << "a closed shutter";
+  EXPECT_FALSE(transformMoves(keyed.volume.transformKeys, 2.0f, 3.0f)) << "past the last key: held";
+  EXPECT_TRUE(transformMoves(keyed.volume.transformKeys, 0.9f, 3.0f));
+  EXPECT_EQ(transformAt(keyed.volume.transformKeys, -5.0f).translate, glm::vec3(0.0f)) << "held before the first key";
+}
+
+TEST(Scene, BadTransformKeysAndShutterNameTheField) {
+  auto err = [](const std::string& volumeTransform, const std::string& camera = "{}") {
+    return errorOf(R"({"camera": )" + camera + R"(, "volume": {"file": "v.vdb", "transform": )" + volumeTransform + "}}");
+  };
+  EXPECT_NE(err(R"([{"translate": [0, 0, 0]}])").find("volume.transform[0].time is required"), std::string::npos);
+  EXPECT_NE(err(R"([{"time": 1}, {"time": 1}])").find("volume.transform[1].time = 1, must be greater"), std::string::npos);
+  EXPECT_NE(err(R"([{"time": 0}, {"time": 1, "scale": 2}])").find("volume.transform[1].scale differs"), std::string::npos);
+  EXPECT_NE(err(R"([])").find("empty array"), std::string::npos);
+  EXPECT_NE(err(R"([{"time": 0, "spin": 1}])").find("unknown key volume.transform[0].spin"), std::string::npos);
+  std::string many = "[";
+  for (int i = 0; i <= EMBER_MOTION_MAX_KEYS; ++i) many += (i ? ", " : "") + std::string(R"({"time": )") + std::to_string(i) + "}";
+  EXPECT_NE(err(many + "]").find("at most"), std::string::npos);
+  EXPECT_NE(err("{}", R"({"shutter": [0.5, 0]})").find("camera.shutter = [0.5,0], must be [open, close]"), std::string::npos);
+  EXPECT_NE(err("{}", R"({"shutter": 0.5})").find("camera.shutter must be an array of 2 numbers"), std::string::npos);
+}

@@ -54,10 +54,10 @@ TEST(WavePlan, ProductionFilmsFitLavapipesLimits) {
         EXPECT_EQ(p.samplesPerWave, 1u);
         if (megakernel) EXPECT_EQ(p.pathSlots, 0u);
         else EXPECT_EQ(p.pathSlots, std::min<uint64_t>(wavePaths, (128ull << 20) / sizeof(gpu::PathState)));
-        // Bytes from the struct sizes: 64 B of sums a pixel, 80 B a path slot and
+        // Bytes from the struct sizes: 64 B of sums a pixel, 84 B a path slot and
         // 4 B of list after a 16-byte header, 24 B of image and 64 B of film copy a host pixel.
         const uint64_t pixels = uint64_t(w) * h, slots = p.pathSlots;
-        const uint64_t paths = megakernel ? 0 : slots * 80 + 16 + slots * 4;
+        const uint64_t paths = megakernel ? 0 : slots * sizeof(gpu::PathState) + 16 + slots * 4;
         EXPECT_EQ(p.totalBytes(), pixels * 64 + paths + 1000 + pixels * (24 + 64));
       }
     }
