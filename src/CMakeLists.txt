@@ -46,6 +46,7 @@ add_executable(ember
   cli/converge.cpp
   cli/study_1d.cpp
   cli/bench.cpp
+  cli/merge.cpp
   cli/python.cpp)
 target_link_libraries(ember PRIVATE ember_core)
 target_compile_definitions(ember PRIVATE EMBER_TOOLS_DIR="${CMAKE_SOURCE_DIR}/tools")

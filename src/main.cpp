@@ -14,6 +14,7 @@ int main(int argc, char** argv) {
   ember::cli::addConvergeCommand(app);
   ember::cli::addStudy1dCommand(app);
   ember::cli::addBenchCommand(app);
+  ember::cli::addMergeCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -61,13 +61,15 @@ add_test(NAME make_test_scenes
 set_tests_properties(make_test_scenes PROPERTIES FIXTURES_SETUP test_scenes LABELS cli TIMEOUT 300)
 
 add_executable(ember_cli_tests cli/bad_input_test.cpp cli/render_test.cpp cli/converge_test.cpp cli/faults_test.cpp
-  cli/fuzz_input_test.cpp cli/vdb_inputs_test.cpp cli/brick_cache_test.cpp support/reference_ray.cpp)
+  cli/fuzz_input_test.cpp cli/vdb_inputs_test.cpp cli/brick_cache_test.cpp cli/merge_test.cpp cli/slurm_test.cpp
+  support/reference_ray.cpp)
 target_link_libraries(ember_cli_tests PRIVATE ember_core GTest::gtest_main)
 target_include_directories(ember_cli_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(ember_cli_tests PRIVATE
   EMBER_BINARY="$<TARGET_FILE:ember>"
   EMBER_TEST_SCENES="${EMBER_TEST_SCENES}"
-  EMBER_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
+  EMBER_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
+  EMBER_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 set_target_properties(ember_cli_tests PROPERTIES
   CROSSCOMPILING_EMULATOR "${CMAKE_COMMAND};-E;env;EMBER_VALIDATION=1;LP_NUM_THREADS=2;EMBER_CACHE_DIR=${CMAKE_BINARY_DIR}/test-brick-cache")
 gtest_discover_tests(ember_cli_tests DISCOVERY_MODE PRE_TEST

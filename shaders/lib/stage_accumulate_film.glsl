@@ -3,6 +3,16 @@
 #define EMBER_STAGE_ACCUMULATE_FILM_GLSL
 #include "lib/resources.glsl"
 
+// hi + lo += x, keeping the rounding error of hi + x in lo (Knuth's TwoSum:
+// s + e == hi + x exactly); `precise` keeps the compiler from simplifying it.
+void film_add(inout double hi, inout double lo, double x) {
+  precise double s = hi + x;
+  precise double b = s - hi;
+  precise double e = (hi - (s - b)) + (x - b);
+  hi = s;
+  lo += e;
+}
+
 // Adds one finished path to its pixel's sums `f` (a non-finite one is counted
 // instead); `largest` keeps the largest |sample| seen (a heavy tail shows there
 // long before it shows in a standard error).
@@ -15,8 +25,8 @@ void accumulate_film_path(inout FilmPixel f, inout float largest, PathState p) {
   largest = max(largest, max_component(abs(L)));
   for (int c = 0; c < 3; ++c) {
     double v = double(L[c]);
-    f.sum[c] += v;
-    f.sum_sq[c] += v * v;
+    film_add(f.sum[c], f.sum_lo[c], v);
+    film_add(f.sum_sq[c], f.sum_sq_lo[c], v * v);
   }
   f.steps += double(p.steps);
   f.samples += 1.0lf;

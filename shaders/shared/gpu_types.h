@@ -173,11 +173,17 @@ struct PathListHeader {
 };
 
 // Running sums per pixel, in double so 1e6+ samples accumulate without drift.
+// The sums are double-double (render/film_sums.h): each add keeps its rounding
+// error (TwoSum) in the _lo part, so sum + sum_lo is the samples' sum to about
+// 2^-100 whatever the order of adds, and films of sample ranges rendered apart
+// merge into the same image as one render (ember merge).
 struct FilmPixel {
   double sum[3];
   double sum_sq[3];
   double steps;
   double samples;
+  double sum_lo[3];
+  double sum_sq_lo[3];
 };
 
 EMBER_END_NAMESPACE

@@ -13,5 +13,6 @@ void addMkvolCommand(CLI::App& app);
 void addConvergeCommand(CLI::App& app);
 void addStudy1dCommand(CLI::App& app);
 void addBenchCommand(CLI::App& app);
+void addMergeCommand(CLI::App& app);
 
 }  // namespace ember::cli

@@ -33,6 +33,7 @@ extern "C" void onSignal(int) { gStop.store(true); }
 
 struct RenderArgs {
   std::string scene, out, estimator, combinedWeight, technique, device, statsJson, kernel = "compacted", exact, resume, frames;
+  std::string samples;  // --samples A:B
   std::string cache = "auto", cacheDir;
   int64_t spp = -1, width = -1, height = -1, seed = -1, wavePaths = -1;  // -1: not given
   double time = 0.0, writeEvery = 10.0, exposure = 0.0;
@@ -44,6 +45,22 @@ std::string formatDuration(double s) {
   if (s < 60) return fmt::format("{:.0f}s", s);
   if (s < 3600) return fmt::format("{:.0f}m{:02.0f}s", std::floor(s / 60), std::fmod(s, 60));
   return fmt::format("{:.0f}h{:02.0f}m", std::floor(s / 3600), std::fmod(s / 60, 60));
+}
+
+// --samples A:B: the global sample indices [A, B) of every pixel (a shard of a
+// render split across processes or machines; `ember merge` adds shards).
+SampleRange parseSampleRange(const std::string& text) {
+  const size_t colon = text.find(':');
+  auto number = [&](const std::string& t) -> int64_t {
+    if (t.empty() || t.find_first_not_of("0123456789") != std::string::npos || t.size() > 10) return -1;
+    return std::stoll(t);
+  };
+  const int64_t a = colon == std::string::npos ? -1 : number(text.substr(0, colon));
+  const int64_t b = colon == std::string::npos ? -1 : number(text.substr(colon + 1));
+  if (a < 0 || b < 0) throw InputError(fmt::format("--samples {}: must be A:B, two sample indices (e.g. 0:256)", text));
+  if (!(a < b) || b > (int64_t(1) << 31))
+    throw InputError(fmt::format("--samples {}: must have 0 <= A < B <= 2^31", text));
+  return SampleRange{uint32_t(a), uint32_t(b)};
 }
 
 void checkOutputPath(const std::filesystem::path& out) {
@@ -59,6 +76,7 @@ void checkOutputPath(const std::filesystem::path& out) {
 Scene prepareScene(const RenderArgs& a) {
   Scene scene = loadScene(a.scene);
   const std::string where = "command line";
+  if (a.spp >= 0 && !a.samples.empty()) throw InputError("--spp and --samples: give one (--samples A:B renders samples A to B - 1)");
   if (a.spp >= 0) checkSpp(where + " --spp", a.spp), scene.integrator.spp = uint32_t(a.spp);
   overrideFilmSize(scene, where, a.width, a.height);
   if (!a.estimator.empty()) {
@@ -157,7 +175,10 @@ void renderFrame(const RenderArgs& a, const Scene& frameScene) {
   // Everything the samples depend on (render/render_identity.h): a resumed
   // render must match it, and the image's metadata is written from it.
   const RenderIdentity identity = renderIdentity(rs, scene.volume, scene.environment, grid);
-  uint32_t firstSample = 0;
+  // The samples of this film: [0, spp), or a shard's [A, B) (--samples).
+  const SampleRange range = a.samples.empty() ? SampleRange{0, scene.integrator.spp} : parseSampleRange(a.samples);
+  uint32_t firstSample = range.first;  // where this run starts (a resumed film holds [range.first, firstSample))
+  double earlierSeconds = 0.0;         // a resumed film's rendering time
   FilmState state;
   if (!a.resume.empty()) {
     state = readFilmState(filmStatePath(a.resume));
@@ -180,18 +201,28 @@ void renderFrame(const RenderArgs& a, const Scene& frameScene) {
     if (state.pixels.size() != size_t(rs.filmRect().width) * rs.filmRect().height)
       throw InputError(fmt::format("--resume {}: its film holds {} pixels, not the {}x{} of this render", a.resume,
                                    state.pixels.size(), rs.width, rs.height));
+    // A film continues where its one range ends, inside the range asked for.
+    if (state.ranges.size() != 1 || state.ranges[0].first != range.first)
+      throw InputError(fmt::format("--resume {}: it holds samples {}, which is not the start of the range {} asked for{}",
+                                   a.resume, describeRanges(state.ranges), describeRanges({range}),
+                                   state.ranges.size() == 1 && state.ranges[0].first > 0
+                                       ? fmt::format(" (a shard: resume it with --samples {}:B)", state.ranges[0].first)
+                                       : ""));
     // The sums hold state.spp samples: a target below it would write a smaller
     // count over them (and a later resume would mix the two), so refuse it.
-    if (scene.integrator.spp < state.spp)
-      throw InputError(fmt::format("--resume {}: it holds {} spp, more than the {} asked for (--spp or integrator.spp); "
-                                   "ask for {} or more",
-                                   a.resume, state.spp, scene.integrator.spp, state.spp));
-    if (scene.integrator.spp == state.spp) {
-      if (!a.quiet) std::cerr << fmt::format("ember: {} already holds {} spp; nothing to render\n", a.resume, state.spp);
+    const uint32_t heldEnd = state.ranges[0].end;
+    if (range.end < heldEnd)
+      throw InputError(fmt::format("--resume {}: it holds {} spp (samples {}), more than the samples {} asked for (--spp, "
+                                   "--samples or integrator.spp); ask for up to {} or more",
+                                   a.resume, state.spp, describeRanges(state.ranges), describeRanges({range}), heldEnd));
+    if (range.end == heldEnd) {
+      if (!a.quiet) std::cerr << fmt::format("ember: {} already holds samples {}; nothing to render\n", a.resume,
+                                             describeRanges(state.ranges));
       return;  // its image and film state stay as they are
     }
-    firstSample = state.spp;
-    if (!a.quiet) std::cerr << fmt::format("ember: resuming {} at {} spp\n", a.resume, firstSample);
+    firstSample = heldEnd;
+    earlierSeconds = state.seconds;
+    if (!a.quiet) std::cerr << fmt::format("ember: resuming {} at sample {}\n", a.resume, firstSample);
   }
 
   checkRenderFitsMemory(ctx, rs, grid, scene.path.string());
@@ -200,7 +231,7 @@ void renderFrame(const RenderArgs& a, const Scene& frameScene) {
   const bool paged = grid.voxels.fileBacked() && ctx.canImportHostMemory();
   grid.voxels.release();  // the device's pages hold them now (on lavapipe: host memory too)
   if (a.profile) renderer.enableProfiling();
-  if (firstSample > 0) {
+  if (firstSample > range.first) {
     renderer.loadFilm(state.pixels);
     state.pixels = {};  // the renderer holds the sums now
   }
@@ -215,20 +246,22 @@ void renderFrame(const RenderArgs& a, const Scene& frameScene) {
 
   ProgressiveOptions po;
   po.firstSample = firstSample;
-  po.spp = scene.integrator.spp;
+  po.spp = range.end;
   po.timeLimit = a.time;
   po.writeEvery = a.writeEvery;
   po.stop = &gStop;
 
-  uint32_t writtenSpp = firstSample;  // spp of the image and film state on disk (a resumed one's until the first write)
+  uint32_t writtenSpp = firstSample - range.first;  // spp of the image and film state on disk (a resumed one's until the first write)
   auto write = [&](const Progress& p) {
-    if (p.samplesDone == 0) return;  // stopped before any sample: keep whatever OUT holds
+    if (p.samplesDone == range.first) return;  // stopped before any sample: keep whatever OUT holds
+    const SampleRange held{range.first, p.samplesDone};
     Image img = renderer.readImage();
     // The identity's fields, then what is not identity: progress and provenance.
     Attributes attr;
     for (auto& [name, val] : identity.fields) attr["ember:" + name] = val;
-    attr["ember:spp"] = int(p.samplesDone);
-    attr["ember:seconds"] = float(p.seconds);
+    attr["ember:spp"] = int(held.count());
+    attr["ember:samples"] = describeRanges({held});
+    attr["ember:seconds"] = float(earlierSeconds + p.seconds);
     attr["ember:scene"] = std::filesystem::absolute(scene.path).string();
     attr["ember:volume.file"] = scene.volume.file.string();
     attr["ember:device"] = ctx.deviceName();
@@ -236,21 +269,24 @@ void renderFrame(const RenderArgs& a, const Scene& frameScene) {
     FilmState saved;
     saved.width = rs.filmRect().width;
     saved.height = rs.filmRect().height;
-    saved.spp = p.samplesDone;
+    saved.spp = held.count();
+    saved.ranges = {held};
+    saved.seconds = earlierSeconds + p.seconds;
     saved.settings = identity.serialise();
     saved.pixels = renderer.film();
     writeFilmState(filmStatePath(out), saved);
-    writtenSpp = p.samplesDone;
+    writtenSpp = held.count();
     if (!a.noPreview) writePreviewPng(std::filesystem::path(out.string() + ".png"), img, float(a.exposure));
   };
   auto progress = [&](const Progress& p) {
     if (!tty) return;
-    double frac = double(p.samplesDone) / p.samplesTarget;
+    double frac = double(p.samplesDone - range.first) / double(p.samplesTarget - range.first);
     if (a.time > 0) frac = std::max(frac, std::min(1.0, p.seconds / a.time));
     int bar = int(frac * 30);
     double eta = frac > 0 ? p.seconds * (1 - frac) / frac : NAN;
     std::cerr << fmt::format("\r[{:<30}] {}/{} spp  {:.3g} Msamples/s  ETA {}   ", std::string(size_t(bar), '#'),
-                             p.samplesDone, p.samplesTarget, p.samplesPerSecond * 1e-6, formatDuration(eta))
+                             p.samplesDone - range.first, p.samplesTarget - range.first, p.samplesPerSecond * 1e-6,
+                             formatDuration(eta))
               << std::flush;
   };
   ProgressiveResult r;
@@ -267,13 +303,15 @@ void renderFrame(const RenderArgs& a, const Scene& frameScene) {
   FilmTotals t = renderer.totals();
   // Rates of this run only: a resumed film also holds the earlier run's samples and steps
   // (this run's steps are taken as its share of the samples).
-  const double share = r.spp > 0 ? double(r.spp - std::min(r.spp, firstSample)) / double(r.spp) : 0.0;
+  const double share = r.spp > range.first ? double(r.spp - std::min(r.spp, firstSample)) / double(r.spp - range.first) : 0.0;
   t.samples = uint64_t(double(t.samples) * share + 0.5);
   t.steps *= share;
   double sps = r.seconds > 0 ? double(t.samples) / r.seconds : 0.0;
   const bool summary = !a.quiet || !tty;
   if (summary)
-    std::cerr << fmt::format("ember: {} spp in {:.2f}s ({:.3g} Msamples/s, {:.3g} Gsteps/s){}{} -> {}\n", r.spp, r.seconds,
+    std::cerr << fmt::format("ember: {} spp in {:.2f}s ({:.3g} Msamples/s, {:.3g} Gsteps/s){}{} -> {}\n",
+                             a.samples.empty() ? fmt::format("{}", r.spp) : fmt::format("samples {}", describeRanges({{range.first, r.spp}})),
+                             r.seconds,
                              sps * 1e-6, r.seconds > 0 ? t.steps / r.seconds * 1e-9 : 0.0,
                              t.nonFinite ? fmt::format(", {} non-finite samples skipped", t.nonFinite) : "",
                              r.stopped ? " (interrupted)" : "", out.string());
@@ -285,7 +323,8 @@ void renderFrame(const RenderArgs& a, const Scene& frameScene) {
                              t.cutWalks, rs.maxSteps);
   const nlohmann::json passSeconds = renderer.profiler() ? reportProfile(*renderer.profiler(), r.seconds) : nlohmann::json();
   if (!a.statsJson.empty()) {
-    nlohmann::json j = {{"spp", r.spp},
+    nlohmann::json j = {{"spp", r.spp - range.first},
+                        {"samples", {range.first, r.spp}},
                         {"seconds", r.seconds},
                         {"samples_per_second", sps},
                         {"steps_per_second", r.seconds > 0 ? t.steps / r.seconds : 0.0},
@@ -375,6 +414,9 @@ void addRenderCommand(CLI::App& app) {
   c->add_flag("--no-preview", a->noPreview, "Do not write OUT.png");
   c->add_flag("--error-channels", a->withError, "Also write the standard error of each pixel mean (stderr.R/G/B)");
   c->add_flag("--allow-old-driver", a->allowOldDriver, "Run on lavapipe older than Mesa 24 (wrong images)");
+  c->add_option("--samples", a->samples,
+                "A:B: render only the global sample indices [A, B) of every pixel (a shard; `ember merge` adds shards "
+                "into the image one render makes)");
   c->add_option("--resume", a->resume, "Continue OUT.exr (from OUT.exr.film) up to --spp with the same settings; writes OUT.exr");
   c->add_option("--wave-paths", a->wavePaths,
                 "Path slots a wave aims for (default 65536; fewer where the device's buffer limits say so). "

@@ -6,43 +6,76 @@
 #include <fstream>
 
 #include "io/atomic_file.h"
+#include "render/render_identity.h"
 #include "scene/scene.h"
 
 namespace ember {
 
 namespace {
-constexpr char kMagic[8] = {'E', 'M', 'B', 'F', 'I', 'L', 'M', '1'};
+// Format 3 (kFilmFormatVersion): double-double sums, sample ranges, seconds.
+constexpr char kMagic[8] = {'E', 'M', 'B', 'F', 'I', 'L', 'M', '3'};
+constexpr char kOlderMagic[7] = {'E', 'M', 'B', 'F', 'I', 'L', 'M'};
+
+struct Header {
+  uint32_t width, height, spp, settingsBytes, rangeCount, pad;
+  double seconds;
+};
+static_assert(sizeof(Header) == 32);
+}  // namespace
+
+std::string describeRanges(const std::vector<SampleRange>& ranges) {
+  std::string s;
+  for (const SampleRange& r : ranges) s += fmt::format("{}[{}, {})", s.empty() ? "" : " ", r.first, r.end);
+  return s.empty() ? "none" : s;
 }
 
 std::filesystem::path filmStatePath(const std::filesystem::path& image) { return image.string() + ".film"; }
 
 void writeFilmState(const std::filesystem::path& path, const FilmState& s) {
-  uint32_t header[4] = {s.width, s.height, s.spp, uint32_t(s.settings.size())};
-  writeFileAtomically(path, {std::string_view(kMagic, sizeof(kMagic)),
-                             std::string_view(reinterpret_cast<const char*>(header), sizeof(header)), s.settings,
-                             std::string_view(reinterpret_cast<const char*>(s.pixels.data()),
-                                              s.pixels.size() * sizeof(gpu::FilmPixel))});
+  const Header h{s.width, s.height, s.spp, uint32_t(s.settings.size()), uint32_t(s.ranges.size()), 0u, s.seconds};
+  auto bytes = [](const auto* p, size_t n) { return std::string_view(reinterpret_cast<const char*>(p), n); };
+  writeFileAtomically(path, {std::string_view(kMagic, sizeof(kMagic)), bytes(&h, sizeof(h)),
+                             bytes(s.ranges.data(), s.ranges.size() * sizeof(SampleRange)), s.settings,
+                             bytes(s.pixels.data(), s.pixels.size() * sizeof(gpu::FilmPixel))});
 }
 
 FilmState readFilmState(const std::filesystem::path& path) {
   std::ifstream f(path, std::ios::binary);
-  if (!f) throw InputError(path.string() + ": no film state to resume from (written next to every image ember renders)");
+  if (!f) throw InputError(path.string() + ": no film state (written next to every image ember renders)");
   char magic[8];
-  uint32_t header[4];
+  Header h{};
   f.read(magic, sizeof(magic));
-  f.read(reinterpret_cast<char*>(header), sizeof(header));
+  if (f && std::memcmp(magic, kOlderMagic, sizeof(kOlderMagic)) == 0 && magic[7] != kMagic[7])
+    throw InputError(fmt::format("{}: a film state of an older ember (its film format predates {}, which this one reads): "
+                                 "render it again",
+                                 path.string(), kFilmFormatVersion));
+  f.read(reinterpret_cast<char*>(&h), sizeof(h));
   if (!f || std::memcmp(magic, kMagic, sizeof(kMagic)) != 0) throw InputError(path.string() + ": not an ember film state");
   FilmState s;
-  s.width = header[0];
-  s.height = header[1];
-  s.spp = header[2];
-  if (header[3] > (1u << 20) || uint64_t(s.width) * s.height > (uint64_t(1) << 28))
+  s.width = h.width;
+  s.height = h.height;
+  s.spp = h.spp;
+  s.seconds = h.seconds;
+  if (h.settingsBytes > (1u << 20) || uint64_t(s.width) * s.height > (uint64_t(1) << 28) || h.rangeCount > (1u << 16) ||
+      !(h.seconds >= 0.0))
     throw InputError(path.string() + ": corrupt film state header");
-  s.settings.resize(header[3]);
+  s.ranges.resize(h.rangeCount);
+  f.read(reinterpret_cast<char*>(s.ranges.data()), std::streamsize(s.ranges.size() * sizeof(SampleRange)));
+  uint64_t total = 0;
+  for (size_t i = 0; i < s.ranges.size(); ++i) {
+    const SampleRange& r = s.ranges[i];
+    if (r.end <= r.first || (i > 0 && r.first < s.ranges[i - 1].end))
+      throw InputError(fmt::format("{}: corrupt film state (sample ranges {})", path.string(), describeRanges(s.ranges)));
+    total += r.count();
+  }
+  if (f && total != s.spp) throw InputError(fmt::format("{}: corrupt film state (ranges hold {} spp, its header says {})",
+                                                         path.string(), total, s.spp));
+  s.settings.resize(h.settingsBytes);
   f.read(s.settings.data(), std::streamsize(s.settings.size()));
   s.pixels.resize(size_t(s.width) * s.height);
   f.read(reinterpret_cast<char*>(s.pixels.data()), std::streamsize(s.pixels.size() * sizeof(gpu::FilmPixel)));
   if (!f) throw InputError(path.string() + ": truncated film state");
+  if (f.peek() != std::char_traits<char>::eof()) throw InputError(path.string() + ": corrupt film state (bytes past its end)");
   return s;
 }
 

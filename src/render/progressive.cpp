@@ -40,7 +40,7 @@ ProgressiveResult renderProgressive(Renderer& renderer, const ProgressiveOptions
     batch = uint32_t(std::clamp(want, 1.0, std::max(4096.0, 64.0 * renderer.samplesPerWave())));
     p.samplesDone = r.spp;
     p.seconds = renderSeconds;
-    p.samplesPerSecond = renderSeconds > 0 ? pixels * r.spp / renderSeconds : 0.0;
+    p.samplesPerSecond = renderSeconds > 0 ? pixels * (r.spp - o.firstSample) / renderSeconds : 0.0;
     if (onProgress) onProgress(p);
     if (onCheckpoint && renderSeconds - lastCheckpoint >= o.writeEvery && r.spp < o.spp) {
       onCheckpoint(p);
@@ -50,7 +50,7 @@ ProgressiveResult renderProgressive(Renderer& renderer, const ProgressiveOptions
   r.seconds = renderSeconds;
   p.samplesDone = r.spp;
   p.seconds = renderSeconds;
-  p.samplesPerSecond = renderSeconds > 0 ? pixels * r.spp / renderSeconds : 0.0;
+  p.samplesPerSecond = renderSeconds > 0 ? pixels * (r.spp - o.firstSample) / renderSeconds : 0.0;
   if (onCheckpoint) onCheckpoint(p);
   return r;
 }

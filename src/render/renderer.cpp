@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 
 #include "render/camera.h"
+#include "render/film_sums.h"
 #include "shared/brick_layout.h"
 
 namespace ember {
@@ -364,12 +365,9 @@ Image Renderer::readImage() const {
   img.rgb.resize(plan_.filmPixels);
   img.stdError.resize(plan_.filmPixels);
   forEachFilmPixel([&](uint32_t i, const gpu::FilmPixel& f) {
-    double n = f.samples;
     for (int c = 0; c < 3; ++c) {
-      double mean = n > 0 ? f.sum[c] / n : 0.0;
-      double var = n > 1 ? std::max(0.0, (f.sum_sq[c] - n * mean * mean) / (n - 1.0)) / n : 0.0;
-      img.rgb[i][c] = float(mean);
-      img.stdError[i][c] = float(std::sqrt(var));
+      img.rgb[i][c] = float(filmMean(f, c));
+      img.stdError[i][c] = float(filmStdError(f, c));
     }
   });
   return img;

@@ -14,6 +14,7 @@
 #include "io/exr.h"
 #include "render/render_identity.h"
 #include "support/cli_runner.h"
+#include "support/exr_attributes.h"
 
 using namespace ember;
 using namespace ember::test;
@@ -29,13 +30,6 @@ fs::path workDir(const std::string& name) { return freshWorkDir("ember_render_te
 // `ember render` of the default scene (test copy) with extra arguments, run in `dir`.
 CliResult renderDefaultScene(const std::string& args, const fs::path& dir) {
   return runEmber("render '" + (kScenes / "explosion.json").string() + "' " + args, dir);
-}
-
-// The EXR's attributes (ember:spp and the rest) as strings.
-std::map<std::string, std::string> attributesOf(const fs::path& exr) {
-  std::map<std::string, std::string> attr;
-  readExr(exr, &attr);
-  return attr;
 }
 
 }  // namespace
@@ -314,7 +308,7 @@ TEST(Render, ResumeRefusesAnotherRender) {
   writeText(dir / "s.json", base.dump());
   const std::string args = " --quiet --no-preview";
   ASSERT_EQ(runEmber("render s.json -o a.exr --spp 2" + args, dir).exitCode, 0);
-  const std::string film = slurp(dir / "a.exr.film");
+  std::string film = slurp(dir / "a.exr.film");
   auto refused = [&](const std::string& what, const std::string& key) {
     CliResult r = runEmber("render e.json --resume a.exr --spp 4" + args, dir);
     EXPECT_EQ(r.exitCode, 1) << what;
@@ -339,6 +333,7 @@ TEST(Render, ResumeRefusesAnotherRender) {
   writeText(dir / "e.json", base.dump());
   ASSERT_EQ(runEmber("render e.json --resume a.exr --spp 3" + args, dir).exitCode, 0) << "the same scene resumes";
   ASSERT_EQ(runEmber("render s.json -o a.exr --spp 2" + args, dir).exitCode, 0);  // back to 2 spp
+  film = slurp(dir / "a.exr.film");  // the same samples; its rendering time differs
 
   fs::copy_file(dir / "v.vdb", dir / "v-saved.vdb");
   ASSERT_EQ(runEmber("mkvol box v.vdb --size 8 --density 2.5 --emission 1", dir).exitCode, 0);

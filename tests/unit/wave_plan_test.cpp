@@ -53,19 +53,21 @@ TEST(WavePlan, ProductionFilmsFitLavapipesLimits) {
         EXPECT_EQ(p.filmBytes, uint64_t(w) * h * sizeof(gpu::FilmPixel));
         EXPECT_EQ(p.samplesPerWave, 1u);
         if (megakernel) EXPECT_EQ(p.pathSlots, 0u);
-        else EXPECT_EQ(p.pathSlots, std::min<uint64_t>(wavePaths, (128ull << 20) / sizeof(gpu::PathState)));
-        // Bytes from the struct sizes: 64 B of sums a pixel, 84 B a path slot and
-        // 4 B of list after a 16-byte header, 24 B of image and 64 B of film copy a host pixel.
+        // One sample a pixel: a wave's range lies in one film chunk.
+        else EXPECT_EQ(p.pathSlots, std::min<uint64_t>({wavePaths, (128ull << 20) / sizeof(gpu::PathState), p.chunkPixels}));
+        // Bytes from the struct sizes: 112 B of sums a pixel, 84 B a path slot and
+        // 4 B of list after a 16-byte header, 24 B of image and 112 B of film copy a host pixel.
         const uint64_t pixels = uint64_t(w) * h, slots = p.pathSlots;
         const uint64_t paths = megakernel ? 0 : slots * sizeof(gpu::PathState) + 16 + slots * 4;
-        EXPECT_EQ(p.totalBytes(), pixels * 64 + paths + 1000 + pixels * (24 + 64));
+        const uint64_t film = sizeof(gpu::FilmPixel);
+        EXPECT_EQ(p.totalBytes(), pixels * film + paths + 1000 + pixels * (24 + film));
       }
     }
   }
-  // 8K: 2 GiB of film sums in 16 chunks of 2^21 pixels (128 MiB each).
+  // 8K: 3.5 GiB of film sums in chunks of one 128 MiB buffer each.
   WavePlan p8k = planWaves(film(7680, 4320), lavapipe(), 0);
-  EXPECT_EQ(p8k.chunkPixels, 1u << 21);
-  EXPECT_EQ(p8k.chunks, 16u);
+  EXPECT_EQ(p8k.chunkPixels, (128u << 20) / sizeof(gpu::FilmPixel));
+  EXPECT_EQ(p8k.chunks, (7680u * 4320u + p8k.chunkPixels - 1) / p8k.chunkPixels);
 }
 
 TEST(WavePlan, SmallFilmsHoldSeveralSamplesAWave) {
