@@ -47,6 +47,7 @@ add_executable(ember
   cli/study_1d.cpp
   cli/bench.cpp
   cli/merge.cpp
+  cli/render_job.cpp
   cli/python.cpp)
 target_link_libraries(ember PRIVATE ember_core)
 target_compile_definitions(ember PRIVATE EMBER_TOOLS_DIR="${CMAKE_SOURCE_DIR}/tools")

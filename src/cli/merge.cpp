@@ -11,6 +11,7 @@
 #include <map>
 
 #include "cli/commands.h"
+#include "cli/render_job.h"
 #include "io/exr.h"
 #include "io/film_state.h"
 #include "render/film_sums.h"
@@ -56,7 +57,7 @@ Shard readShard(const std::string& arg) {
 
 void run(const MergeArgs& a) {
   const std::filesystem::path out(a.out);
-  if (out.extension() != ".exr") throw InputError(out.string() + ": output must be an .exr file");
+  checkOutputPath(out);
   std::vector<Shard> shards;
   for (const std::string& arg : a.shards) shards.push_back(readShard(arg));
   const Shard& first = shards.front();
@@ -127,7 +128,6 @@ void run(const MergeArgs& a) {
       img.stdError[p][c] = float(filmStdError(merged.pixels[p], c));
     }
   Attributes attr;
-  for (auto& [name, val] : first.identity.fields) attr["ember:" + name] = val;
   attr["ember:spp"] = int(merged.spp);
   attr["ember:samples"] = describeRanges(merged.ranges);
   attr["ember:seconds"] = float(merged.seconds);
@@ -138,9 +138,7 @@ void run(const MergeArgs& a) {
     for (const char* k : {"ember:scene", "ember:volume.file"})
       if (shardAttr.count(k)) attr[k] = shardAttr[k];
   }
-  writeExr(out, img, attr, a.withError);
-  writeFilmState(filmStatePath(out), merged);
-  if (!a.noPreview) writePreviewPng(std::filesystem::path(out.string() + ".png"), img, float(a.exposure));
+  writeRenderOutput(out, img, merged, first.identity, attr, a.withError, !a.noPreview, float(a.exposure));
   if (!a.quiet)
     std::cerr << fmt::format("ember: merged {} shard{}: samples {} ({} spp, {:.1f} s of rendering) -> {}\n", shards.size(),
                              shards.size() == 1 ? "" : "s", describeRanges(merged.ranges), merged.spp, merged.seconds,

@@ -1,0 +1,310 @@
+#include "cli/render_job.h"
+
+#include <fmt/format.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "cli/peak_memory.h"
+#include "io/atomic_file.h"
+#include "render/progressive.h"
+#include "render/renderer.h"
+#include "scene/effects.h"
+#include "volume/brick_grid.h"
+#include "volume/vdb_loader.h"
+#include "volume/volume_loading.h"
+
+namespace ember::cli {
+namespace {
+
+std::string formatDuration(double s) {
+  if (!std::isfinite(s)) return "?";
+  if (s < 60) return fmt::format("{:.0f}s", s);
+  if (s < 3600) return fmt::format("{:.0f}m{:02.0f}s", std::floor(s / 60), std::fmod(s, 60));
+  return fmt::format("{:.0f}h{:02.0f}m", std::floor(s / 3600), std::fmod(s / 60, 60));
+}
+
+// Prints the device time per pass (--profile: where a sample's time goes,
+// docs/performance.md "Where the time goes"); returns it as {pass: seconds}.
+nlohmann::json reportProfile(const vkx::PassProfiler& prof, double renderSeconds) {
+  nlohmann::json passSeconds = nlohmann::json::object();
+  const double total = prof.totalSeconds();
+  std::cerr << fmt::format("ember: profile: {:.2f} s of device time in passes ({:.0f}% of the render's {:.2f} s)\n", total,
+                           renderSeconds > 0 ? 100.0 * total / renderSeconds : 0.0, renderSeconds);
+  for (const auto& e : prof.entries()) {
+    std::cerr << fmt::format("ember: profile: {:<24} {:>7} dispatches {:>8.3f} s {:>5.1f}%\n", e.pass, e.dispatches, e.seconds,
+                             total > 0 ? 100.0 * e.seconds / total : 0.0);
+    passSeconds[e.pass] = e.seconds;
+  }
+  if (prof.missed()) std::cerr << fmt::format("ember: profile: {} dispatches not timed (too many in one submit)\n", prof.missed());
+  return passSeconds;
+}
+
+}  // namespace
+
+// --samples A:B: the global sample indices [A, B) of every pixel (a shard of a
+// render split across processes or machines; `ember merge` adds shards).
+SampleRange parseSampleRange(const std::string& text) {
+  const size_t colon = text.find(':');
+  auto number = [&](const std::string& t) -> int64_t {
+    if (t.empty() || t.find_first_not_of("0123456789") != std::string::npos || t.size() > 10) return -1;
+    return std::stoll(t);
+  };
+  const int64_t a = colon == std::string::npos ? -1 : number(text.substr(0, colon));
+  const int64_t b = colon == std::string::npos ? -1 : number(text.substr(colon + 1));
+  if (a < 0 || b < 0) throw InputError(fmt::format("--samples {}: must be A:B, two sample indices (e.g. 0:256)", text));
+  if (!(a < b) || b > (int64_t(1) << 31))
+    throw InputError(fmt::format("--samples {}: must have 0 <= A < B <= 2^31", text));
+  return SampleRange{uint32_t(a), uint32_t(b)};
+}
+
+void checkOutputPath(const std::filesystem::path& out) {
+  if (out.extension() != ".exr") throw InputError(out.string() + ": output must be an .exr file");
+  std::filesystem::path dir = out.parent_path().empty() ? "." : out.parent_path();
+  std::error_code ec;
+  if (!std::filesystem::is_directory(dir, ec)) throw OutputError(out.string() + ": output folder does not exist");
+  if (::access(dir.c_str(), W_OK) != 0) throw OutputError(out.string() + ": output folder is not writable");
+  if (std::filesystem::is_directory(out, ec)) throw OutputError(out.string() + ": is a directory");
+}
+
+void writeRenderOutput(const std::filesystem::path& out, const Image& image, const FilmState& film,
+                       const RenderIdentity& identity, const Attributes& extra, bool withError, bool preview, float exposure) {
+  Attributes attr;
+  for (auto& [name, val] : identity.fields) attr["ember:" + name] = val;
+  for (auto& [name, val] : extra) attr[name] = val;
+  writeExr(out, image, attr, withError);
+  writeFilmState(filmStatePath(out), film);
+  if (preview) writePreviewPng(std::filesystem::path(out.string() + ".png"), image, exposure);
+}
+
+bool runRenderJob(const RenderJob& a, const Scene& frameScene) {
+  Scene scene = frameScene;
+  const std::vector<std::string> gridChoices = resolveGridNames(scene.volume);
+  std::filesystem::path out = !a.out.empty()    ? std::filesystem::path(a.out)
+                              : !a.resume.empty() ? std::filesystem::path(a.resume)
+                                                  : std::filesystem::path(scene.path.stem().string() + ".exr");
+  checkOutputPath(out);
+
+  const bool tty = !a.quiet && ::isatty(STDERR_FILENO);
+  auto warn = [](const std::string& m) { std::cerr << "ember: warning: " << m << "\n"; };
+  const auto loadStart = std::chrono::steady_clock::now();
+  VolumeLoadOptions lo;
+  lo.cache = parseBrickCacheMode(a.cache, "--cache");
+  lo.cacheDir = a.cacheDir;
+  LoadedVolume loaded = loadVolume(scene.volume, lo, warn);
+  BrickGrid& grid = loaded.grid;
+  const VolumeField& field = loaded.field;
+  const double loadSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - loadStart).count();
+  const BrickGridStats& st = grid.stats;
+  auto environment = loadEnvironment(scene.path, scene.environment, warn);
+  // An empty grid (a simulation's first frames) was warned about and renders
+  // black; a volume that has voxels but emits nothing is a scene mistake.
+  const bool emits = std::max(st.maxValue[1], std::max(st.maxValue[2], st.maxValue[3])) > 0.0f;
+  const std::string whyDark = emits ? "" : explainNoEmission(scene.volume, field);
+  if (!field.empty() && !emits && !environment)
+    throw InputError(scene.path.string() + ": the scene has no emission (volume.emission absent or zero) and no environment: it "
+                     "renders black" + (whyDark.empty() ? "" : "; " + whyDark));
+  if (!whyDark.empty()) warn(scene.path.string() + ": nothing emits: " + whyDark);
+
+  vkx::ContextOptions co;
+  co.device = a.device;
+  co.allowOldDriver = a.allowOldDriver;
+  vkx::Context ctx(co);
+  RenderSettings rs = settingsFromScene(scene, environment);
+  // Test hook: pages of at most N voxel blocks (a small volume over many pages; tests/cli/faults_test.cpp).
+  if (const char* pages = std::getenv("EMBER_TEST_VOXEL_PAGE_BLOCKS")) rs.voxelPageBlocks = std::stoull(pages);
+  if (!a.quiet) {
+    std::cerr << fmt::format("ember: {} ({}), {}x{}, {} spp, estimator {}\n", ctx.deviceName(), ctx.driverInfo(),
+                             scene.width, scene.height, scene.integrator.spp, estimatorName(rs.estimator));
+    for (auto& c : gridChoices) std::cerr << "ember: " << c << "\n";
+    for (auto& e : sceneEffects(scene, grid.stats, environment.get())) std::cerr << "ember: " << formatEffect(e) << "\n";
+  }
+  if (a.kernel != "wavefront" && a.kernel != "compacted" && a.kernel != "megakernel")
+    throw InputError(fmt::format("--kernel {}: must be wavefront, compacted or megakernel", a.kernel));
+  rs.megakernel = a.kernel == "megakernel";
+  rs.compactPaths = a.kernel == "compacted";
+  rs.specialise = !a.generalKernel;
+  if (a.wavePaths >= 0) {
+    if (a.wavePaths < 1 || a.wavePaths > int64_t(1) << 30)
+      throw InputError(fmt::format("--wave-paths {}: must lie in [1, 2^30]", a.wavePaths));
+    rs.wavePaths = uint32_t(a.wavePaths);
+  }
+  // Everything the samples depend on (render/render_identity.h): a resumed
+  // render must match it, and the image's metadata is written from it.
+  const RenderIdentity identity = renderIdentity(rs, scene.volume, scene.environment, grid);
+  // The samples of this film: [0, spp), or a shard's [A, B) (--samples).
+  const SampleRange range = a.samples.empty() ? SampleRange{0, scene.integrator.spp} : parseSampleRange(a.samples);
+  uint32_t firstSample = range.first;  // where this run starts (a resumed film holds [range.first, firstSample))
+  double earlierSeconds = 0.0;         // a resumed film's rendering time
+  FilmState state;
+  if (!a.resume.empty()) {
+    state = readFilmState(filmStatePath(a.resume));
+    RenderIdentity saved;
+    try {
+      saved = RenderIdentity::parse(state.settings);
+    } catch (const InputError&) {
+      saved = {};
+    }
+    if (!saved.find("film_format"))
+      throw InputError(fmt::format("--resume {}: its film was written by an older ember (film format 1, this one writes {}); "
+                                   "render it again",
+                                   a.resume, kFilmFormatVersion));
+    if (*saved.find("film_format") != *identity.find("film_format"))
+      throw InputError(fmt::format("--resume {}: its film is in film format {}, this ember reads format {}; render it again",
+                                   a.resume, *saved.find("film_format"), kFilmFormatVersion));
+    const std::string differences = describeDifferences(saved, identity);
+    if (!differences.empty())
+      throw InputError(fmt::format("--resume {}: it is another render: {}", a.resume, differences));
+    if (state.pixels.size() != size_t(rs.filmRect().width) * rs.filmRect().height)
+      throw InputError(fmt::format("--resume {}: its film holds {} pixels, not the {}x{} of this render", a.resume,
+                                   state.pixels.size(), rs.width, rs.height));
+    // A film continues where its one range ends, inside the range asked for.
+    if (state.ranges.size() != 1 || state.ranges[0].first != range.first)
+      throw InputError(fmt::format("--resume {}: it holds samples {}, which is not the start of the range {} asked for{}",
+                                   a.resume, describeRanges(state.ranges), describeRanges({range}),
+                                   state.ranges.size() == 1 && state.ranges[0].first > 0
+                                       ? fmt::format(" (a shard: resume it with --samples {}:B)", state.ranges[0].first)
+                                       : ""));
+    // The sums hold state.spp samples: a target below it would write a smaller
+    // count over them (and a later resume would mix the two), so refuse it.
+    const uint32_t heldEnd = state.ranges[0].end;
+    if (range.end < heldEnd)
+      throw InputError(fmt::format("--resume {}: it holds {} spp (samples {}), more than the samples {} asked for (--spp, "
+                                   "--samples or integrator.spp); ask for up to {} or more",
+                                   a.resume, state.spp, describeRanges(state.ranges), describeRanges({range}), heldEnd));
+    if (range.end == heldEnd) {
+      if (!a.quiet) std::cerr << fmt::format("ember: {} already holds samples {}; nothing to render\n", a.resume,
+                                             describeRanges(state.ranges));
+      return false;  // its image and film state stay as they are
+    }
+    firstSample = heldEnd;
+    earlierSeconds = state.seconds;
+    if (!a.quiet) std::cerr << fmt::format("ember: resuming {} at sample {}\n", a.resume, firstSample);
+  }
+
+  checkRenderFitsMemory(ctx, rs, grid, scene.path.string());
+  Renderer renderer(ctx, grid, rs);
+  const double voxelMiB = double(grid.voxels.bytes()) / (1 << 20);
+  const bool paged = grid.voxels.fileBacked() && ctx.canImportHostMemory();
+  grid.voxels.release();  // the device's pages hold them now (on lavapipe: host memory too)
+  if (a.profile) renderer.enableProfiling();
+  if (firstSample > range.first) {
+    renderer.loadFilm(state.pixels);
+    state.pixels = {};  // the renderer holds the sums now
+  }
+  if (!a.quiet) {
+    std::cerr << "ember: memory: " << describeMemory(renderer.plan()) << "\n";
+    std::cerr << fmt::format("ember: voxel pool: {:.1f} MiB of {} storage in {} device buffer{} (read by device address{}); "
+                             "volume loaded and bricked in {:.2f} s, peak memory so far {:.0f} MiB; brick cache: {}\n",
+                             voxelMiB, storageName(grid.storage), renderer.voxelPageCount(),
+                             renderer.voxelPageCount() == 1 ? "" : "s",
+                             paged ? "; mapped from the brick cache in place, paged in and out by the OS" : "", loadSeconds, peakMemoryMiB(), loaded.cache);
+  }
+
+  ProgressiveOptions po;
+  po.firstSample = firstSample;
+  po.spp = range.end;
+  po.timeLimit = a.time;
+  po.writeEvery = a.writeEvery;
+  po.stop = a.stop;
+
+  uint32_t writtenSpp = firstSample - range.first;  // spp of the image and film state on disk (a resumed one's until the first write)
+  auto write = [&](const Progress& p) {
+    if (p.samplesDone == range.first) return;  // stopped before any sample: keep whatever OUT holds
+    const SampleRange held{range.first, p.samplesDone};
+    Image img = renderer.readImage();
+    // What is not identity: progress and provenance.
+    Attributes attr;
+    attr["ember:spp"] = int(held.count());
+    attr["ember:samples"] = describeRanges({held});
+    attr["ember:seconds"] = float(earlierSeconds + p.seconds);
+    attr["ember:scene"] = std::filesystem::absolute(scene.path).string();
+    attr["ember:volume.file"] = scene.volume.file.string();
+    attr["ember:device"] = ctx.deviceName();
+    FilmState saved;
+    saved.width = rs.filmRect().width;
+    saved.height = rs.filmRect().height;
+    saved.spp = held.count();
+    saved.ranges = {held};
+    saved.seconds = earlierSeconds + p.seconds;
+    saved.settings = identity.serialise();
+    saved.pixels = renderer.film();
+    writeRenderOutput(out, img, saved, identity, attr, a.withError, !a.noPreview, float(a.exposure));
+    writtenSpp = held.count();
+  };
+  auto progress = [&](const Progress& p) {
+    if (!tty) return;
+    double frac = double(p.samplesDone - range.first) / double(p.samplesTarget - range.first);
+    if (a.time > 0) frac = std::max(frac, std::min(1.0, p.seconds / a.time));
+    int bar = int(frac * 30);
+    double eta = frac > 0 ? p.seconds * (1 - frac) / frac : NAN;
+    std::cerr << fmt::format("\r[{:<30}] {}/{} spp  {:.3g} Msamples/s  ETA {}   ", std::string(size_t(bar), '#'),
+                             p.samplesDone - range.first, p.samplesTarget - range.first, p.samplesPerSecond * 1e-6,
+                             formatDuration(eta))
+              << std::flush;
+  };
+  ProgressiveResult r;
+  try {
+    r = renderProgressive(renderer, po, progress, write);
+  } catch (const vkx::DeviceLost& e) {
+    if (tty) std::cerr << "\n";
+    // Every write is atomic: what is on disk is a whole image of writtenSpp samples.
+    throw std::runtime_error(writtenSpp > 0 ? fmt::format("{}; {} keeps the last image written, {} spp: continue it with "
+                                                          "--resume {}", e.what(), out.string(), writtenSpp, out.string())
+                                            : fmt::format("{}; no image was written", e.what()));
+  }
+  if (tty) std::cerr << "\n";
+  FilmTotals t = renderer.totals();
+  // Rates of this run only: a resumed film also holds the earlier run's samples and steps
+  // (this run's steps are taken as its share of the samples).
+  const double share = r.spp > range.first ? double(r.spp - std::min(r.spp, firstSample)) / double(r.spp - range.first) : 0.0;
+  t.samples = uint64_t(double(t.samples) * share + 0.5);
+  t.steps *= share;
+  double sps = r.seconds > 0 ? double(t.samples) / r.seconds : 0.0;
+  const bool summary = !a.quiet || !tty;
+  if (summary)
+    std::cerr << fmt::format("ember: {} spp in {:.2f}s ({:.3g} Msamples/s, {:.3g} Gsteps/s){}{} -> {}\n",
+                             a.samples.empty() ? fmt::format("{}", r.spp) : fmt::format("samples {}", describeRanges({{range.first, r.spp}})),
+                             r.seconds,
+                             sps * 1e-6, r.seconds > 0 ? t.steps / r.seconds * 1e-9 : 0.0,
+                             t.nonFinite ? fmt::format(", {} non-finite samples skipped", t.nonFinite) : "",
+                             r.stopped ? " (interrupted)" : "", out.string());
+  // Both are biases the image cannot show: say them even with --quiet.
+  if (t.nonFinite && !summary) std::cerr << fmt::format("ember: warning: {} non-finite samples were skipped\n", t.nonFinite);
+  if (t.cutWalks)
+    std::cerr << fmt::format("ember: warning: {} tracking walks reached the step limit ({} tentative collisions) and were cut "
+                             "short, biasing their samples (an extreme majorant? see docs/design.md)\n",
+                             t.cutWalks, rs.maxSteps);
+  const nlohmann::json passSeconds = renderer.profiler() ? reportProfile(*renderer.profiler(), r.seconds) : nlohmann::json();
+  if (!a.statsJson.empty()) {
+    nlohmann::json j = {{"spp", r.spp - range.first},
+                        {"samples", {range.first, r.spp}},
+                        {"seconds", r.seconds},
+                        {"samples_per_second", sps},
+                        {"steps_per_second", r.seconds > 0 ? t.steps / r.seconds : 0.0},
+                        {"steps_per_sample", t.samples ? t.steps / double(t.samples) : 0.0},
+                        {"non_finite_samples", t.nonFinite},
+                        {"cut_walks", t.cutWalks},
+                        {"largest_sample", t.largestSample},
+                        {"width", rs.width},
+                        {"height", rs.height},
+                        {"estimator", estimatorName(rs.estimator)},
+                        {"technique", techniqueName(rs.technique)},
+                        {"kernel", a.kernel},
+                        {"effects", renderer.effects()},
+                        {"pipeline_seconds", renderer.pipelineSeconds()},
+                        {"device", ctx.deviceName()},
+                        {"driver", ctx.driverInfo()},
+                        {"interrupted", r.stopped},
+                        {"load_seconds", loadSeconds},
+                        {"brick_cache", loaded.fromCache ? "used" : loaded.cache.substr(0, loaded.cache.find(' '))}};
+    if (renderer.profiler()) j["pass_seconds"] = passSeconds;
+    writeFileAtomically(a.statsJson, j.dump(2) + "\n");
+  }
+  return r.stopped;
+}
+
+}  // namespace ember::cli
