@@ -45,7 +45,8 @@ std::string gridUse(const VolumeSpec& spec, const VolumeField& field, const std:
         return fmt::format("ignored: a {} grid, but the scene has no volume.emission (\"emission\": {{}} renders it)",
                            gridRoleName(gridRoleOf(name)));
       return fmt::format("ignored: emission comes from \"{}\"", field.emissionGrid);
-    case GridRole::Velocity: return "ignored: a velocity grid (ember does not render motion blur yet)";
+    case GridRole::Velocity:
+      return "ignored: a velocity grid (velocity blur is not built yet; volume.transform keys give transform blur)";
     default: return "ignored";
   }
 }

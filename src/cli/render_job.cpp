@@ -14,6 +14,7 @@
 #include "render/renderer.h"
 #include "scene/effects.h"
 #include "volume/brick_grid.h"
+#include "volume/grid_names.h"
 #include "volume/vdb_loader.h"
 #include "volume/volume_loading.h"
 
@@ -108,6 +109,15 @@ bool runRenderJob(const RenderJob& a, const Scene& frameScene) {
     throw InputError(scene.path.string() + ": the scene has no emission (volume.emission absent or zero) and no environment: it "
                      "renders black" + (whyDark.empty() ? "" : "; " + whyDark));
   if (!whyDark.empty()) warn(scene.path.string() + ": nothing emits: " + whyDark);
+  // An open shutter over a VDB that carries velocity: say that only transform keys move it.
+  if (scene.camera.shutter.x < scene.camera.shutter.y)
+    for (const std::string& g : field.gridNames)
+      if (gridRoleOf(g) == GridRole::Velocity) {
+        warn(fmt::format("{}: camera.shutter is open and {} holds the velocity grid \"{}\", but velocity blur is not "
+                         "built yet: the volume moves only as volume.transform's keys say",
+                         scene.path.string(), scene.volume.file.string(), g));
+        break;
+      }
 
   vkx::ContextOptions co;
   co.device = a.device;

@@ -315,6 +315,16 @@ TEST(VdbInputs, GridsAreFoundByTheNamesToolsWrite) {
                         "; used as volume.emission.temperature_grid", "grid \"flame\"", "ignored: emission comes from \"temperature\"",
                         "ignored: a velocity grid"})
     EXPECT_NE(info.out.find(m), std::string::npos) << m << " in " << info.out;
+  // An open shutter over Houdini's vel: rendered without velocity blur, and said so.
+  const std::string shuttered = fmt::format(R"({{"camera": {{"position": [0.5, 0.5, 3.0], "look_at": [0.5, 0.5, 0.5],
+      "shutter": [-0.25, 0.25]}}, "film": {{"width": 16, "height": 16}},
+      "volume": {{"file": "{}", "emission": {{}}}}}})", (kScenes / "houdini-pyro.vdb").string());
+  writeText(dir / "shutter.json", shuttered);
+  CliResult s = runEmber("render shutter.json -o s.exr --spp 2 --no-preview --quiet", dir);
+  ASSERT_EQ(s.exitCode, 0) << s.err;
+  EXPECT_NE(s.err.find("holds the velocity grid \"vel\", but velocity blur is not built yet"), std::string::npos) << s.err;
+  EXPECT_EQ(std::memcmp(readExr(dir / "s.exr").rgb.data(), ia.rgb.data(), ia.rgb.size() * sizeof(glm::vec3)), 0)
+      << "without keys an open shutter changes nothing";
   // Without volume.emission the temperature grid is left out, and info says how to use it.
   writeText(dir / "dark.json", scene("houdini-pyro.vdb", R"(}, "environment": {"radiance": 1)"));
   CliResult dark = runEmber("info dark.json", dir);
