@@ -122,11 +122,7 @@ void run(const MergeArgs& a) {
   img.height = merged.height;
   img.rgb.resize(merged.pixels.size());
   img.stdError.resize(merged.pixels.size());
-  for (size_t p = 0; p < merged.pixels.size(); ++p)
-    for (int c = 0; c < 3; ++c) {
-      img.rgb[p][c] = float(filmMean(merged.pixels[p], c));
-      img.stdError[p][c] = float(filmStdError(merged.pixels[p], c));
-    }
+  for (size_t p = 0; p < merged.pixels.size(); ++p) filmPixelToImage(merged.pixels[p], img.rgb[p], img.stdError[p]);
   Attributes attr;
   attr["ember:spp"] = int(merged.spp);
   attr["ember:samples"] = describeRanges(merged.ranges);

@@ -38,4 +38,12 @@ inline double filmStdError(const gpu::FilmPixel& f, int c) {
   return std::sqrt(std::max(0.0, (f.sum_sq[c] + f.sum_sq_lo[c] - n * mean * mean) / (n - 1.0)) / n);
 }
 
+// A pixel of the image (render/image.h): its means and their standard errors, as floats.
+inline void filmPixelToImage(const gpu::FilmPixel& f, glm::vec3& mean, glm::vec3& stdError) {
+  for (int c = 0; c < 3; ++c) {
+    mean[c] = float(filmMean(f, c));
+    stdError[c] = float(filmStdError(f, c));
+  }
+}
+
 }  // namespace ember

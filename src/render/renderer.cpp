@@ -365,10 +365,7 @@ Image Renderer::readImage() const {
   img.rgb.resize(plan_.filmPixels);
   img.stdError.resize(plan_.filmPixels);
   forEachFilmPixel([&](uint32_t i, const gpu::FilmPixel& f) {
-    for (int c = 0; c < 3; ++c) {
-      img.rgb[i][c] = float(filmMean(f, c));
-      img.stdError[i][c] = float(filmStdError(f, c));
-    }
+    filmPixelToImage(f, img.rgb[i], img.stdError[i]);
   });
   return img;
 }
