@@ -5,6 +5,7 @@ add_executable(ember_unit_tests
   unit/gpu_types_test.cpp
   unit/brick_grid_test.cpp
   unit/brick_table_test.cpp
+  unit/velocity_cells_test.cpp
   unit/scene_test.cpp
   unit/rng_test.cpp
   unit/phase_test.cpp

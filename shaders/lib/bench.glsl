@@ -79,7 +79,8 @@ void bench_main(uint lane) {
     Rng rng = rng_make(lane, round, frame.seed, 7u);
     uint steps = 0u;
     bool collided;
-    checksum += track_delta(o + span.x * d, d, span.y - span.x, rng, steps, collided);
+    vec3 shift;
+    checksum += track_delta(o + span.x * d, d, span.y - span.x, rng, steps, collided, shift);
     done += max(steps, 1u);
 #else
     Rng rng = rng_make(lane, round, frame.seed, 9u);

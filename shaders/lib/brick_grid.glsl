@@ -169,7 +169,12 @@ void dda_advance(inout Dda s) {
   s.t = t_end;
 }
 
-// Ray against the brick table's box: [t_enter, t_exit] clipped to t >= 0; empty if t_enter >= t_exit.
+// The bricks of the table along a ray (walks with velocity blur: lib/velocity.glsl).
+Dda brick_dda_begin(vec3 o, vec3 d, float t_start) {
+  return dda_begin(o, d, float(EMBER_BRICK_SIZE), 0.5, t_start, ivec3(0), ivec3(frame.grid.brick_dims) - 1);
+}
+
+// Ray against the brick table's box (with velocity blur: the velocity cells' box): [t_enter, t_exit] clipped to t >= 0; empty if t_enter >= t_exit.
 vec2 grid_clip(vec3 o, vec3 d) { return clip_to_box(o, d, frame.grid.bounds_min, frame.grid.bounds_max, 0.0, EMBER_FAR); }
 
 #endif

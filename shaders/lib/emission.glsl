@@ -117,34 +117,37 @@ vec3 line_integral(vec3 o, vec3 d, float s_end, float d_exit, float majorant_dep
   vec3 sum = vec3(0.0);
   u_end = 0.0;
   float depth_before = 0.0;  // majorant optical depth from 0 to the current brick's entry
-  Dda b = brick_dda_begin(o, d, 0.0);
-  while (brick_inside(b.cell) && b.t < s_end) {
-    float brick_end = min(dda_piece_end(b), d_exit);
-    BrickHeader h = brick_at(b.cell);
+  BrickWalk b = walk_begin(o, d, 0.0);
+  while (walk_going(b, s_end)) {
+    float brick_start = walk_start(b);
+    float brick_end = min(walk_end(b), d_exit);
+    BrickHeader h = walk_header(b);
+    ivec3 cell = walk_cell(b);
+    vec3 os = walk_origin(b, o);
     bool gate = density_gated && has_vacuum_emission() && brick_vacuum_emission(h);
     if (h.emission_bound > 0.0 && (!point || gate)) {
-      Dda v = cell_dda_begin(o, d, b.cell, b.t);
+      Dda v = cell_dda_begin(os, d, cell, brick_start);
       while (v.t < s_end && v.t < brick_end) {
         float piece_end = min(dda_piece_end(v), brick_end);  // the full piece, independent of s_end
         float mid = 0.5 * (v.t + piece_end);
         ++steps;
-        CellValues c = cell_fetch(h, b.cell, v.cell);
+        CellValues c = cell_fetch(h, cell, v.cell);
         float u = point ? 1.0 : 0.0;
         if (weighted) {
-          float depth_to_exit = max(majorant_depth_total - depth_before - h.sigma_t_majorant * (mid - b.t), 0.0);
-          float sigma_t_mid = SPEC_COMBINED_WEIGHT == EMBER_WEIGHT_LOCAL ? cell_eval(c, o + mid * d).x : 0.0;
+          float depth_to_exit = max(majorant_depth_total - depth_before - h.sigma_t_majorant * (mid - brick_start), 0.0);
+          float sigma_t_mid = SPEC_COMBINED_WEIGHT == EMBER_WEIGHT_LOCAL ? cell_eval(c, os + mid * d).x : 0.0;
           u = combined_weight(depth_to_exit, sigma_t_mid, voxel_length);
         }
-        if (gate && !piece_has_density(c, o, d, v.t, piece_end)) u = 0.0;
+        if (gate && !piece_has_density(c, os, d, v.t, piece_end)) u = 0.0;
         // u = 1 (the point estimator where there is density) leaves nothing to integrate.
-        if (u < 1.0) sum += (1.0 - u) * cell_integral(c, o, d, v.t, min(piece_end, s_end)).yzw;
+        if (u < 1.0) sum += (1.0 - u) * cell_integral(c, os, d, v.t, min(piece_end, s_end)).yzw;
         u_end = u;
         if (piece_end >= s_end) break;
         dda_advance(v);
       }
     }
-    depth_before += h.sigma_t_majorant * (brick_end - b.t);
-    dda_advance(b);
+    depth_before += h.sigma_t_majorant * (brick_end - brick_start);
+    walk_advance(b, o, d);
   }
   return sum;
 }
@@ -170,41 +173,44 @@ vec3 residual_estimate(vec3 o, vec3 d, float t, bool collided, float d_exit, ino
   vec3 beyond = vec3(0.0);    // L~ at the current brick's exit (forward direction)
   vec3 sum = vec3(0.0), g_end = vec3(0.0);
   float r_start = d_exit - s_end;  // pieces at r < r_start lie beyond the sampled t
-  Dda b = brick_dda_begin(o_r, d_r, 0.0);
-  while (brick_inside(b.cell) && b.t < d_exit) {
-    float r_a = b.t, r_b = min(dda_piece_end(b), d_exit);
-    BrickHeader h = brick_at(b.cell);
+  BrickWalk b = walk_begin(o_r, d_r, 0.0);
+  while (walk_going(b, d_exit)) {
+    float r_a = walk_start(b), r_b = min(walk_end(b), d_exit);
+    BrickHeader h = walk_header(b);
+    ivec3 cell = walk_cell(b);
+    vec3 os = walk_origin(b, o_r);
     // Coarse model of this brick: the filtered field at the middle of the ray's span in it.
-    vec4 coarse = (h.emission_bound > 0.0 || h.sigma_t_majorant > 0.0) ? grid_all(o_r + 0.5 * (r_a + r_b) * d_r) : vec4(0.0);
+    vec4 coarse = (h.emission_bound > 0.0 || h.sigma_t_majorant > 0.0) ? grid_all(os + 0.5 * (r_a + r_b) * d_r) : vec4(0.0);
     if (r_b > r_start && (h.emission_bound > 0.0 || h.sigma_t_majorant > 0.0)) {
       float r0 = max(r_a, r_start);
-      Dda v = cell_dda_begin(o_r, d_r, b.cell, r0);
+      Dda v = cell_dda_begin(os, d_r, cell, r0);
       while (v.t < r_b) {
         float piece_lo = max(r_a, min(dda_cell_entry(v), v.t));  // the full piece, in r
         float piece_hi = min(dda_piece_end(v), r_b);
         float mid_r = 0.5 * (piece_lo + piece_hi);
         vec3 g = coarse_radiance(coarse, mid_r - r_a, beyond);
         ++steps;
-        CellValues c = cell_fetch(h, b.cell, v.cell);
-        vec4 I = cell_integral(c, o_r, d_r, v.t, piece_hi);  // over the part before s_end
+        CellValues c = cell_fetch(h, cell, v.cell);
+        vec4 I = cell_integral(c, os, d_r, v.t, piece_hi);  // over the part before s_end
         sum += I.yzw - g * I.x;
         if (v.t <= r_start) g_end = g;  // this piece holds s_end
         dda_advance(v);
       }
     }
     beyond = coarse_radiance(coarse, r_b - r_a, beyond);
-    dda_advance(b);
+    walk_advance(b, o_r, d_r);
   }
   return sum + (collided ? g_end : vec3(0.0));
 }
 
 // Emission estimate for the segment [0, t] of a ray that leaves the grid at d_exit;
-// `collided` says t is a real collision (t < d_exit).
-vec3 segment_emission(vec3 o, vec3 d, float t, bool collided, float d_exit, inout uint steps) {
+// `collided` says t is a real collision (t < d_exit), whose lookups subtract
+// `shift` (track_delta's: the blurred field there is the static one at o + t d - shift).
+vec3 segment_emission(vec3 o, vec3 d, float t, bool collided, vec3 shift, float d_exit, inout uint steps) {
   if (SPEC_ESTIMATOR == EMBER_ESTIMATOR_POINT) {
     vec3 E = vec3(0.0);
     if (collided) {
-      vec4 value = grid_all(o + t * d);
+      vec4 value = grid_all(o + t * d - shift);
       E = value.yzw / value.x;  // sigma_t > 0 at an accepted collision
     }
     if (has_vacuum_emission()) {  // the emission no collision can reach, by the line integral
@@ -221,7 +227,7 @@ vec3 segment_emission(vec3 o, vec3 d, float t, bool collided, float d_exit, inou
   float u_end;
   vec3 E = line_integral(o, d, t, d_exit, depth_total, steps, u_end);
   if (SPEC_ESTIMATOR == EMBER_ESTIMATOR_COMBINED && collided) {
-    vec4 value = grid_all(o + t * d);
+    vec4 value = grid_all(o + t * d - shift);
     E += u_end * value.yzw / value.x;
   }
   return E;

@@ -113,30 +113,32 @@ void exact_piece(CellValues c, vec3 o, vec3 d, float a, float e, inout dvec3 L, 
 vec3 exact_radiance(vec3 o, vec3 d, float d_exit, inout uint steps, out float T_out) {
   dvec3 L = dvec3(0.0);
   double T = 1.0;
-  Dda b = brick_dda_begin(o, d, 0.0);
-  while (brick_inside(b.cell) && b.t < d_exit && T >= EMBER_EXACT_T_MIN) {
+  BrickWalk b = walk_begin(o, d, 0.0);
+  while (walk_going(b, d_exit) && T >= EMBER_EXACT_T_MIN) {
     // Bound of what the rest of the ray can add: T * max k_e * remaining length.
     // With an environment the caller needs the full transmittance, so the walk
     // goes on (to T < 1e-30).
-    double tail = T * double(frame.emission_max) * double(d_exit - b.t);
+    double tail = T * double(frame.emission_max) * double(d_exit - walk_start(b));
     double collected = max(L.x, max(L.y, L.z));
     if (!has_environment() && collected > 0.0 && tail < double(EMBER_EXACT_REL_TAIL) * collected) {
       T_out = 0.0;
       return vec3(L);
     }
-    float brick_end = min(dda_piece_end(b), d_exit);
-    BrickHeader h = brick_at(b.cell);
+    float brick_end = min(walk_end(b), d_exit);
+    BrickHeader h = walk_header(b);
     // A brick with majorant 0 and emission bound 0 changes neither L nor T.
     if (h.sigma_t_majorant > 0.0 || h.emission_bound > 0.0) {
-      Dda v = cell_dda_begin(o, d, b.cell, b.t);
+      ivec3 cell = walk_cell(b);
+      vec3 os = walk_origin(b, o);
+      Dda v = cell_dda_begin(os, d, cell, walk_start(b));
       while (v.t < brick_end && T >= EMBER_EXACT_T_MIN) {
         float piece_end = min(dda_piece_end(v), brick_end);
         ++steps;
-        exact_piece(cell_fetch(h, b.cell, v.cell), o, d, v.t, piece_end, L, T);
+        exact_piece(cell_fetch(h, cell, v.cell), os, d, v.t, piece_end, L, T);
         dda_advance(v);
       }
     }
-    dda_advance(b);
+    walk_advance(b, o, d);
   }
   T_out = T < EMBER_EXACT_T_MIN ? 0.0 : float(T);
   return vec3(L);

@@ -6,7 +6,9 @@
 #define EMBER_MOTION_GLSL
 #include "lib/resources.glsl"
 
+// Transform keys move the volume; paths draw a time when they do or a velocity grid advects it.
 bool has_motion() { return has_effect(EMBER_EFFECT_MOTION); }
+bool has_path_time() { return has_effect(EMBER_EFFECT_MOTION | EMBER_EFFECT_VELOCITY); }
 
 // World <-> local index space for one path time.
 struct GridFrame {

@@ -19,12 +19,27 @@ ivec3 brick_coord(uint index) {
   return ivec3(index % d.x, (index / d.x) % d.y, index / (d.x * d.y));
 }
 
-// A point y ~ p_V in local index space; `brick` receives its dense brick index.
+// Brick coordinate of entry `index` of the emission alias table: a dense brick
+// index over the table, or with velocity blur over the velocity cells.
+ivec3 emission_brick_coord(uint index) { return has_velocity() ? velocity_cell_coord(index) : brick_coord(index); }
+
+// p_V in the region of brick (or velocity cell) c, per world volume; c inside the table (the cells).
+float emission_pdf_at(ivec3 c) { return has_velocity() ? velocity_cell(c).emission_pdf : brick_at(c).emission_pdf; }
+
+// A point y ~ p_V in local index space; `brick` receives its entry (emission_brick_coord).
 vec3 emission_sample_point(inout Rng rng, out uint brick) {
   brick = emission_sample_brick(rng_next_bits(rng));
-  return vec3(brick_coord(brick) * EMBER_BRICK_SIZE) - 0.5 +
+  return vec3(emission_brick_coord(brick) * EMBER_BRICK_SIZE) - 0.5 +
          float(EMBER_BRICK_SIZE) * vec3(rng_next(rng), rng_next(rng), rng_next(rng));
 }
+
+// The bricks (with velocity blur: the velocity cells) p_V is defined over, along a ray.
+Dda emission_dda_begin(vec3 o, vec3 d) {
+  if (!has_velocity()) return brick_dda_begin(o, d, 0.0);
+  return dda_begin(o, d, float(EMBER_BRICK_SIZE), 0.5, 0.0, frame.velocity.cell_min,
+                   frame.velocity.cell_min + ivec3(frame.velocity.cell_dims) - 1);
+}
+bool emission_cell_inside(ivec3 c) { return has_velocity() ? velocity_cell_inside(c) : brick_inside(c); }
 
 // p_e(w): solid-angle density of emission sampling from local index point o
 // along local direction d (world distances), sum over the bricks crossed of
@@ -33,12 +48,12 @@ float emission_pdf_solid_angle(vec3 o, vec3 d) {
   vec2 span = grid_clip(o, d);
   if (!(span.x < span.y)) return 0.0;
   vec3 entry = o + span.x * d;
-  Dda b = brick_dda_begin(entry, d, 0.0);
+  Dda b = emission_dda_begin(entry, d);
   float pdf = 0.0;
   float t_end = span.y - span.x;
-  while (brick_inside(b.cell) && b.t < t_end) {
+  while (emission_cell_inside(b.cell) && b.t < t_end) {
     float tb = min(dda_piece_end(b), t_end);
-    float p_b = brick_at(b.cell).emission_pdf;
+    float p_b = emission_pdf_at(b.cell);
     if (p_b > 0.0) {
       float r0 = span.x + b.t, r1 = span.x + tb;
       pdf += p_b * (r1 * r1 * r1 - r0 * r0 * r0) * (1.0 / 3.0);
@@ -60,17 +75,19 @@ float shadow_transmittance(vec3 o, vec3 d, float r, inout Rng rng, inout uint st
   float t_end = t1 - span.x;
   if (SPEC_TECHNIQUE == EMBER_TECHNIQUE_NEE_RR) {
     bool collided;
-    track_delta(entry, d, t_end, rng, steps, collided);
+    vec3 shift;
+    track_delta(entry, d, t_end, rng, steps, collided, shift);
     return collided ? 0.0 : 1.0;
   }
   // Ratio tracking: product of the null-collision probabilities at tentative collisions.
   float T = 1.0;
-  Dda s = brick_dda_begin(entry, d, 0.0);
+  BrickWalk s = walk_begin(entry, d, 0.0);
   uint budget = frame.max_steps;
-  while (brick_inside(s.cell) && s.t < t_end && T > 0.0) {
-    BrickHeader h = brick_at(s.cell);
+  while (walk_going(s, t_end) && T > 0.0) {
+    BrickHeader h = walk_header(s);
+    vec3 os = walk_origin(s, entry);
     float m = h.sigma_t_majorant;
-    vec2 piece = m > 0.0 ? brick_active_span(h, s.cell, entry, d, s.t, min(dda_piece_end(s), t_end)) : vec2(0.0);
+    vec2 piece = m > 0.0 ? brick_active_span(h, walk_cell(s), os, d, walk_start(s), min(walk_end(s), t_end)) : vec2(0.0);
     float ta = piece.x, tb = piece.y;
     if (ta >= tb) m = 0.0;
     while (m > 0.0) {
@@ -82,7 +99,7 @@ float shadow_transmittance(vec3 o, vec3 d, float r, inout Rng rng, inout uint st
       ta += sample_exponential(rng_next(rng)) / m;
       if (ta >= tb) break;
       ++steps;
-      T *= max(0.0, 1.0 - brick_grid_sigma_t(h, s.cell, entry + ta * d) / m);
+      T *= max(0.0, 1.0 - brick_grid_sigma_t(h, walk_cell(s), os + ta * d) / m);
       if (T < EMBER_SHADOW_ROULETTE_T && T > 0.0) {
         // Roulette on a faint shadow ray: it goes on at weight EMBER_SHADOW_ROULETTE_T
         // with probability T / EMBER_SHADOW_ROULETTE_T (unbiased), else it is dark.
@@ -90,7 +107,7 @@ float shadow_transmittance(vec3 o, vec3 d, float r, inout Rng rng, inout uint st
         T = EMBER_SHADOW_ROULETTE_T;
       }
     }
-    dda_advance(s);
+    walk_advance(s, entry, d);
   }
   return T;
 }

@@ -37,7 +37,7 @@ PathState generate_camera_ray(uint pixel, uint sample_index) {
   // One time per path in the shutter, from its own stream (dimension
   // EMBER_RNG_TIME_DIMENSION), so the path's other draws are those of a static render.
   p.time = 0.0;
-  if (has_motion()) {
+  if (has_path_time()) {
     Rng time_rng = rng_make(pixel, sample_index, frame.seed, EMBER_RNG_TIME_DIMENSION);
     p.time = mix(frame.motion.shutter.x, frame.motion.shutter.y, rng_next(time_rng));
   }

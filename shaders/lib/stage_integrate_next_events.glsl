@@ -8,6 +8,7 @@
 void integrate_next_events_path(inout PathState p) {
   if (p.alive == 0u) return;
   GridFrame gf = grid_frame(p.time);  // the volume where it is at the path's time (lib/motion.glsl)
+  velocity_begin_path(p.time);        // and its field then (lib/velocity.glsl)
   Rng rng = rng_make(p.pixel, p.sample_index, frame.seed, p.rng_dimension);
   vec3 beta = p.throughput * frame.albedo;
   uint steps = 0u;
@@ -50,13 +51,14 @@ void integrate_next_events_path(inout PathState p) {
         vec3 entry = o + span.x * d;
         float d_exit = span.y - span.x;
         bool collided;
-        float t = track_delta(entry, d, d_exit, rng, steps, collided);
-        vec3 E = segment_emission(entry, d, t, collided, d_exit, steps);
+        vec3 shift;
+        float t = track_delta(entry, d, d_exit, rng, steps, collided, shift);
+        vec3 E = segment_emission(entry, d, t, collided, shift, d_exit, steps);
         p.radiance += beta * (rho / (p_e + rho)) * E;  // rho E / p_e times the MIS weight p_e / (p_e + rho)
       }
     }
   } else if (r > 0.0) {
-    vec4 value = grid_all(y_local);  // k_e(y): only nee needs it (fnee keeps just the direction)
+    vec4 value = blurred_all(y_local);  // k_e(y) at the path's time: only nee needs it (fnee keeps just the direction)
     if (max_component(value.yzw) > 0.0) {
       vec3 w = to_y / r;
       float rho = hg_eval(dot(p.direction, w), frame.phase_g);
@@ -64,7 +66,7 @@ void integrate_next_events_path(inout PathState p) {
       vec3 d = (gf.index_from_world * vec4(w, 0.0)).xyz;
       float T = shadow_transmittance(o, d, r, rng, steps);
       if (T > 0.0) {
-        float p_v = brick_at(brick_coord(brick)).emission_pdf;
+        float p_v = emission_pdf_at(emission_brick_coord(brick));
         float p_e = emission_pdf_solid_angle(o, d);
         float mis = p_e / (p_e + rho);
         p.radiance += beta * (rho * T * mis / (p_v * r * r)) * value.yzw;

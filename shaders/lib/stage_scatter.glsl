@@ -7,6 +7,7 @@
 void scatter_path(inout PathState p) {
   if (p.alive == 0u) return;
   GridFrame gf = grid_frame(p.time);  // the volume where it is at the path's time (lib/motion.glsl)
+  velocity_begin_path(p.time);        // and its field then (lib/velocity.glsl)
   Rng rng = rng_make(p.pixel, p.sample_index, frame.seed, p.rng_dimension);
   p.throughput *= frame.albedo;  // collision estimator of in-scattering: sigma_s / sigma_t
   p.depth += 1u;

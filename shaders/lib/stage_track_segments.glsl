@@ -8,6 +8,7 @@
 void track_segments_path(inout PathState p) {
   if (p.alive == 0u) return;
   GridFrame gf = grid_frame(p.time);  // the volume where it is at the path's time (lib/motion.glsl)
+  velocity_begin_path(p.time);        // and its field then (lib/velocity.glsl)
   Rng rng = rng_make(p.pixel, p.sample_index, frame.seed, p.rng_dimension);
   vec3 o = (gf.index_from_world * vec4(p.origin, 1.0)).xyz;     // local index space
   vec3 d = (gf.index_from_world * vec4(p.direction, 0.0)).xyz;  // index units per world unit
@@ -27,9 +28,11 @@ void track_segments_path(inout PathState p) {
     o += span.x * d;
     float d_exit = span.y - span.x;
     bool collided;
+    vec3 shift;
     uint steps = 0u;
-    float t = track_delta(o, d, d_exit, rng, steps, collided);
-    if (has_emission()) p.radiance += (p.throughput * p.emission_weight) * segment_emission(o, d, t, collided, d_exit, steps);
+    float t = track_delta(o, d, d_exit, rng, steps, collided, shift);
+    if (has_emission())
+      p.radiance += (p.throughput * p.emission_weight) * segment_emission(o, d, t, collided, shift, d_exit, steps);
     p.steps += steps;
     scatters = collided && has_scattering() && p.depth < frame.max_depth;
     if (scatters) p.origin += (span.x + t) * p.direction;  // world space: t and span are world distances

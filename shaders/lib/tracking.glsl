@@ -5,11 +5,7 @@
 // the brick, or the sampled distances are biased.
 #ifndef EMBER_TRACKING_GLSL
 #define EMBER_TRACKING_GLSL
-#include "lib/brick_grid.glsl"
-
-Dda brick_dda_begin(vec3 o, vec3 d, float t_start) {
-  return dda_begin(o, d, float(EMBER_BRICK_SIZE), 0.5, t_start, ivec3(0), ivec3(frame.grid.brick_dims) - 1);
-}
+#include "lib/velocity.glsl"
 
 // The part of the ray piece [ta, tb] inside brick `cell` where filtered sigma_t can
 // be non-zero (BrickHeader.active_box); empty (x >= y) when there is none.
@@ -25,17 +21,21 @@ vec2 brick_active_span(BrickHeader h, ivec3 cell, vec3 o, vec3 d, float ta, floa
 // counted, so the render reports it (only extreme majorant-to-density contrasts get there).
 void tracking_count_cut() { atomicAdd(counters[EMBER_COUNTER_CUT_SEGMENTS], 1u); }
 
-// Samples the first real collision on [0, t_end]; returns t_end without collision.
-float track_delta(vec3 o, vec3 d, float t_end, inout Rng rng, inout uint steps, out bool collided) {
+// Samples the first real collision on [0, t_end]; returns t_end without
+// collision. `shift` receives what the collision's lookups subtract (velocity
+// blur; 0 without): the blurred field there is the static one at o + t d - shift.
+float track_delta(vec3 o, vec3 d, float t_end, inout Rng rng, inout uint steps, out bool collided, out vec3 shift) {
   collided = false;
-  Dda s = brick_dda_begin(o, d, 0.0);
+  shift = vec3(0.0);
+  BrickWalk s = walk_begin(o, d, 0.0);
   float tau = sample_exponential(rng_next(rng));  // optical depth left to the next tentative collision
   uint budget = frame.max_steps;
-  while (brick_inside(s.cell) && s.t < t_end) {
-    BrickHeader h = brick_at(s.cell);
+  while (walk_going(s, t_end)) {
+    BrickHeader h = walk_header(s);
+    vec3 os = walk_origin(s, o);
     float m = h.sigma_t_majorant;
     // sigma_t is 0 outside the active box: tentative collisions only inside it.
-    vec2 piece = m > 0.0 ? brick_active_span(h, s.cell, o, d, s.t, min(dda_piece_end(s), t_end)) : vec2(0.0);
+    vec2 piece = m > 0.0 ? brick_active_span(h, walk_cell(s), os, d, walk_start(s), min(walk_end(s), t_end)) : vec2(0.0);
     float ta = piece.x, tb = piece.y;
     if (ta >= tb) m = 0.0;
     while (m > 0.0) {
@@ -51,14 +51,15 @@ float track_delta(vec3 o, vec3 d, float t_end, inout Rng rng, inout uint steps, 
       }
       ta += dt;
       ++steps;
-      float sigma_t = brick_grid_sigma_t(h, s.cell, o + ta * d);
+      float sigma_t = brick_grid_sigma_t(h, walk_cell(s), os + ta * d);
       if (rng_next(rng) * m < sigma_t) {
         collided = true;
+        shift = o - os;
         return ta;
       }
       tau = sample_exponential(rng_next(rng));
     }
-    dda_advance(s);
+    walk_advance(s, o, d);
     ++steps;
   }
   return t_end;
@@ -66,12 +67,12 @@ float track_delta(vec3 o, vec3 d, float t_end, inout Rng rng, inout uint steps, 
 
 // Majorant optical depth int_0^t_end sigma_bar, at brick granularity.
 float majorant_optical_depth(vec3 o, vec3 d, float t_end) {
-  Dda s = brick_dda_begin(o, d, 0.0);
+  BrickWalk s = walk_begin(o, d, 0.0);
   float depth = 0.0;
-  while (brick_inside(s.cell) && s.t < t_end) {
-    float tb = min(dda_piece_end(s), t_end);
-    depth += brick_at(s.cell).sigma_t_majorant * (tb - s.t);
-    dda_advance(s);
+  while (walk_going(s, t_end)) {
+    float tb = min(walk_end(s), t_end);
+    depth += walk_header(s).sigma_t_majorant * (tb - walk_start(s));
+    walk_advance(s, o, d);
   }
   return depth;
 }

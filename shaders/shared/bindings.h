@@ -46,8 +46,9 @@
 #define EMBER_EFFECT_ENVIRONMENT 4u
 #define EMBER_EFFECT_ENVIRONMENT_MAP 8u
 #define EMBER_EFFECT_VACUUM_EMISSION 16u  // emission where sigma_t = 0 (bricks flagged EMBER_BRICK_VACUUM_EMISSION)
-#define EMBER_EFFECT_MOTION 32u          // the volume moves over the shutter (scene/motion.h)
-#define EMBER_EFFECTS_ALL 63u
+#define EMBER_EFFECT_MOTION 32u          // the volume's transform keys move it over the shutter (scene/motion.h)
+#define EMBER_EFFECT_VELOCITY 64u        // a velocity grid advects the field over the shutter (volume/velocity_cells.h)
+#define EMBER_EFFECTS_ALL 127u
 #define EMBER_MOTION_MAX_KEYS 8          // volume.transform keys (gpu::MotionInfo)
 #define EMBER_RNG_TIME_DIMENSION 0x80000000u  // a path's shutter time: a stream its sequential draws never reach
 

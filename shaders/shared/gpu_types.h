@@ -68,6 +68,25 @@ struct MotionInfo {
   MotionKey keys[EMBER_MOTION_MAX_KEYS];
 };
 
+// Velocity (Eulerian) blur (volume/velocity_cells.h, lib/velocity.glsl): the
+// field at path time t is the static one advected back, f_t(x) = f(x - v t),
+// with v constant over each velocity cell, one brick of the grid's lattice
+// (brick coordinates c, region [8c - 0.5, 8c + 7.5]). The cells cover the
+// brick table grown by the motion radius on every side; emission sampling
+// p_V runs over them, dilated so every cell the blurred emission can reach is drawn.
+struct VelocityCell {
+  vec3 velocity;            // local index units per frame
+  float emission_pdf;       // p_V in this cell's region, per world volume, at any time (0: never sampled)
+};
+
+struct VelocityInfo {
+  uint64_t cells;           // device address of VelocityCell[cell_dims], x fastest
+  ivec3 cell_min;           // brick coordinate of cell 0 (<= 0: the margin below the table)
+  uint pad0;
+  uvec3 cell_dims;
+  uint pad1;
+};
+
 struct FrameConstants {
   CameraParams camera;
   BrickGridInfo grid;
@@ -87,7 +106,8 @@ struct FrameConstants {
   uvec2 film_origin;        // the film: this rectangle of the image (a crop, or all of it)
   uvec2 film_extent;
   uint voxel_page_shift;    // a voxel page holds 1 << voxel_page_shift blocks (render/voxel_pages.h)
-  MotionInfo motion;        // used where EMBER_EFFECT_MOTION is on
+  MotionInfo motion;        // used where EMBER_EFFECT_MOTION or EMBER_EFFECT_VELOCITY is on (shutter)
+  VelocityInfo velocity;    // used where EMBER_EFFECT_VELOCITY is on
 };
 
 // Push constants of every pass: which part of the film and which samples a

@@ -20,6 +20,7 @@
 #include "shared/bindings.h"
 #include "volume/brick_grid.h"
 #include "volume/vdb_loader.h"
+#include "volume/volume_loading.h"
 #include "vk/compute_passes.h"
 #include "vk/context.h"
 
@@ -143,6 +144,7 @@ void run(const BenchArgs& a) {
 
   // The renderer on the same scene and grid: its steps per second against the bare rates.
   RenderSettings rs = settingsFromScene(scene, environment);
+  rs.velocity = loadVelocity(scene.volume, grid, scene.camera.shutter, warn).cells;
   Renderer renderer(ctx, grid, rs);
   renderer.renderSamples(0, 1);  // warm-up
   renderer.clearFilm();

@@ -21,6 +21,7 @@
 #include "scene/scene.h"
 #include "volume/brick_grid.h"
 #include "volume/vdb_loader.h"
+#include "volume/volume_loading.h"
 
 namespace ember::cli {
 namespace {
@@ -117,6 +118,14 @@ void run(const ConvergeArgs& a) {
     if (it == grids.end()) it = grids.emplace(storage, buildBrickGrid(field, storage)).first;
     return it->second;
   };
+  // Velocity blur's cells per storage (their p_V is dilated from that grid's).
+  std::map<uint32_t, std::shared_ptr<const VelocityCells>> velocities;
+  auto velocity = [&](uint32_t storage) {
+    auto it = velocities.find(storage);
+    if (it == velocities.end())
+      it = velocities.emplace(storage, loadVelocity(scene.volume, grid(storage), scene.camera.shutter, warn).cells).first;
+    return it->second;
+  };
   vkx::ContextOptions co;
   co.device = a.device;
   vkx::Context ctx(co);
@@ -139,6 +148,7 @@ void run(const ConvergeArgs& a) {
     rs.seed = 0x5EEDu;
     std::cerr << fmt::format("ember: reference: {} spp, {}/{}, float, trilinear, max depth {}\n", a.referenceSpp,
                              techniqueName(rs.technique), estimatorName(rs.estimator), depthName(rs.maxDepth));
+    rs.velocity = velocity(EMBER_STORAGE_FLOAT);
     Renderer r(ctx, grid(EMBER_STORAGE_FLOAT), rs);
     auto t0 = std::chrono::steady_clock::now();
     for (uint32_t done = 0; done < a.referenceSpp;) {
@@ -174,6 +184,7 @@ void run(const ConvergeArgs& a) {
     rs.combinedWeight = c.combinedWeight;
     rs.filter = c.filter;
     rs.maxDepth = c.maxDepth;
+    rs.velocity = velocity(c.storage);
     for (uint32_t r = 0; r < a.repeats; ++r) {
       Image final;
       auto points = measureConvergence(ctx, grid(c.storage), rs, c.label, reference, opt, r, r == 0 ? &final : nullptr);

@@ -46,7 +46,7 @@ std::string gridUse(const VolumeSpec& spec, const VolumeField& field, const std:
                            gridRoleName(gridRoleOf(name)));
       return fmt::format("ignored: emission comes from \"{}\"", field.emissionGrid);
     case GridRole::Velocity:
-      return "ignored: a velocity grid (velocity blur is not built yet; volume.transform keys give transform blur)";
+      return "a velocity grid: velocity blur reads it while camera.shutter is open (\"effects\" below says whether it is used)";
     default: return "ignored";
   }
 }
@@ -60,6 +60,7 @@ void run(const InfoArgs& a) {
   VolumeLoadOptions lo;
   lo.cache = parseBrickCacheMode(a.cache, "--cache");
   lo.cacheDir = a.cacheDir;
+  lo.shutter = scene.camera.shutter;
   LoadedVolume loaded = loadVolume(scene.volume, lo, warn);
   const VolumeField& field = loaded.field;
   const BrickGrid& grid = loaded.grid;
@@ -113,18 +114,24 @@ void run(const InfoArgs& a) {
                              loaded.hashSeconds > 0 ? fmt::format("VDB hashed in {:.2f} s, ", loaded.hashSeconds) : "",
                              loaded.readSeconds, loaded.buildSeconds, tbb::this_task_arena::max_concurrency(), peakLoadMiB);
   std::cout << "  brick cache: " << loaded.cache << "\n";
+  if (const VelocityCells* v = loaded.velocity.cells.get())
+    std::cout << fmt::format("  velocity cells: {}x{}x{} ({} bricks of margin), {:.2f} MiB, {} emitting, built in {:.2f} s from {}\n",
+                             v->dims.x, v->dims.y, v->dims.z, v->marginBricks, double(v->bytes()) / (1 << 20),
+                             v->emittingCells, loaded.velocity.seconds, loaded.velocity.grids);
   const char* names[4] = {"sigma_t", "k_e.r", "k_e.g", "k_e.b"};
   for (int c = 0; c < 4; ++c)
     std::cout << fmt::format("  max quantisation error {}: {:.4g} (max value {:.4g})\n", names[c], s.maxQuantisationError[c],
                              s.maxValue[c]);
   std::cout << "effects:\n";
-  for (auto& e : sceneEffects(scene, s, environment.get())) std::cout << "  " << formatEffect(e) << "\n";
+  for (auto& e : sceneEffects(scene, s, environment.get(), loaded.velocity.cells.get(), loaded.velocity.grids))
+    std::cout << "  " << formatEffect(e) << "\n";
   if (std::max(s.maxValue[1], std::max(s.maxValue[2], s.maxValue[3])) <= 0.0f) {
     const std::string why = explainNoEmission(scene.volume, field);
     if (!why.empty()) std::cout << "  warning: nothing emits: " << why << "\n";
   }
   // What `ember render` would hold for this film (default kernel), and whether it fits.
   RenderSettings rs = settingsFromScene(scene, environment);
+  rs.velocity = loaded.velocity.cells;
   const WavePlan plan = planWaves(rs, deviceLimits(ctx), sceneUploadBytes(ctx, grid, environment.get()));
   std::cout << fmt::format("render memory, {}x{} film: {}\n", scene.width, scene.height, describeMemory(plan));
   try {

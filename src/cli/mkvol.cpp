@@ -22,6 +22,7 @@ void addMkvolCommand(CLI::App& app) {
   c->add_option("out", a->out, "Output .vdb")->required();
   c->add_option("--res", a->explosion.resolution, "explosion: voxels across (default 128)");
   c->add_option("--seed", a->explosion.seed, "explosion: noise seed");
+  c->add_flag("!--no-velocity", a->explosion.velocity, "explosion: without the \"vel\" grid (velocity blur)");
   c->add_option("--size", a->box.size, "box: voxels per side (default 16)");
   c->add_option("--voxel-size", a->box.voxelSize, "box: world size of a voxel (default 1/16)");
   c->add_option("--density", a->box.density, "box: density value");

@@ -95,6 +95,7 @@ bool runRenderJob(const RenderJob& a, const Scene& frameScene) {
   VolumeLoadOptions lo;
   lo.cache = parseBrickCacheMode(a.cache, "--cache");
   lo.cacheDir = a.cacheDir;
+  lo.shutter = scene.camera.shutter;
   LoadedVolume loaded = loadVolume(scene.volume, lo, warn);
   BrickGrid& grid = loaded.grid;
   const VolumeField& field = loaded.field;
@@ -109,28 +110,19 @@ bool runRenderJob(const RenderJob& a, const Scene& frameScene) {
     throw InputError(scene.path.string() + ": the scene has no emission (volume.emission absent or zero) and no environment: it "
                      "renders black" + (whyDark.empty() ? "" : "; " + whyDark));
   if (!whyDark.empty()) warn(scene.path.string() + ": nothing emits: " + whyDark);
-  // An open shutter over a VDB that carries velocity: say that only transform keys move it.
-  if (scene.camera.shutter.x < scene.camera.shutter.y)
-    for (const std::string& g : field.gridNames)
-      if (gridRoleOf(g) == GridRole::Velocity) {
-        warn(fmt::format("{}: camera.shutter is open and {} holds the velocity grid \"{}\", but velocity blur is not "
-                         "built yet: the volume moves only as volume.transform's keys say",
-                         scene.path.string(), scene.volume.file.string(), g));
-        break;
-      }
-
   vkx::ContextOptions co;
   co.device = a.device;
   co.allowOldDriver = a.allowOldDriver;
   vkx::Context ctx(co);
   RenderSettings rs = settingsFromScene(scene, environment);
+  rs.velocity = loaded.velocity.cells;
   // Test hook: pages of at most N voxel blocks (a small volume over many pages; tests/cli/faults_test.cpp).
   if (const char* pages = std::getenv("EMBER_TEST_VOXEL_PAGE_BLOCKS")) rs.voxelPageBlocks = std::stoull(pages);
   if (!a.quiet) {
     std::cerr << fmt::format("ember: {} ({}), {}x{}, {} spp, estimator {}\n", ctx.deviceName(), ctx.driverInfo(),
                              scene.width, scene.height, scene.integrator.spp, estimatorName(rs.estimator));
     for (auto& c : gridChoices) std::cerr << "ember: " << c << "\n";
-    for (auto& e : sceneEffects(scene, grid.stats, environment.get())) std::cerr << "ember: " << formatEffect(e) << "\n";
+    for (auto& e : sceneEffects(scene, grid.stats, environment.get(), loaded.velocity.cells.get(), loaded.velocity.grids)) std::cerr << "ember: " << formatEffect(e) << "\n";
   }
   if (a.kernel != "wavefront" && a.kernel != "compacted" && a.kernel != "megakernel")
     throw InputError(fmt::format("--kernel {}: must be wavefront, compacted or megakernel", a.kernel));

@@ -93,6 +93,16 @@ RenderIdentity renderIdentity(const RenderSettings& rs, const VolumeSpec& v, con
                           value(k.scale));
     add("volume.transform_keys", keys);
   }
+  // Velocity blur: named only when its cells move lookups (a static render keeps its identity).
+  if (rs.advects()) {
+    if (!rs.moves()) add("camera.shutter", fmt::format("{} {}", rs.camera.shutter.x, rs.camera.shutter.y));
+    add("volume.motion.velocity_grid", v.motion.grid.empty() ? "auto" : v.motion.grid);
+    add("volume.motion.velocity_scale", value(v.motion.scale));
+    add("volume.motion.fps", value(v.motion.fps));
+    add("volume.motion.unit", v.motion.perFrame ? "frame" : "second");
+    add("volume.motion.max_speed", value(v.motion.maxSpeed));
+    add("volume.velocity_content", fmt::format("{:016x}", rs.velocity->contentHash()));
+  }
 
   add("integrator.estimator", estimatorName(rs.estimator));
   if (rs.estimator == EMBER_ESTIMATOR_COMBINED) add("integrator.combined_weight", combinedWeightName(rs.combinedWeight));

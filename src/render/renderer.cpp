@@ -92,6 +92,7 @@ uint32_t frameEffects(const RenderSettings& s, const BrickGrid& grid) {
   if (s.environment && s.environment->isMap()) e |= EMBER_EFFECT_ENVIRONMENT_MAP;
   if (!grid.emission.empty() && grid.hasVacuumEmission(s.filter)) e |= EMBER_EFFECT_VACUUM_EMISSION;
   if (s.moves()) e |= EMBER_EFFECT_MOTION;
+  if (s.advects()) e |= EMBER_EFFECT_VELOCITY;
   return e;
 }
 
@@ -133,6 +134,24 @@ Renderer::Renderer(const vkx::Context& ctx, const BrickGrid& grid, const RenderS
   fc.effects = effects;
   fc.voxel_page_shift = voxelPageShift(ctx, grid.storage, settings.voxelPageBlocks);
   if (effects & EMBER_EFFECT_MOTION) fc.motion = motionInfo(settings, grid);
+  fc.motion.shutter = settings.camera.shutter;  // paths draw their time from it with motion or velocity blur
+  // Velocity blur: rays are clipped to the cells' box (the table grown by the
+  // motion radius), and emission sampling runs over the cells' p_V.
+  const bool advects = (effects & EMBER_EFFECT_VELOCITY) != 0u;
+  const std::vector<gpu::AliasSlot>& emissionSlots = advects ? settings.velocity->emission : grid.emission;
+  if (advects) {
+    const VelocityCells& v = *settings.velocity;
+    if (v.dims != grid.table.dims + glm::uvec3(2 * v.marginBricks))
+      throw std::logic_error("Renderer: velocity cells of another brick grid");
+    fc.grid.bounds_min = v.boundsMin();
+    fc.grid.bounds_max = v.boundsMax();
+    fc.emission_brick_count = uint32_t(emissionSlots.size());
+    velocityCells_ = ctx.createAddressedBuffer(v.cells.size() * sizeof(gpu::VelocityCell), "velocityCells");
+    std::memcpy(velocityCells_.mapped, v.cells.data(), v.cells.size() * sizeof(gpu::VelocityCell));
+    fc.velocity.cells = velocityCells_.address;
+    fc.velocity.cell_min = v.cellMin;
+    fc.velocity.cell_dims = v.dims;
+  }
 
   frame_ = ctx.createStorageBuffer(sizeof(fc), "frameConstants");
   std::memcpy(frame_.mapped, &fc, sizeof(fc));
@@ -146,8 +165,8 @@ Renderer::Renderer(const vkx::Context& ctx, const BrickGrid& grid, const RenderS
     filmChunks_.push_back(ctx.createStorageBuffer(uint64_t(pixels) * sizeof(gpu::FilmPixel), "film"));
   }
   counters_ = ctx.createStorageBuffer(64, "counters");
-  emission_ = ctx.createStorageBuffer(std::max<size_t>(1, grid.emission.size()) * sizeof(gpu::AliasSlot), "emissionAlias");
-  if (!grid.emission.empty()) std::memcpy(emission_.mapped, grid.emission.data(), grid.emission.size() * sizeof(gpu::AliasSlot));
+  emission_ = ctx.createStorageBuffer(std::max<size_t>(1, emissionSlots.size()) * sizeof(gpu::AliasSlot), "emissionAlias");
+  if (!emissionSlots.empty()) std::memcpy(emission_.mapped, emissionSlots.data(), emissionSlots.size() * sizeof(gpu::AliasSlot));
 
   // A constant or absent environment binds one-entry tables (never read).
   const EnvironmentLight* env = settings.environment && settings.environment->isMap() ? settings.environment.get() : nullptr;

@@ -10,6 +10,7 @@
 #include "render/wave_plan.h"
 #include "scene/scene.h"
 #include "volume/brick_grid.h"
+#include "volume/velocity_cells.h"
 #include "vk/compute_passes.h"
 #include "vk/context.h"
 #include "render/voxel_pages.h"
@@ -28,6 +29,9 @@ struct RenderSettings {
   FilmRect crop;
   CameraSpec camera;             // camera.shutter: the interval paths draw their time from
   std::vector<TransformKey> transformKeys;  // the volume's keys (scene/motion.h); moving ones turn motion on
+  // Velocity blur's cells for this shutter (volume/velocity_cells.h; LoadedVolume::velocity); null: none.
+  // Cells that move turn EMBER_EFFECT_VELOCITY on.
+  std::shared_ptr<const VelocityCells> velocity;
   uint32_t estimator = EMBER_ESTIMATOR_COMBINED;
   uint32_t combinedWeight = EMBER_WEIGHT_RESIDUAL;
   uint32_t filter = EMBER_FILTER_TRILINEAR;
@@ -55,6 +59,7 @@ struct RenderSettings {
   uint32_t maxSteps = 1u << 26;
   bool scatters() const { return albedoScatters(albedo); }
   bool moves() const { return transformMoves(transformKeys, camera.shutter.x, camera.shutter.y); }
+  bool advects() const { return velocity && velocity->moves(); }
   FilmRect filmRect() const { return crop.width > 0 ? crop : FilmRect{0, 0, width, height}; }
 };
 
@@ -150,6 +155,7 @@ class Renderer {
   WavePlan plan_;
   DeviceBrickTable headers_;
   vkx::Buffer frame_, paths_, counters_, emission_, environmentTexels_, environmentAlias_, pathList_;
+  vkx::Buffer velocityCells_;  // addressed (FrameConstants.velocity.cells); a placeholder without velocity blur
   VoxelPages voxelPages_;
   std::vector<vkx::Buffer> filmChunks_;  // film pixels [k * plan_.chunkPixels, ...) in chunk k
   std::unique_ptr<vkx::ComputePasses> passes_;

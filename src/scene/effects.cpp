@@ -4,7 +4,8 @@
 
 namespace ember {
 
-std::vector<Effect> sceneEffects(const Scene& scene, const BrickGridStats& stats, const EnvironmentLight* environment) {
+std::vector<Effect> sceneEffects(const Scene& scene, const BrickGridStats& stats, const EnvironmentLight* environment,
+                                 const VelocityCells* velocity, const std::string& velocityGrids) {
   const VolumeSpec& v = scene.volume;
   std::vector<Effect> e;
   float maxKe = std::max(stats.maxValue[1], std::max(stats.maxValue[2], stats.maxValue[3]));
@@ -62,6 +63,27 @@ std::vector<Effect> sceneEffects(const Scene& scene, const BrickGridStats& stats
                                                 : "camera.shutter is closed (open == close): no motion blur"});
     else
       e.push_back({"motion", false, "the scene has no motion (no transform keys)"});
+  }
+  {
+    const glm::vec2 sh = scene.camera.shutter;
+    if (velocity && velocity->moves())
+      e.push_back({"velocity blur", true,
+                   fmt::format("{}: cells up to {:.3g} voxels per frame{}, shutter [{}, {}] frames: motion radius {:.3g} "
+                               "voxels, {} brick{} of margin; {} cell{} clamped",
+                               velocityGrids, velocity->maxSpeed,
+                               velocity->rawMaxSpeed > velocity->maxSpeed * 1.000001
+                                   ? fmt::format(" (clamped from {:.3g} by volume.motion.max_speed)", velocity->rawMaxSpeed)
+                                   : "",
+                               sh.x, sh.y, velocity->radius, velocity->marginBricks, velocity->marginBricks == 1 ? "" : "s",
+                               velocity->clampedCells, velocity->clampedCells == 1 ? "" : "s")});
+    else if (velocity)
+      e.push_back({"velocity blur", false, fmt::format("{} is zero in every cell", velocityGrids)});
+    else if (sh == glm::vec2(0.0f))
+      e.push_back({"velocity blur", false, "camera.shutter is at frame time 0 (the VDB's): nothing to advect"});
+    else if (v.motion.grid == "none")
+      e.push_back({"velocity blur", false, "volume.motion.velocity_grid is \"none\""});
+    else
+      e.push_back({"velocity blur", false, "the VDB has no velocity grid (vel, velocity, v; or volume.motion.velocity_grid)"});
   }
   e.push_back({"filter", v.filter == EMBER_FILTER_TRILINEAR, filterName(v.filter)});
   e.push_back({"quantised storage", v.storage != EMBER_STORAGE_FLOAT, storageName(v.storage)});

@@ -7,6 +7,7 @@
 #include "light/environment_light.h"
 #include "scene/scene.h"
 #include "volume/brick_grid.h"
+#include "volume/velocity_cells.h"
 
 namespace ember {
 
@@ -16,8 +17,10 @@ struct Effect {
   std::string reason;
 };
 
-// `environment` is the scene's loaded environment light (null: none).
-std::vector<Effect> sceneEffects(const Scene& scene, const BrickGridStats& stats, const EnvironmentLight* environment);
+// `environment` is the scene's loaded environment light (null: none);
+// `velocity` its velocity cells (null: none) read from `velocityGrids`.
+std::vector<Effect> sceneEffects(const Scene& scene, const BrickGridStats& stats, const EnvironmentLight* environment,
+                                 const VelocityCells* velocity = nullptr, const std::string& velocityGrids = "");
 std::string formatEffect(const Effect& e);
 
 }  // namespace ember

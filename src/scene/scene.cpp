@@ -250,6 +250,12 @@ const char* storageName(uint32_t s) {
 //                            EMBER_MOTION_MAX_KEYS; translate and the three angles are interpolated linearly
 //                            between keys (so a pair of keys may spin past half a turn) and held outside them;
 //                            scale must be the same in every key (rigid motion)
+// volume.motion   object     velocity (Eulerian) blur while camera.shutter is open (volume/velocity_cells.h):
+//                            {"velocity_grid" string (default: the file's vel, velocity or v, a vec3 grid or split
+//                            _x/_y/_z or .x/.y/.z floats; "none": no velocity blur), "velocity_scale" number
+//                            (default 1), "fps" number > 0 (default 24), "unit" "second" (default: world units per
+//                            second) | "frame", "max_speed" number >= 0 (world units per unit after the scale;
+//                            faster voxels are clamped to it; default 0: no clamp)}
 // environment     object     light seen by rays that leave the volume; exactly one of:
 //   .radiance     [3]|number >= 0: constant radiance from every direction
 //   .file         string     lat-long (equirectangular) RGB image, e.g. EXR or HDR, relative to the scene
@@ -418,6 +424,19 @@ Scene loadScene(const std::filesystem::path& path) {
     } else if (v.has("transform")) {
       Reader t = v.object("transform");
       vol.transformKeys.push_back(readKey(t, false));
+    }
+    if (v.has("motion")) {
+      Reader m = v.object("motion");
+      VelocitySpec& ms = vol.motion;
+      ms.grid = m.string("velocity_grid", "");
+      if (m.has("velocity_grid") && ms.grid.empty()) m.fail("volume.motion.velocity_grid is empty: name a grid, or \"none\"");
+      ms.scale = float(m.number("velocity_scale", 1.0, -1e6, 1e6));
+      ms.fps = float(m.number("fps", 24.0, 1e-6, 1e6));
+      const std::string unit = m.string("unit", "second");
+      if (unit == "second") ms.perFrame = false;
+      else if (unit == "frame") ms.perFrame = true;
+      else m.fail(fmt::format("volume.motion.unit = \"{}\", must be one of second, frame", unit));
+      ms.maxSpeed = float(m.number("max_speed", 0.0, 0.0, 1e30));
     }
   }
   // The volume where the shutter opens: what bricks are built at (motion moves

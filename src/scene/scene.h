@@ -70,6 +70,15 @@ enum class LevelSetMode {
   Fog,     // OpenVDB's sdfToFogVolume: 1 inside, 0 outside, a ramp over the inner narrow band
 };
 
+// volume.motion: velocity (Eulerian) blur from a velocity grid (volume/velocity_cells.h).
+struct VelocitySpec {
+  std::string grid;                 // "": the file's vel / velocity / v (a vec3 grid or split components); "none": off
+  float scale = 1.0f;               // velocity_scale: multiplies the grid's velocity
+  float fps = 24.0f;                // frames per second (unit "second")
+  bool perFrame = false;            // unit "frame": the grid holds world units per frame, not per second
+  float maxSpeed = 0.0f;            // > 0: speeds above it (world units per unit, after scale) are clamped; 0: none
+};
+
 struct VolumeSpec {
   std::filesystem::path file;       // absolute (resolved against the scene file's folder)
   std::filesystem::path sceneFile;  // the scene that names it: loading errors start with it
@@ -83,6 +92,7 @@ struct VolumeSpec {
   LevelSetMode levelSet = LevelSetMode::Refuse;
   glm::mat4 worldFromVdbWorld{1.0f};  // optional scene transform after the VDB's own (keyed: at the shutter's open)
   std::vector<TransformKey> transformKeys;  // volume.transform as keys (scene/motion.h); empty: static
+  VelocitySpec motion;              // volume.motion
   bool scatters() const { return albedoScatters(albedo); }
 };
 

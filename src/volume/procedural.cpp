@@ -73,6 +73,40 @@ void writeGrids(const std::filesystem::path& out, openvdb::GridPtrVec grids) {
 
 }  // namespace
 
+// The explosion's velocity as a pyro solver writes it: Houdini's "vel", a vec3
+// grid in world units per second, at half the density's resolution (its own
+// transform and topology, as solvers often write it), over the whole ball the
+// smoke may reach (so the rim advects outward). Expansion (up to 6 units/s at
+// the rim), a swirl about z (3 rad/s) and noise (1.5 units/s): at 24 fps a
+// half-frame shutter streaks the rim over about 7 voxels of a 128^3 grid.
+static openvdb::Vec3SGrid::Ptr explosionVelocity(const ExplosionParams& p, float densityVoxel) {
+  const float voxel = 2.0f * densityVoxel;
+  auto vel = openvdb::Vec3SGrid::create(openvdb::Vec3s(0.0f));
+  vel->setTransform(openvdb::math::Transform::createLinearTransform(voxel));
+  vel->setName("vel");
+  vel->setVectorType(openvdb::VEC_INVARIANT);
+  const int h = int(std::ceil(1.2f / voxel));
+  tbb::enumerable_thread_specific<openvdb::Vec3STree::Ptr> local([] { return std::make_shared<openvdb::Vec3STree>(openvdb::Vec3s(0.0f)); });
+  tbb::parallel_for(tbb::blocked_range<int>(-h, h + 1), [&](const tbb::blocked_range<int>& r) {
+    openvdb::tree::ValueAccessor<openvdb::Vec3STree> a(*local.local());
+    for (int k = r.begin(); k != r.end(); ++k)
+      for (int j = -h; j <= h; ++j)
+        for (int i = -h; i <= h; ++i) {
+          const float x = float(i) * voxel, y = float(j) * voxel, z = float(k) * voxel;
+          const float r2 = std::sqrt(x * x + y * y + z * z);
+          if (r2 > 1.2f) continue;
+          const float expand = 6.0f * std::min(r2, 1.0f) / std::max(r2, 1e-6f);
+          const glm::vec3 v = expand * glm::vec3(x, y, z) + 3.0f * glm::vec3(-y, x, 0.0f) +
+                              1.5f * glm::vec3(fbm(3.0f * x, 3.0f * y, 3.0f * z, p.seed + 41u, 2),
+                                               fbm(3.0f * x, 3.0f * y, 3.0f * z, p.seed + 43u, 2),
+                                               fbm(3.0f * x, 3.0f * y, 3.0f * z, p.seed + 47u, 2));
+          a.setValue(openvdb::Coord(i, j, k), openvdb::Vec3s(v.x, v.y, v.z));
+        }
+  });
+  for (auto& t : local) vel->tree().merge(*t);
+  return vel;
+}
+
 void writeExplosionVdb(const std::filesystem::path& out, const ExplosionParams& p) {
   openvdb::initialize();
   const int n = p.resolution;
@@ -137,7 +171,9 @@ void writeExplosionVdb(const std::filesystem::path& out, const ExplosionParams& 
   }
   openvdb::tools::prune(density->tree());
   openvdb::tools::prune(temperature->tree());
-  writeGrids(out, {density, temperature});
+  openvdb::GridPtrVec grids{density, temperature};
+  if (p.velocity) grids.push_back(explosionVelocity(p, voxel));
+  writeGrids(out, grids);
 }
 
 void writeBoxVdb(const std::filesystem::path& out, const BoxParams& p) {

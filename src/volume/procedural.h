@@ -8,11 +8,13 @@ namespace ember {
 struct ExplosionParams {
   int resolution = 128;      // voxels across the bounding cube
   uint32_t seed = 7;
+  bool velocity = true;      // also a "vel" grid (Houdini's name), at half the resolution
 };
 
 // Noise-displaced sphere of radius ~1 world unit centred at the origin: grids
 // "density" (thin hot core, denser smoky rim) and "temperature" (kelvin, hot core
-// ~3000 K falling to 0 at the rim).
+// ~3000 K falling to 0 at the rim), and "vel" (world units per second: expansion,
+// a swirl about z and noise) at half the resolution.
 void writeExplosionVdb(const std::filesystem::path& out, const ExplosionParams& p);
 
 struct BoxParams {

@@ -17,6 +17,7 @@
 #include <cmath>
 #include <fstream>
 #include <limits>
+#include <array>
 #include <mutex>
 #include <new>
 #include <string>
@@ -537,6 +538,166 @@ static VolumeField loadVolumeFieldOf(const VolumeSpec& spec, const std::function
       for (auto& b : row) out.push_back(std::move(b));
   };
   return field;
+}
+
+// ---- Velocity grids (volume.motion) ----------------------------------------
+
+namespace {
+
+// The velocity grid(s) of a file: one vec3 grid, or three float components.
+struct VelocityGrids {
+  std::vector<std::string> names;  // 1 (vec3) or 3 (x, y, z)
+  std::string type;
+};
+
+bool isVec3Type(const std::string& t) { return t == "vec3s" || t == "vec3d"; }
+bool isScalarType(const std::string& t) { return t == "float" || t == "double"; }
+
+// `stem`'s split components as tools write them (vel.x or vel_x), if all three are float grids.
+std::optional<VelocityGrids> splitComponents(const std::vector<GridNameType>& grids, const std::string& stem) {
+  for (const char sep : {'.', '_'}) {
+    VelocityGrids v;
+    for (const char axis : {'x', 'y', 'z'}) {
+      const std::string want = stem + sep + axis;
+      for (auto& g : grids)
+        if (g.name == want && isScalarType(g.type)) v.names.push_back(want);
+    }
+    if (v.names.size() == 3) {
+      v.type = "float";
+      return v;
+    }
+  }
+  return std::nullopt;
+}
+
+std::optional<VelocityGrids> findVelocityGrids(const VolumeSpec& spec, const std::vector<GridNameType>& grids,
+                                               std::string& why) {
+  const std::string& named = spec.motion.grid;
+  if (!named.empty()) {
+    for (auto& g : grids)
+      if (g.name == named) {
+        if (!isVec3Type(g.type))
+          throw InputError(fmt::format("{}: grid \"{}\" (volume.motion.velocity_grid) has type {}, must be a vec3 grid "
+                                       "(or name the stem of split {}.x/.y/.z float grids)",
+                                       spec.file.string(), named, g.type, named));
+        why = "named by volume.motion.velocity_grid";
+        return VelocityGrids{{named}, g.type};
+      }
+    if (auto v = splitComponents(grids, named)) {
+      why = "named by volume.motion.velocity_grid (split components)";
+      return v;
+    }
+    std::string list;
+    for (auto& g : grids) list += (list.empty() ? "\"" : ", \"") + g.name + "\" (" + g.type + ")";
+    throw InputError(fmt::format("{}: no vec3 grid \"{}\" nor its split components {}.x/.y/.z or {}_x/_y/_z "
+                                 "(volume.motion.velocity_grid; found: {})",
+                                 spec.file.string(), named, named, named, list));
+  }
+  for (const char* stem : {"vel", "velocity", "v"})
+    for (auto& g : grids)
+      if (g.name == stem && isVec3Type(g.type)) {
+        why = fmt::format("by name (\"{}\": Houdini writes vel, Blender velocity)", stem);
+        return VelocityGrids{{g.name}, g.type};
+      }
+  for (const char* stem : {"vel", "velocity", "v"})
+    if (auto v = splitComponents(grids, stem)) {
+      why = fmt::format("by name (split components of \"{}\")", stem);
+      return v;
+    }
+  return std::nullopt;
+}
+
+openvdb::GridBase::Ptr readGridNamed(openvdb::io::File& f, const std::filesystem::path& file, const std::string& name) {
+  try {
+    ReadMemoryCap cap(file);
+    return f.readGrid(name);
+  } catch (const std::exception& e) {
+    throw InputError(fmt::format("{}: grid \"{}\" cannot be read ({})", file.string(), name, readFailure(e)));
+  }
+}
+
+// Trilinear value of a grid at a VDB world position (0 outside its active voxels: the background, Houdini's 0).
+template <class GridT>
+auto sampleAtWorld(const GridT& grid, const openvdb::Vec3d& world) {
+  return openvdb::tools::BoxSampler::sample(grid.tree(), grid.transform().worldToIndex(world));
+}
+
+}  // namespace
+
+std::optional<VelocitySource> loadVelocitySource(const VolumeSpec& spec, glm::ivec3 originVoxel,
+                                                 const std::function<void(const std::string&)>& warn) {
+  if (spec.motion.grid == "none") return std::nullopt;
+  try {
+    std::string why;
+    const std::optional<VelocityGrids> found = findVelocityGrids(spec, gridNamesAndTypes(spec.file), why);
+    if (!found) return std::nullopt;
+    auto f = openFile(spec.file);
+    // The density grid's index space is the bricks' (local index = VDB index - originVoxel).
+    openvdb::GridBase::Ptr density;
+    try {
+      ReadMemoryCap cap(spec.file);
+      density = f.readGridMetadata(spec.densityGrid);
+    } catch (const std::exception& e) {
+      throw InputError(fmt::format("{}: grid \"{}\" cannot be read ({})", spec.file.string(), spec.densityGrid, readFailure(e)));
+    }
+    const openvdb::math::Transform::Ptr xform = density->transform().copy();
+    const double perFrame = double(spec.motion.scale) / (spec.motion.perFrame ? 1.0 : double(spec.motion.fps));
+    const glm::dvec3 origin(originVoxel);
+    // World velocity (per second or frame) at a density index position -> density index units per frame.
+    auto toIndex = [xform, perFrame](const openvdb::Vec3d& v) {
+      const openvdb::Vec3d i = xform->baseMap()->applyInverseJacobian(v);
+      return glm::dvec3(i.x(), i.y(), i.z()) * perFrame;
+    };
+    VelocitySource src;
+    src.why = why;
+    src.voxelSize = xform->voxelSize()[0];
+    src.unitsPerFrame = spec.motion.perFrame ? 1.0 : 1.0 / double(spec.motion.fps);
+    if (found->names.size() == 1) {
+      openvdb::GridBase::Ptr base = readGridNamed(f, spec.file, found->names[0]);
+      src.grids = fmt::format("\"{}\" ({})", found->names[0], base->valueType());
+      if (auto g = openvdb::gridPtrCast<openvdb::Vec3SGrid>(base)) {
+        src.sampler = [g, xform, toIndex, origin](glm::dvec3 p) {
+          const openvdb::Vec3d w = xform->indexToWorld(openvdb::Vec3d(p.x + origin.x, p.y + origin.y, p.z + origin.z));
+          return toIndex(openvdb::Vec3d(sampleAtWorld(*g, w)));
+        };
+      } else if (auto gd = openvdb::gridPtrCast<openvdb::Vec3DGrid>(base)) {
+        src.sampler = [gd, xform, toIndex, origin](glm::dvec3 p) {
+          const openvdb::Vec3d w = xform->indexToWorld(openvdb::Vec3d(p.x + origin.x, p.y + origin.y, p.z + origin.z));
+          return toIndex(openvdb::Vec3d(sampleAtWorld(*gd, w)));
+        };
+      } else {
+        throw InputError(fmt::format("{}: grid \"{}\" has type {}, must be vec3s or vec3d", spec.file.string(),
+                                     found->names[0], base->valueType()));
+      }
+      if (base->getVectorType() == openvdb::VEC_CONTRAVARIANT_RELATIVE ||
+          base->getVectorType() == openvdb::VEC_CONTRAVARIANT_ABSOLUTE)
+        warn(fmt::format("{}: velocity grid \"{}\" is marked contravariant (index-space vectors); it is read as world "
+                         "vectors, as Houdini and Blender write them",
+                         spec.file.string(), found->names[0]));
+    } else {
+      std::array<openvdb::FloatGrid::Ptr, 3> c;
+      for (int a = 0; a < 3; ++a) {
+        openvdb::GridBase::Ptr base = readGridNamed(f, spec.file, found->names[size_t(a)]);
+        c[size_t(a)] = openvdb::gridPtrCast<openvdb::FloatGrid>(base);
+        if (auto dbl = openvdb::gridPtrCast<openvdb::DoubleGrid>(base)) {
+          c[size_t(a)] = openvdb::FloatGrid::create(std::make_shared<openvdb::FloatTree>(dbl->tree()));
+          c[size_t(a)]->setTransform(dbl->transform().copy());
+        }
+        if (!c[size_t(a)])
+          throw InputError(fmt::format("{}: grid \"{}\" has type {}, must be float", spec.file.string(), found->names[size_t(a)],
+                                       base->valueType()));
+      }
+      src.grids = fmt::format("\"{}\", \"{}\", \"{}\" (float components)", found->names[0], found->names[1], found->names[2]);
+      src.sampler = [c, xform, toIndex, origin](glm::dvec3 p) {
+        const openvdb::Vec3d w = xform->indexToWorld(openvdb::Vec3d(p.x + origin.x, p.y + origin.y, p.z + origin.z));
+        return toIndex(openvdb::Vec3d(sampleAtWorld(*c[0], w), sampleAtWorld(*c[1], w), sampleAtWorld(*c[2], w)));
+      };
+    }
+    return src;
+  } catch (const InputError& e) {
+    if (spec.sceneFile.empty()) throw;
+    throw InputError(fmt::format("{}: volume.motion: {}", spec.sceneFile.string(), e.what()));
+  }
 }
 
 }  // namespace ember

@@ -3,10 +3,12 @@
 // them (missing grids, non-finite voxels, negative densities).
 #pragma once
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "scene/scene.h"
+#include "volume/velocity_cells.h"
 #include "volume/volume_field.h"
 
 namespace ember {
@@ -39,5 +41,26 @@ std::vector<std::string> resolveGridNames(VolumeSpec& spec);
 // Grids the scene leaves unnamed are resolved on a copy of `spec`; callers that
 // state the choice or key renders by it call resolveGridNames first.
 VolumeField loadVolumeField(const VolumeSpec& spec, const std::function<void(const std::string&)>& warn);
+
+// A VDB's velocity grid for volume.motion: a vec3 grid (Houdini's "vel",
+// Blender's "velocity", "v") or split float components (vel.x / vel_x, ...),
+// named by volume.motion.velocity_grid or found by those names. Its vectors are
+// world velocities (per second, or per frame with unit "frame"), sampled
+// trilinearly in its own index space (0 outside its active voxels) wherever the
+// brick lattice asks, and mapped into the density grid's index units per frame.
+struct VelocitySource {
+  std::string grids;        // what was read: "\"vel\" (vec3s)", or the three components
+  std::string why;          // how it was found (by name, or named by the scene)
+  VelocitySampler sampler;  // at local index positions (local (0,0,0) = VDB index originVoxel)
+  double voxelSize = 0;     // the density grid's voxel length along x (VDB world units)
+  double unitsPerFrame = 1; // the grid's time unit per frame: 1 / fps (unit second) or 1 (unit frame)
+  // volume.motion.max_speed (world units per unit, after the scale) in local index units per frame.
+  double indexSpeed(double worldSpeed) const { return worldSpeed / voxelSize * unitsPerFrame; }
+};
+
+// nullopt: volume.motion.velocity_grid is "none", or the scene names none and
+// the file has none. `spec`'s grid names resolved (the density grid's transform is read).
+std::optional<VelocitySource> loadVelocitySource(const VolumeSpec& spec, glm::ivec3 originVoxel,
+                                                 const std::function<void(const std::string&)>& warn);
 
 }  // namespace ember

@@ -64,8 +64,9 @@ BrickCacheMode parseBrickCacheMode(const std::string& text, const std::string& w
   throw InputError(fmt::format("{} {}: must be auto, on or off", what, text));
 }
 
-LoadedVolume loadVolume(const VolumeSpec& volume, const VolumeLoadOptions& options,
-                        const std::function<void(const std::string&)>& warn) {
+// The bricks, from the brick cache or built (through it when that pays).
+static LoadedVolume loadBricks(const VolumeSpec& volume, const VolumeLoadOptions& options,
+                               const std::function<void(const std::string&)>& warn) {
   LoadedVolume out;
   std::error_code ec;
   const uint64_t vdbBytes = std::filesystem::file_size(volume.file, ec);
@@ -158,6 +159,30 @@ LoadedVolume loadVolume(const VolumeSpec& volume, const VolumeLoadOptions& optio
     out.grid = build([](const std::string&) {}, {});
     out.cache = fmt::format("not written ({})", e.what());
   }
+  return out;
+}
+
+VelocityLoad loadVelocity(const VolumeSpec& volume, const BrickGrid& grid, glm::vec2 shutter,
+                          const std::function<void(const std::string&)>& warn) {
+  VelocityLoad out;
+  // Only while the shutter leaves frame time 0 (the VDB's).
+  if (shutter == glm::vec2(0.0f)) return out;
+  const auto t = std::chrono::steady_clock::now();
+  std::optional<VelocitySource> src = loadVelocitySource(volume, grid.originVoxel, warn);
+  if (!src) return out;
+  VelocityCellOptions vo;
+  vo.shutter = shutter;
+  vo.maxSpeed = volume.motion.maxSpeed > 0.0f ? src->indexSpeed(volume.motion.maxSpeed) : 0.0;
+  out.cells = std::make_shared<const VelocityCells>(buildVelocityCells(grid, src->sampler, vo));
+  out.grids = src->grids + ", " + src->why;
+  out.seconds = since(t);
+  return out;
+}
+
+LoadedVolume loadVolume(const VolumeSpec& volume, const VolumeLoadOptions& options,
+                        const std::function<void(const std::string&)>& warn) {
+  LoadedVolume out = loadBricks(volume, options, warn);
+  out.velocity = loadVelocity(volume, out.grid, options.shutter, warn);
   return out;
 }
 

@@ -5,10 +5,12 @@
 #pragma once
 #include <filesystem>
 #include <functional>
+#include <memory>
 #include <string>
 
 #include "scene/scene.h"
 #include "volume/brick_grid.h"
+#include "volume/velocity_cells.h"
 #include "volume/volume_field.h"
 
 namespace ember {
@@ -24,7 +26,19 @@ BrickCacheMode parseBrickCacheMode(const std::string& text, const std::string& w
 struct VolumeLoadOptions {
   BrickCacheMode cache = BrickCacheMode::Auto;
   std::filesystem::path cacheDir;  // empty: defaultBrickCacheDir()
+  glm::vec2 shutter{0.0f};         // camera.shutter: velocity blur is sampled for it (volume/velocity_cells.h)
 };
+
+// Velocity blur (volume.motion): the velocity cells for a shutter, read from
+// the VDB's velocity grid (a brick cache holds no velocity: it is sampled per
+// render's shutter). `cells` is null without a velocity grid or with the shutter at frame time 0.
+struct VelocityLoad {
+  std::shared_ptr<const VelocityCells> cells;
+  std::string grids;      // what was read and why
+  double seconds = 0;     // reading the velocity grid and building the cells
+};
+VelocityLoad loadVelocity(const VolumeSpec& volume, const BrickGrid& grid, glm::vec2 shutter,
+                          const std::function<void(const std::string&)>& warn);
 
 struct LoadedVolume {
   VolumeField field;   // the field's facts (grid names, bounds); its bricks are in `grid`
@@ -34,6 +48,7 @@ struct LoadedVolume {
   double hashSeconds = 0;   // hashing the VDB for the cache key
   double readSeconds = 0;   // reading the VDB's grids (0 from the cache)
   double buildSeconds = 0;  // building bricks (from the cache: mapping and verifying it)
+  VelocityLoad velocity;     // volume.motion's velocity blur for options.shutter
 };
 
 // `volume`'s grid names resolved (resolveGridNames). Warnings of the VDB load

@@ -286,6 +286,57 @@ TEST(VdbInputs, SequenceWithAnEmptyFirstFrameRendersEveryFrame) {
   EXPECT_FALSE(fs::exists(dir / "x.exr"));
 }
 
+// Velocity grids as tools write them: Blender's fluid cache (velocity, with
+// flame, a relative temperature and color_r/g/b) and split float components at
+// another resolution (vel.x/.y/.z). Each is found by name, said in info, and
+// blurs the image; "none" turns it off, and a named grid that is not there is a
+// one-line error naming the file and the key.
+TEST(VdbInputs, VelocityGridsAreFoundAsBlenderAndHoudiniWriteThem) {
+  fs::path dir = freshWorkDir("ember_vdb_inputs", "velocity");
+  auto scene = [&](const std::string& vdb, const std::string& volume, const std::string& shutter) {
+    return fmt::format(R"({{"camera": {{"position": [0.5, 0.5, 3.0], "look_at": [0.5, 0.5, 0.5], "shutter": {}}},
+      "film": {{"width": 16, "height": 16}}, "volume": {{"file": "{}"{}}}}})",
+                       shutter, (kScenes / vdb).string(), volume);
+  };
+  auto mean = [&](const std::string& exr) {
+    double sum = 0;
+    Image img = readExr(dir / exr);
+    for (auto& p : img.rgb) sum += p.x;
+    return sum / double(img.rgb.size());
+  };
+  const std::string blender = R"(, "emission": {"convention": "blender"}, "motion": {"unit": "frame"})";
+  writeText(dir / "blender.json", scene("blender-fluid.vdb", blender, "[0, 0.5]"));
+  writeText(dir / "blender-static.json", scene("blender-fluid.vdb", blender, "[0, 0]"));
+  CliResult info = runEmber("info blender.json", dir);
+  ASSERT_EQ(info.exitCode, 0) << info.err;
+  EXPECT_NE(info.out.find("velocity blur: on - \"velocity\" (vec3s), by name"), std::string::npos) << info.out;
+  EXPECT_NE(info.out.find("velocity cells:"), std::string::npos) << info.out;
+  ASSERT_EQ(runEmber("render blender.json -o b.exr --spp 4 --quiet --no-preview", dir).exitCode, 0);
+  ASSERT_EQ(runEmber("render blender-static.json -o bs.exr --spp 4 --quiet --no-preview", dir).exitCode, 0);
+  // The box moves 4 voxels (of 16) along +x over the shutter: its image changes.
+  EXPECT_GT(std::fabs(mean("b.exr") - mean("bs.exr")), 0.01 * mean("bs.exr"));
+
+  writeText(dir / "split.json", scene("split-velocity.vdb", R"(, "emission": {"grid": "emission"}, "motion": {"unit": "frame"})", "[0, 0.5]"));
+  CliResult split = runEmber("info split.json", dir);
+  ASSERT_EQ(split.exitCode, 0) << split.err;
+  EXPECT_NE(split.out.find("\"vel.x\", \"vel.y\", \"vel.z\" (float components), by name (split components of \"vel\")"),
+            std::string::npos) << split.out;
+  // 8 world units per frame of a 1/16 voxel: 128 voxels per frame.
+  EXPECT_NE(split.out.find("cells up to 128 voxels per frame"), std::string::npos) << split.out;
+
+  writeText(dir / "off.json", scene("blender-fluid.vdb", R"(, "emission": {"convention": "blender"}, "motion": {"velocity_grid": "none"})", "[0, 0.5]"));
+  CliResult off = runEmber("info off.json", dir);
+  EXPECT_NE(off.out.find("velocity blur: off - volume.motion.velocity_grid is \"none\""), std::string::npos) << off.out;
+
+  writeText(dir / "missing.json", scene("blender-fluid.vdb", R"(, "emission": {}, "motion": {"velocity_grid": "vel"})", "[0, 0.5]"));
+  CliResult missing = runEmber("render missing.json -o m.exr --quiet", dir);
+  EXPECT_EQ(missing.exitCode, 1);
+  ASSERT_EQ(missing.errLines().size(), 1u) << missing.err;
+  EXPECT_NE(missing.err.find("missing.json: volume.motion: "), std::string::npos) << missing.err;
+  EXPECT_NE(missing.err.find("no vec3 grid \"vel\""), std::string::npos) << missing.err;
+  EXPECT_FALSE(fs::exists(dir / "m.exr"));
+}
+
 // Scenes that name no grid get the ones tools write: density, then temperature
 // (or heat) as a blackbody, else flame(s); the image equals the one of a scene
 // naming them, and info says which grids are used and why the rest are not.
@@ -313,18 +364,19 @@ TEST(VdbInputs, GridsAreFoundByTheNamesToolsWrite) {
   ASSERT_EQ(info.exitCode, 0) << info.err;
   for (const char* m : {"density grid \"density\" (volume.density_grid names none", "; used as volume.density_grid",
                         "; used as volume.emission.temperature_grid", "grid \"flame\"", "ignored: emission comes from \"temperature\"",
-                        "ignored: a velocity grid"})
+                        "a velocity grid: velocity blur reads it while camera.shutter is open",
+                        "velocity blur: off - camera.shutter is at frame time 0"})
     EXPECT_NE(info.out.find(m), std::string::npos) << m << " in " << info.out;
-  // An open shutter over Houdini's vel: rendered without velocity blur, and said so.
+  // An open shutter over Houdini's vel: velocity blur picks it up by name.
   const std::string shuttered = fmt::format(R"({{"camera": {{"position": [0.5, 0.5, 3.0], "look_at": [0.5, 0.5, 0.5],
       "shutter": [-0.25, 0.25]}}, "film": {{"width": 16, "height": 16}},
-      "volume": {{"file": "{}", "emission": {{}}}}}})", (kScenes / "houdini-pyro.vdb").string());
+      "volume": {{"file": "{}", "emission": {{}}, "motion": {{"unit": "frame"}}}}}})", (kScenes / "houdini-pyro.vdb").string());
   writeText(dir / "shutter.json", shuttered);
-  CliResult s = runEmber("render shutter.json -o s.exr --spp 2 --no-preview --quiet", dir);
+  CliResult s = runEmber("render shutter.json -o s.exr --spp 2 --no-preview", dir);
   ASSERT_EQ(s.exitCode, 0) << s.err;
-  EXPECT_NE(s.err.find("holds the velocity grid \"vel\", but velocity blur is not built yet"), std::string::npos) << s.err;
-  EXPECT_EQ(std::memcmp(readExr(dir / "s.exr").rgb.data(), ia.rgb.data(), ia.rgb.size() * sizeof(glm::vec3)), 0)
-      << "without keys an open shutter changes nothing";
+  EXPECT_NE(s.err.find("velocity blur: on - \"vel\" (vec3s), by name"), std::string::npos) << s.err;
+  EXPECT_NE(std::memcmp(readExr(dir / "s.exr").rgb.data(), ia.rgb.data(), ia.rgb.size() * sizeof(glm::vec3)), 0)
+      << "the open shutter advects the box along vel";
   // Without volume.emission the temperature grid is left out, and info says how to use it.
   writeText(dir / "dark.json", scene("houdini-pyro.vdb", R"(}, "environment": {"radiance": 1)"));
   CliResult dark = runEmber("info dark.json", dir);

@@ -1,5 +1,6 @@
-// Transform blur (issue 16, scene/motion.h): a homogeneous emitting box that
-// moves or rotates over the shutter, rendered by every estimator and the exact
+// Transform and velocity blur (issue 16, scene/motion.h, volume/velocity_cells.h):
+// a homogeneous emitting box that moves or rotates over the shutter (by
+// transform keys, or advected by a velocity field), rendered by every estimator and the exact
 // integrator, against the time-averaged radiance computed on the host (closed
 // form per time, integrated over the shutter and the film). Tolerance: 4
 // standard errors of independent runs plus float32 evaluation plus the host
@@ -14,6 +15,7 @@
 #include "support/segment_estimators.h"
 #include "volume/brick_grid.h"
 #include "volume/procedural.h"
+#include "volume/velocity_cells.h"
 
 using namespace ember;
 using ember::test::GpuTest;
@@ -60,12 +62,15 @@ TransformKey key(float time, glm::vec3 translate, glm::vec3 rotateDeg = glm::vec
 }
 
 test::MeanAndError runMany(const BrickGrid& grid, uint32_t estimator, uint32_t weight, glm::vec2 shutter,
-                           const std::vector<TransformKey>& keys) {
+                           const std::vector<TransformKey>& keys, std::shared_ptr<const VelocityCells> velocity = nullptr,
+                           float filmX = 0.0f) {
   std::vector<double> means;
   for (int r = 0; r < kRuns; ++r) {
     RenderSettings s = orthoSettings(estimator, weight, 2000u + uint32_t(r));
+    s.camera.position.x = s.camera.lookAt.x = filmX;  // the film sees x in filmX + [-kHalfFilm, kHalfFilm]
     s.camera.shutter = shutter;
     s.transformKeys = keys;
+    s.velocity = velocity;
     Renderer ren(test::gpuContext(), grid, s);
     ren.renderSamples(0, kSpp);
     EXPECT_EQ(ren.totals().nonFinite, 0u);
@@ -84,14 +89,31 @@ double filmTimeAverage(const std::function<double(double, double)>& radiance, in
   return sum / (double(n) * n);
 }
 
-// Every estimator and the exact integrator against `exact`, with the keys over shutter [0, 1].
-void expectUnbiased(const std::vector<TransformKey>& keys, double exact, double quadratureError) {
+// Velocity cells of `grid` for a velocity field given at world positions (world units per frame; the box's
+// index units are 1/kN world units, so local index velocity = kN * world velocity).
+std::shared_ptr<const VelocityCells> velocityCells(const BrickGrid& grid, glm::vec2 shutter,
+                                                   const std::function<glm::dvec3(glm::dvec3)>& worldVelocity,
+                                                   bool growMargin = true) {
+  const glm::dmat4 worldFromLocal(grid.info.world_from_index);
+  VelocityCellOptions o;
+  o.shutter = shutter;
+  o.growMargin = growMargin;
+  return std::make_shared<const VelocityCells>(buildVelocityCells(grid, [&](glm::dvec3 local) {
+    return double(kN) * worldVelocity(glm::dvec3(worldFromLocal * glm::dvec4(local, 1.0)));
+  }, o));
+}
+
+// Every estimator and the exact integrator against `exact`, with the keys (or
+// the velocity cells) over shutter [0, 1].
+void expectUnbiased(const std::vector<TransformKey>& keys, double exact, double quadratureError,
+                    const std::function<glm::dvec3(glm::dvec3)>& worldVelocity = {}) {
   const BrickGrid grid = unitBox();
   const double floatTol = 3.0 * kN * 16.0 * std::ldexp(1.0, -24) * exact;
   std::vector<test::SegmentEstimator> configs(std::begin(test::kSegmentEstimators), std::end(test::kSegmentEstimators));
   configs.push_back({EMBER_ESTIMATOR_EXACT, 0, "exact"});
+  auto velocity = worldVelocity ? velocityCells(grid, glm::vec2(0.0f, 1.0f), worldVelocity) : nullptr;
   for (const auto& c : configs) {
-    test::MeanAndError m = runMany(grid, c.estimator, c.weight, glm::vec2(0.0f, 1.0f), keys);
+    test::MeanAndError m = runMany(grid, c.estimator, c.weight, glm::vec2(0.0f, 1.0f), keys, velocity);
     EXPECT_NEAR(m.mean, exact, 4.0 * m.standardError + floatTol + quadratureError)
         << c.name << ": " << m.mean << " +- " << m.standardError << " against " << exact;
   }
@@ -180,4 +202,92 @@ TEST_F(GpuTest, MotionlessKeysRenderTheStaticImageBitForBit) {
   EXPECT_EQ(render(glm::vec2(0.0f, 1.0f), still), reference) << "keys that do not move";
   EXPECT_EQ(render(glm::vec2(0.0f, 0.0f), moving), reference) << "a closed shutter";
   EXPECT_EQ(render(glm::vec2(0.0f, 1.0f), {key(0.0f, glm::vec3(0.0f))}), reference) << "one key";
+}
+
+// Velocity blur: the box advected by a uniform velocity field (0.5 world units
+// per frame along x, everywhere: the field at t is the box moved by v t) must
+// give the translating box's closed form, for every estimator and exact.
+TEST_F(GpuTest, AdvectedBoxMatchesClosedForm) {
+  const double vx = 0.5, h = kHalfFilm;
+  const double exact = boxRadiance(1.0) * ((0.5 * h - 0.5 * h * h) / vx + h) / (2 * h);
+  expectUnbiased({}, exact, 0.0, [&](glm::dvec3) { return glm::dvec3(vx, 0.0, 0.0); });
+}
+
+// A sheared velocity field, v = (w z, 0, 0): each velocity cell (one brick,
+// velocity constant in it: the mean at its octant centres, here the value at
+// its centre) shifts its slice of the box by w z_c t, so a ray along -z at film
+// x crosses covered and empty slices. The reference walks the cells' z slices
+// on the host (the box's emission-absorption in closed form per slice) and
+// integrates over film and shutter; every estimator and exact must match it.
+TEST_F(GpuTest, ShearAdvectedBoxMatchesCellQuadrature) {
+  const double w = 1.0;
+  const BrickGrid grid = unitBox();
+  const glm::dmat4 worldFromLocal(grid.info.world_from_index);
+  auto zOf = [&](double local) { return (worldFromLocal * glm::dvec4(0.0, 0.0, local, 1.0)).z; };
+  std::vector<std::pair<double, double>> slices;  // (z range inside the box, top first) of each cell layer
+  for (int c = int(grid.table.dims.z) + 1; c >= -2; --c) {
+    const double z0 = std::max(zOf(8.0 * c - 0.5), -0.5), z1 = std::min(zOf(8.0 * c + 7.5), 0.5);
+    if (z1 > z0) slices.push_back({z0, z1});
+  }
+  auto radiance = [&](double x, double t) {
+    double L = 0, T = 1;
+    for (auto [z0, z1] : slices) {
+      const double shift = w * 0.5 * (z0 + z1) * t;  // the cell's centre (cells lie wholly inside the box's z range)
+      if (x - shift < -0.5 || x - shift >= 0.5) continue;
+      const double len = z1 - z0;
+      L += T * kEmission / kSigma * -std::expm1(-kSigma * len);
+      T *= std::exp(-kSigma * len);
+    }
+    return L;
+  };
+  ASSERT_EQ(slices.size(), 4u) << "the box's 32 voxels are 4 cell layers";
+  const double fine = filmTimeAverage(radiance, 2000), coarse = filmTimeAverage(radiance, 1000);
+  expectUnbiased({}, fine, 2.0 * std::fabs(fine - coarse), [&](glm::dvec3 p) { return glm::dvec3(w * p.z, 0.0, 0.0); });
+}
+
+// Negative control: the advected box rendered with its velocity ignored misses the time average.
+TEST_F(GpuTest, VelocityBlurTestDetectsIgnoredVelocity) {
+  const double exact = filmTimeAverage([&](double x, double t) { return translatingRadiance(0.5, x, t); }, 2000);
+  test::MeanAndError m = runMany(unitBox(), EMBER_ESTIMATOR_LINE, 0, glm::vec2(0.0f, 1.0f), {});
+  EXPECT_GT(std::fabs(m.mean - exact), 4.0 * m.standardError + 1e-3 * exact) << m.mean << " against " << exact;
+}
+
+// Negative control of the margin: the box advected 1 world unit (32 voxels)
+// along x, seen on a film beyond the brick table's edge (x in [0.65, 1.15]; the
+// table ends at 0.75). With the margin grown by the motion radius the film
+// matches the quadrature; with cells on the table alone the box is cut at its edge.
+TEST_F(GpuTest, VelocityBlurTestDetectsAnUngrownMargin) {
+  const BrickGrid grid = unitBox();
+  const float filmX = 0.9f;
+  const double exact = filmTimeAverage([&](double x, double t) { return translatingRadiance(1.0, x + filmX, t); }, 2000);
+  auto v = [](glm::dvec3) { return glm::dvec3(1.0, 0.0, 0.0); };
+  const double floatTol = 3.0 * kN * 16.0 * std::ldexp(1.0, -24) * exact;
+  test::MeanAndError grown = runMany(grid, EMBER_ESTIMATOR_LINE, 0, glm::vec2(0.0f, 1.0f), {},
+                                     velocityCells(grid, glm::vec2(0.0f, 1.0f), v), filmX);
+  EXPECT_NEAR(grown.mean, exact, 4.0 * grown.standardError + floatTol) << "margin grown";
+  test::MeanAndError cut = runMany(grid, EMBER_ESTIMATOR_LINE, 0, glm::vec2(0.0f, 1.0f), {},
+                                   velocityCells(grid, glm::vec2(0.0f, 1.0f), v, false), filmX);
+  EXPECT_GT(std::fabs(cut.mean - exact), 4.0 * cut.standardError + 1e-3 * exact) << cut.mean << " against " << exact;
+}
+
+// Zero velocity, or a shutter at frame time 0, renders the static image bit for
+// bit (velocity specialised away), and velocity blur is named only when it moves lookups.
+TEST_F(GpuTest, StillVelocityRendersTheStaticImageBitForBit) {
+  const BrickGrid grid = unitBox();
+  auto render = [&](glm::vec2 shutter, std::shared_ptr<const VelocityCells> velocity) {
+    RenderSettings s = orthoSettings(EMBER_ESTIMATOR_COMBINED, EMBER_WEIGHT_RESIDUAL, 5);
+    s.camera.shutter = shutter;
+    s.velocity = velocity;
+    EXPECT_EQ(frameEffects(s, grid) & EMBER_EFFECT_VELOCITY, 0u);
+    Renderer r(test::gpuContext(), grid, s);
+    r.renderSamples(0, 4);
+    return r.readImage().rgb;
+  };
+  const auto reference = render(glm::vec2(0.0f), nullptr);
+  const auto zero = velocityCells(grid, glm::vec2(0.0f, 1.0f), [](glm::dvec3) { return glm::dvec3(0.0); });
+  EXPECT_FALSE(zero->moves());
+  EXPECT_EQ(render(glm::vec2(0.0f, 1.0f), zero), reference) << "zero velocity";
+  const auto closed = velocityCells(grid, glm::vec2(0.0f), [](glm::dvec3) { return glm::dvec3(0.5, 0.0, 0.0); });
+  EXPECT_FALSE(closed->moves());
+  EXPECT_EQ(render(glm::vec2(0.0f), closed), reference) << "a shutter at frame time 0";
 }

@@ -10,6 +10,7 @@
 #include "support/gpu_fixture.h"
 #include "support/sky_map.h"
 #include "volume/brick_grid.h"
+#include "volume/velocity_cells.h"
 
 using namespace ember;
 using ember::test::GpuTest;
@@ -35,9 +36,15 @@ BrickGrid scatteringBlob(float emission = 40.0f) {
 }
 
 // Per run: the mean of each region (channel 0).
+// `motion` (velocity blur): the shutter and velocity cells of the render.
+struct Motion {
+  glm::vec2 shutter{0.0f};
+  std::shared_ptr<const VelocityCells> velocity;
+};
+
 std::vector<std::vector<double>> regionMeans(const BrickGrid& grid, uint32_t technique, uint32_t estimator,
                                              std::shared_ptr<const EnvironmentLight> environment = nullptr, uint32_t spp = 64,
-                                             uint32_t weight = EMBER_WEIGHT_RESIDUAL) {
+                                             uint32_t weight = EMBER_WEIGHT_RESIDUAL, const Motion& motion = {}) {
   std::vector<std::vector<double>> runs;
   for (int run = 0; run < kRuns; ++run) {
     RenderSettings s;
@@ -53,6 +60,8 @@ std::vector<std::vector<double>> regionMeans(const BrickGrid& grid, uint32_t tec
     s.maxDepth = 8;
     s.environment = environment;
     s.seed = 100u * technique + 10000u * estimator + uint32_t(run);
+    s.camera.shutter = motion.shutter;
+    s.velocity = motion.velocity;
     Renderer r(test::gpuContext(), grid, s);
     r.renderSamples(0, spp);
     EXPECT_EQ(r.totals().nonFinite, 0u);
@@ -88,10 +97,10 @@ struct Config {
 
 // Every configuration against pt/line, region by region.
 void expectAgreement(const BrickGrid& grid, const std::vector<Config>& configs,
-                     std::shared_ptr<const EnvironmentLight> environment = nullptr, uint32_t spp = 64) {
-  auto base = regionMeans(grid, EMBER_TECHNIQUE_PT, EMBER_ESTIMATOR_LINE, environment, spp);
+                     std::shared_ptr<const EnvironmentLight> environment = nullptr, uint32_t spp = 64, const Motion& motion = {}) {
+  auto base = regionMeans(grid, EMBER_TECHNIQUE_PT, EMBER_ESTIMATOR_LINE, environment, spp, EMBER_WEIGHT_RESIDUAL, motion);
   for (const Config& c : configs) {
-    auto other = regionMeans(grid, c.technique, c.estimator, environment, spp, c.weight);
+    auto other = regionMeans(grid, c.technique, c.estimator, environment, spp, c.weight, motion);
     // Sidak: 17 regions per comparison at 4 sigma each.
     for (int region = 0; region <= kRegions; ++region) {
       double ma, sa, mb, sb;
@@ -101,6 +110,23 @@ void expectAgreement(const BrickGrid& grid, const std::vector<Config>& configs,
           << c.name << " vs pt/line, " << (region == kRegions ? std::string("whole image") : "region " + std::to_string(region));
     }
   }
+}
+
+// Velocity blur of the blob: a translation of 24 voxels per frame along x and a
+// swirl about the blob's z axis (1 voxel per frame per voxel of radius), over
+// the shutter [-0.5, 0.5]: the emitter sweeps over more than a brick each way,
+// into cells where the static p_V is 0, and the cells' shifts differ.
+Motion swirlingBlob(const BrickGrid& grid) {
+  Motion m;
+  m.shutter = glm::vec2(-0.5f, 0.5f);
+  VelocityCellOptions o;
+  o.shutter = m.shutter;
+  const glm::dvec3 centre = glm::dvec3(11.5) - glm::dvec3(grid.originVoxel);  // the blob's centre, local index
+  m.velocity = std::make_shared<const VelocityCells>(buildVelocityCells(grid, [=](glm::dvec3 p) {
+    const glm::dvec3 q = p - centre;
+    return glm::dvec3(24.0 - q.y, q.x, 0.0);
+  }, o));
+  return m;
 }
 
 }  // namespace
@@ -150,3 +176,19 @@ TEST_F(GpuTest, TechniquesAgreeUnderAnEnvironmentMap) {
                   test::skyMap(10.0f), 192);
 }
 
+
+// Velocity blur (volume/velocity_cells.h): every technique agrees on the
+// advected blob, region by region, with the emission distribution dilated over
+// the cells the emitter sweeps.
+TEST_F(GpuTest, TechniquesAgreeOnAnAdvectedVolume) {
+  const BrickGrid grid = scatteringBlob();
+  const Motion motion = swirlingBlob(grid);
+  ASSERT_TRUE(motion.velocity->moves());
+  ASSERT_GE(motion.velocity->marginBricks, 2);
+  expectAgreement(grid, {{EMBER_TECHNIQUE_NEE, EMBER_ESTIMATOR_COMBINED, "nee/combined"},
+                         {EMBER_TECHNIQUE_NEE_RR, EMBER_ESTIMATOR_COMBINED, "nee-rr/combined"},
+                         {EMBER_TECHNIQUE_FNEE, EMBER_ESTIMATOR_COMBINED, "fnee/combined"},
+                         {EMBER_TECHNIQUE_FNEE, EMBER_ESTIMATOR_POINT, "fnee/point"},
+                         {EMBER_TECHNIQUE_FNEE_CONNECTED, EMBER_ESTIMATOR_COMBINED, "fnee-connected/combined"}},
+                  nullptr, 64, motion);
+}

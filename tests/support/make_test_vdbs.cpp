@@ -5,7 +5,8 @@
 // density), double.vdb (box.vdb's grids in double), empty.vdb (a first frame:
 // no active voxels), far.vdb (the box at index 4e7, moved back to the origin
 // by its transform), duplicate.vdb (two grids named density), houdini-pyro.vdb,
-// embergen.vdb, blender-heat.vdb, lone-grid.vdb, two-unnamed.vdb (grid names
+// embergen.vdb, blender-heat.vdb, blender-fluid.vdb, split-velocity.vdb (velocity
+// grids), lone-grid.vdb, two-unnamed.vdb (grid names
 // as tools write them, for scenes that name none).
 #include <openvdb/openvdb.h>
 #include <openvdb/tools/LevelSetSphere.h>
@@ -135,6 +136,27 @@ int main(int argc, char** argv) {
     openvdb::io::File(dir + "/lone-grid.vdb").write(openvdb::GridPtrVec{cloud, vel});
     auto other = filledGrid<openvdb::FloatGrid>("smoke", tf, 0, 15, 1.0f);
     openvdb::io::File(dir + "/two-unnamed.vdb").write({cloud, other});
+  }
+  {
+    // Blender's fluid cache (Mantaflow) as its OpenVDB export lays it out:
+    // density, flame, a relative temperature (about 0..2), velocity (vec3, world
+    // units per second) and color_r/g/b, all on one transform; velocity 8
+    // world units along +x (per frame with unit "frame": the box moves visibly).
+    auto tf = voxels(1.0 / 16);
+    auto density = filledGrid<openvdb::FloatGrid>("density", tf, 0, 15, 1.0f);
+    auto flame = filledGrid<openvdb::FloatGrid>("flame", tf, 4, 11, 0.8f);
+    auto temperature = filledGrid<openvdb::FloatGrid>("temperature", tf, 4, 11, 1.6f);
+    auto velocity = filledGrid<openvdb::Vec3SGrid>("velocity", tf, -8, 23, openvdb::Vec3s(8, 0, 0), openvdb::Vec3s(0));
+    openvdb::GridPtrVec grids{density, flame, temperature, velocity};
+    for (const char* c : {"color_r", "color_g", "color_b"}) grids.push_back(filledGrid<openvdb::FloatGrid>(c, tf, 0, 15, 0.7f));
+    openvdb::io::File(dir + "/blender-fluid.vdb").write(grids);
+    // Split velocity components at half the density's resolution (another transform and topology).
+    auto half = voxels(1.0 / 8);
+    openvdb::GridPtrVec split{density, filledGrid<openvdb::FloatGrid>("emission", tf, 0, 15, 1.0f)};
+    const float comp[3] = {0.0f, 8.0f, 0.0f};
+    for (int a = 0; a < 3; ++a)
+      split.push_back(filledGrid<openvdb::FloatGrid>(std::string("vel.") + "xyz"[a], half, -4, 11, comp[a]));
+    openvdb::io::File(dir + "/split-velocity.vdb").write(split);
   }
   {
     auto v = openvdb::Vec3SGrid::create();

@@ -22,7 +22,11 @@ TEST(GpuTypes, LayoutsMatchScalarBlockLayout) {
   EXPECT_EQ(sizeof(EnvironmentTexel), 16u);
   EXPECT_EQ(offsetof(FrameConstants, motion), 416u);
   EXPECT_EQ(sizeof(MotionInfo), 144u + 32u * EMBER_MOTION_MAX_KEYS);
-  EXPECT_EQ(sizeof(FrameConstants), 416u + sizeof(MotionInfo));
+  EXPECT_EQ(offsetof(FrameConstants, velocity), 416u + sizeof(MotionInfo));
+  EXPECT_EQ(sizeof(VelocityInfo), 40u);
+  EXPECT_EQ(offsetof(VelocityInfo, cell_dims), 24u);
+  EXPECT_EQ(sizeof(VelocityCell), 16u);
+  EXPECT_EQ(sizeof(FrameConstants), 416u + sizeof(MotionInfo) + sizeof(VelocityInfo));
   EXPECT_EQ(offsetof(FrameConstants, emission_max), 384u);
   EXPECT_EQ(offsetof(FrameConstants, pixel_jitter), 388u);
   EXPECT_EQ(offsetof(FrameConstants, effects), 392u);

@@ -176,3 +176,25 @@ TEST(Scene, BadTransformKeysAndShutterNameTheField) {
   EXPECT_NE(err("{}", R"({"shutter": [0.5, 0]})").find("camera.shutter = [0.5,0], must be [open, close]"), std::string::npos);
   EXPECT_NE(err("{}", R"({"shutter": 0.5})").find("camera.shutter must be an array of 2 numbers"), std::string::npos);
 }
+
+TEST(Scene, VolumeMotionKeysAndTheirErrors) {
+  Scene s = loadScene(writeScene("vm.json", R"({"volume": {"file": "v.vdb",
+    "motion": {"velocity_grid": "vel", "velocity_scale": 0.5, "fps": 30, "unit": "frame", "max_speed": 12}}})"));
+  EXPECT_EQ(s.volume.motion.grid, "vel");
+  EXPECT_EQ(s.volume.motion.scale, 0.5f);
+  EXPECT_EQ(s.volume.motion.fps, 30.0f);
+  EXPECT_TRUE(s.volume.motion.perFrame);
+  EXPECT_EQ(s.volume.motion.maxSpeed, 12.0f);
+  Scene d = loadScene(writeScene("vd.json", R"({"volume": {"file": "v.vdb"}})"));
+  EXPECT_EQ(d.volume.motion.grid, "");
+  EXPECT_EQ(d.volume.motion.fps, 24.0f);
+  EXPECT_FALSE(d.volume.motion.perFrame);
+  auto err = [](const std::string& motion) {
+    return errorOf(R"({"volume": {"file": "v.vdb", "motion": )" + motion + "}}");
+  };
+  EXPECT_NE(err(R"({"unit": "minute"})").find("volume.motion.unit = \"minute\", must be one of second, frame"), std::string::npos);
+  EXPECT_NE(err(R"({"fps": 0})").find("volume.motion.fps = 0, must lie in"), std::string::npos);
+  EXPECT_NE(err(R"({"max_speed": -1})").find("volume.motion.max_speed = -1, must lie in"), std::string::npos);
+  EXPECT_NE(err(R"({"velocity_grid": ""})").find("volume.motion.velocity_grid is empty"), std::string::npos);
+  EXPECT_NE(err(R"({"blur": 1})").find("unknown key volume.motion.blur"), std::string::npos);
+}
