@@ -1,17 +1,19 @@
 #!/usr/bin/env bash
 # docs/results.md, experiment 5: the seed's Fig. 2 (FNEE against NEE at equal
 # samples, static and moving) on scenes/explosion-motion-scatter.json (albedo
-# 0.2, transform blur over a half-frame shutter). Static: the same scene with
+# 0.2, transform blur over a half-frame shutter) or SCENE (e.g.
+# scenes/explosion-velocity-scatter.json: velocity blur). Static: the same scene with
 # the shutter closed. Prints each render's time (median of REPEATS) and FNEE's
-# time overhead over NEE, static and moving; images in out/results/motion/.
-# Usage: scripts/results-motion.sh [SIZE] [SPP] [REPEATS]
+# time overhead over NEE, static and moving; images in out/results/<scene>/.
+# Usage: scripts/results-motion.sh [SIZE] [SPP] [REPEATS] [SCENE]
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 cd "$root"
 size=${1:-128}; spp=${2:-64}; repeats=${3:-3}
-out=out/results/motion
+moving=${4:-scenes/explosion-motion-scatter.json}
+out=out/results/$(basename "$moving" .json)
+[ "$moving" = scenes/explosion-motion-scatter.json ] && out=out/results/motion
 mkdir -p "$out"
-moving=scenes/explosion-motion-scatter.json
 static="$out/explosion-static-scatter.json"
 sed -e 's|"shutter": \[-0.25, 0.25\]|"shutter": [0, 0]|' -e "s|\"explosion.vdb\"|\"$root/scenes/explosion.vdb\"|" "$moving" >"$static"
 for rep in $(seq "$repeats"); do

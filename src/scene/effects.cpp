@@ -69,13 +69,13 @@ std::vector<Effect> sceneEffects(const Scene& scene, const BrickGridStats& stats
     if (velocity && velocity->moves())
       e.push_back({"velocity blur", true,
                    fmt::format("{}: cells up to {:.3g} voxels per frame{}, shutter [{}, {}] frames: motion radius {:.3g} "
-                               "voxels, {} brick{} of margin; {} cell{} clamped",
+                               "voxels, {} brick{} of margin, seams between cells up to {:.2g} voxels; {} cell{} clamped",
                                velocityGrids, velocity->maxSpeed,
                                velocity->rawMaxSpeed > velocity->maxSpeed * 1.000001
                                    ? fmt::format(" (clamped from {:.3g} by volume.motion.max_speed)", velocity->rawMaxSpeed)
                                    : "",
                                sh.x, sh.y, velocity->radius, velocity->marginBricks, velocity->marginBricks == 1 ? "" : "s",
-                               velocity->clampedCells, velocity->clampedCells == 1 ? "" : "s")});
+                               velocity->maxSeam, velocity->clampedCells, velocity->clampedCells == 1 ? "" : "s")});
     else if (velocity)
       e.push_back({"velocity blur", false, fmt::format("{} is zero in every cell", velocityGrids)});
     else if (sh == glm::vec2(0.0f))

@@ -104,6 +104,24 @@ VelocityCells buildVelocityCells(const BrickGrid& grid, const VelocitySampler& v
   });
   for (size_t i = 0; i < out.cells.size(); ++i) out.clampedCells += marginClamped[i];
 
+  // Seams: where neighbouring cells' shifts differ, the blurred field tears by the difference.
+  for (int z = 0; z < tableDims.z; ++z)
+    for (int y = 0; y < tableDims.y; ++y)
+      for (int x = 0; x < tableDims.x; ++x) {
+        const glm::ivec3 a(x, y, z);
+        const gpu::BrickHeader& ha = grid.table.at(a);
+        for (int axis = 0; axis < 3; ++axis) {
+          glm::ivec3 b = a;
+          b[axis] += 1;
+          if (!grid.table.inside(b)) continue;
+          const gpu::BrickHeader& hb = grid.table.at(b);
+          const bool content = ha.sigma_t_majorant > 0.0f || ha.emission_bound > 0.0f || hb.sigma_t_majorant > 0.0f ||
+                               hb.emission_bound > 0.0f;
+          if (content)
+            out.maxSeam = std::max(out.maxSeam, glm::length(inner[tableIndex(a)] - inner[tableIndex(b)]) * tMax);
+        }
+      }
+
   // p_V over the cells: each cell weighted by the largest static p_V in its
   // swept region (lookups in cell c at time t read the static field at
   // region(c) - v t, through the static bricks whose regions hold those points).

@@ -51,6 +51,9 @@ struct VelocityCells {
   uint64_t clampedCells = 0;             // cells whose speed was clamped (max_speed, or the margin's bound)
   double radius = 0.0;                   // motion radius max |v| * max |t|, local index units
   uint64_t emittingCells = 0;            // cells with p_V > 0
+  // The largest tear between neighbouring cells over the shutter, |v_a - v_b| max |t|
+  // (local index units), over pairs where either static brick holds density or emission.
+  double maxSeam = 0.0;
 
   // Whether any lookup moves: some cell has a velocity and the shutter leaves time 0.
   bool moves() const { return radius > 0.0; }
