@@ -49,6 +49,14 @@ CellValues cell_fetch(BrickHeader h, ivec3 b, ivec3 cell) {
   return c;
 }
 
+// Whether every value the cell holds is 0 (sigma_t and k_e vanish on it).
+bool cell_is_empty(CellValues c) {
+  if (SPEC_FILTER == EMBER_FILTER_NEAREST) return all(equal(c.corner[0], vec4(0.0)));
+  bool empty = true;
+  for (uint k = 0u; k < 8u; ++k) empty = empty && all(equal(c.corner[k], vec4(0.0)));
+  return empty;
+}
+
 vec4 cell_eval(CellValues c, vec3 p) {
   if (SPEC_FILTER == EMBER_FILTER_NEAREST) return c.corner[0];
   vec3 f = p - vec3(c.cell);
@@ -72,6 +80,23 @@ Dda cell_dda_begin(vec3 o, vec3 d, ivec3 brick, float t_start) {
   ivec3 lo = brick * EMBER_BRICK_SIZE - (SPEC_FILTER == EMBER_FILTER_NEAREST ? 0 : 1);
   ivec3 hi = brick * EMBER_BRICK_SIZE + (EMBER_BRICK_SIZE - 1);
   return dda_begin(o, d, 1.0, EMBER_CELL_OFFSET, t_start, lo, hi);
+}
+
+// The lattice cells of the walk's current piece from t_start on (along the
+// shifted ray `os` with velocity, whose cells may lie in any static brick).
+Dda walk_cell_dda_begin(BrickWalk w, vec3 os, vec3 d, float t_start) {
+  if (!has_velocity()) return cell_dda_begin(os, d, walk_cell(w), t_start);
+  return dda_begin(os, d, 1.0, EMBER_CELL_OFFSET, t_start, ivec3(-EMBER_WALK_UNBOUNDED), ivec3(EMBER_WALK_UNBOUNDED));
+}
+
+// The values of lattice cell `cell` of the walk's current piece (header h):
+// through the piece's brick, or with velocity through a static brick whose
+// block holds all of the cell's voxels (nearest: the voxel's own brick;
+// trilinear: the brick whose lattice cells [8b - 1, 8b + 7] hold it), empty outside the table.
+CellValues walk_cell_fetch(BrickWalk w, BrickHeader h, ivec3 cell) {
+  if (!has_velocity()) return cell_fetch(h, walk_cell(w), cell);
+  ivec3 b = (SPEC_FILTER == EMBER_FILTER_NEAREST ? cell : cell + 1) >> 3;
+  return cell_fetch(brick_inside(b) ? brick_at(b) : empty_brick_header(), b, cell);
 }
 
 // Start of the current cell along the ray (the DDA may have begun inside it).
@@ -122,16 +147,15 @@ vec3 line_integral(vec3 o, vec3 d, float s_end, float d_exit, float majorant_dep
     float brick_start = walk_start(b);
     float brick_end = min(walk_end(b), d_exit);
     BrickHeader h = walk_header(b);
-    ivec3 cell = walk_cell(b);
     vec3 os = walk_origin(b, o);
     bool gate = density_gated && has_vacuum_emission() && brick_vacuum_emission(h);
     if (h.emission_bound > 0.0 && (!point || gate)) {
-      Dda v = cell_dda_begin(os, d, cell, brick_start);
+      Dda v = walk_cell_dda_begin(b, os, d, brick_start);
       while (v.t < s_end && v.t < brick_end) {
         float piece_end = min(dda_piece_end(v), brick_end);  // the full piece, independent of s_end
         float mid = 0.5 * (v.t + piece_end);
         ++steps;
-        CellValues c = cell_fetch(h, cell, v.cell);
+        CellValues c = walk_cell_fetch(b, h, v.cell);
         float u = point ? 1.0 : 0.0;
         if (weighted) {
           float depth_to_exit = max(majorant_depth_total - depth_before - h.sigma_t_majorant * (mid - brick_start), 0.0);
@@ -147,7 +171,7 @@ vec3 line_integral(vec3 o, vec3 d, float s_end, float d_exit, float majorant_dep
       }
     }
     depth_before += h.sigma_t_majorant * (brick_end - brick_start);
-    walk_advance(b, o, d);
+    walk_advance(b);
   }
   return sum;
 }
@@ -177,20 +201,19 @@ vec3 residual_estimate(vec3 o, vec3 d, float t, bool collided, float d_exit, ino
   while (walk_going(b, d_exit)) {
     float r_a = walk_start(b), r_b = min(walk_end(b), d_exit);
     BrickHeader h = walk_header(b);
-    ivec3 cell = walk_cell(b);
     vec3 os = walk_origin(b, o_r);
     // Coarse model of this brick: the filtered field at the middle of the ray's span in it.
     vec4 coarse = (h.emission_bound > 0.0 || h.sigma_t_majorant > 0.0) ? grid_all(os + 0.5 * (r_a + r_b) * d_r) : vec4(0.0);
     if (r_b > r_start && (h.emission_bound > 0.0 || h.sigma_t_majorant > 0.0)) {
       float r0 = max(r_a, r_start);
-      Dda v = cell_dda_begin(os, d_r, cell, r0);
+      Dda v = walk_cell_dda_begin(b, os, d_r, r0);
       while (v.t < r_b) {
         float piece_lo = max(r_a, min(dda_cell_entry(v), v.t));  // the full piece, in r
         float piece_hi = min(dda_piece_end(v), r_b);
         float mid_r = 0.5 * (piece_lo + piece_hi);
         vec3 g = coarse_radiance(coarse, mid_r - r_a, beyond);
         ++steps;
-        CellValues c = cell_fetch(h, cell, v.cell);
+        CellValues c = walk_cell_fetch(b, h, v.cell);
         vec4 I = cell_integral(c, os, d_r, v.t, piece_hi);  // over the part before s_end
         sum += I.yzw - g * I.x;
         if (v.t <= r_start) g_end = g;  // this piece holds s_end
@@ -198,7 +221,7 @@ vec3 residual_estimate(vec3 o, vec3 d, float t, bool collided, float d_exit, ino
       }
     }
     beyond = coarse_radiance(coarse, r_b - r_a, beyond);
-    walk_advance(b, o_r, d_r);
+    walk_advance(b);
   }
   return sum + (collided ? g_end : vec3(0.0));
 }

@@ -128,17 +128,18 @@ vec3 exact_radiance(vec3 o, vec3 d, float d_exit, inout uint steps, out float T_
     BrickHeader h = walk_header(b);
     // A brick with majorant 0 and emission bound 0 changes neither L nor T.
     if (h.sigma_t_majorant > 0.0 || h.emission_bound > 0.0) {
-      ivec3 cell = walk_cell(b);
       vec3 os = walk_origin(b, o);
-      Dda v = cell_dda_begin(os, d, cell, walk_start(b));
+      Dda v = walk_cell_dda_begin(b, os, d, walk_start(b));
       while (v.t < brick_end && T >= EMBER_EXACT_T_MIN) {
         float piece_end = min(dda_piece_end(v), brick_end);
         ++steps;
-        exact_piece(cell_fetch(h, cell, v.cell), os, d, v.t, piece_end, L, T);
+        CellValues c = walk_cell_fetch(b, h, v.cell);
+        // With velocity the cell's bounds are the sweep's: many of its lattice cells read empty bricks.
+        if (!has_velocity() || !cell_is_empty(c)) exact_piece(c, os, d, v.t, piece_end, L, T);
         dda_advance(v);
       }
     }
-    walk_advance(b, o, d);
+    walk_advance(b);
   }
   T_out = T < EMBER_EXACT_T_MIN ? 0.0 : float(T);
   return vec3(L);

@@ -87,7 +87,7 @@ float shadow_transmittance(vec3 o, vec3 d, float r, inout Rng rng, inout uint st
     BrickHeader h = walk_header(s);
     vec3 os = walk_origin(s, entry);
     float m = h.sigma_t_majorant;
-    vec2 piece = m > 0.0 ? brick_active_span(h, walk_cell(s), os, d, walk_start(s), min(walk_end(s), t_end)) : vec2(0.0);
+    vec2 piece = m > 0.0 ? walk_active_span(s, h, os, d, walk_start(s), min(walk_end(s), t_end)) : vec2(0.0);
     float ta = piece.x, tb = piece.y;
     if (ta >= tb) m = 0.0;
     while (m > 0.0) {
@@ -99,7 +99,7 @@ float shadow_transmittance(vec3 o, vec3 d, float r, inout Rng rng, inout uint st
       ta += sample_exponential(rng_next(rng)) / m;
       if (ta >= tb) break;
       ++steps;
-      T *= max(0.0, 1.0 - brick_grid_sigma_t(h, walk_cell(s), os + ta * d) / m);
+      T *= max(0.0, 1.0 - walk_sigma_t(s, h, os + ta * d) / m);
       if (T < EMBER_SHADOW_ROULETTE_T && T > 0.0) {
         // Roulette on a faint shadow ray: it goes on at weight EMBER_SHADOW_ROULETTE_T
         // with probability T / EMBER_SHADOW_ROULETTE_T (unbiased), else it is dark.
@@ -107,7 +107,7 @@ float shadow_transmittance(vec3 o, vec3 d, float r, inout Rng rng, inout uint st
         T = EMBER_SHADOW_ROULETTE_T;
       }
     }
-    walk_advance(s, entry, d);
+    walk_advance(s);
   }
   return T;
 }

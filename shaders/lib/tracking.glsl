@@ -17,6 +17,13 @@ vec2 brick_active_span(BrickHeader h, ivec3 cell, vec3 o, vec3 d, float ta, floa
   return clip_to_box(o, d, lo, hi, ta, tb);
 }
 
+// The part of the piece [ta, tb] where sigma_t can be non-zero (a velocity
+// cell's is the whole piece). `o` is the walk's own ray origin.
+vec2 walk_active_span(BrickWalk w, BrickHeader h, vec3 o, vec3 d, float ta, float tb) {
+  if (has_velocity()) return vec2(ta, tb);
+  return brick_active_span(h, w.dda.cell, o, d, ta, tb);
+}
+
 // A walk stopped by max_steps returns as if nothing more were there (biased):
 // counted, so the render reports it (only extreme majorant-to-density contrasts get there).
 void tracking_count_cut() { atomicAdd(counters[EMBER_COUNTER_CUT_SEGMENTS], 1u); }
@@ -35,7 +42,7 @@ float track_delta(vec3 o, vec3 d, float t_end, inout Rng rng, inout uint steps, 
     vec3 os = walk_origin(s, o);
     float m = h.sigma_t_majorant;
     // sigma_t is 0 outside the active box: tentative collisions only inside it.
-    vec2 piece = m > 0.0 ? brick_active_span(h, walk_cell(s), os, d, walk_start(s), min(walk_end(s), t_end)) : vec2(0.0);
+    vec2 piece = m > 0.0 ? walk_active_span(s, h, os, d, walk_start(s), min(walk_end(s), t_end)) : vec2(0.0);
     float ta = piece.x, tb = piece.y;
     if (ta >= tb) m = 0.0;
     while (m > 0.0) {
@@ -51,7 +58,7 @@ float track_delta(vec3 o, vec3 d, float t_end, inout Rng rng, inout uint steps, 
       }
       ta += dt;
       ++steps;
-      float sigma_t = brick_grid_sigma_t(h, walk_cell(s), os + ta * d);
+      float sigma_t = walk_sigma_t(s, h, os + ta * d);
       if (rng_next(rng) * m < sigma_t) {
         collided = true;
         shift = o - os;
@@ -59,7 +66,7 @@ float track_delta(vec3 o, vec3 d, float t_end, inout Rng rng, inout uint steps, 
       }
       tau = sample_exponential(rng_next(rng));
     }
-    walk_advance(s, o, d);
+    walk_advance(s);
     ++steps;
   }
   return t_end;
@@ -72,7 +79,7 @@ float majorant_optical_depth(vec3 o, vec3 d, float t_end) {
   while (walk_going(s, t_end)) {
     float tb = min(walk_end(s), t_end);
     depth += walk_header(s).sigma_t_majorant * (tb - walk_start(s));
-    walk_advance(s, o, d);
+    walk_advance(s);
   }
   return depth;
 }

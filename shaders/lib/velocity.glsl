@@ -3,12 +3,12 @@
 // advected back along the velocity, f_t(x) = f(x - v(x) t), the semi-Lagrangian
 // step production renderers take, with v constant over each velocity cell (one
 // brick of the lattice). Inside one cell the blurred field along a ray is the
-// static field along the same ray shifted by -v t, so every walk here visits the
-// static bricks of the shifted ray piece by piece (BrickWalk): tracking, line
-// integrals, the residual and exact integrators run unchanged on those pieces,
-// with the static majorants, active boxes and emission bounds, and stay exact.
-// Without EMBER_EFFECT_VELOCITY a walk is the plain brick DDA (the same
-// instructions as before this file).
+// static field along the same ray shifted by -v t, so every walk here visits
+// velocity cells (BrickWalk) and reads the static field along the shifted ray:
+// tracking, line integrals, the residual and exact integrators run unchanged
+// on those pieces, with the cells' bounds, and stay exact (their closed forms
+// and Gauss rules hold per lattice cell). Without EMBER_EFFECT_VELOCITY a walk
+// is the plain brick DDA (the same instructions as before this file).
 #ifndef EMBER_VELOCITY_GLSL
 #define EMBER_VELOCITY_GLSL
 #include "lib/brick_grid.glsl"
@@ -54,68 +54,70 @@ vec4 blurred_all(vec3 p) {
   return grid_all(p - velocity_shift(region_brick(p)));
 }
 
-// A brick the shifted ray meets outside the table: empty.
+// A brick outside the table: empty.
 BrickHeader empty_brick_header() {
   return BrickHeader(EMBER_BRICK_NO_VOXELS, 0.0, 0.0, 0.0, vec4(0.0), vec4(0.0), uvec2(0u));
 }
 
-// The static bricks along a ray as the path sees the volume at its time: pieces
-// [walk_start, walk_end] of the ray, each inside one static brick (walk_cell,
-// walk_header) of the ray shifted by the current velocity cell's shift (origin
-// walk_origin). Without velocity: the brick DDA over the table.
+// The pieces of a ray that walks visit, each with a header whose bounds hold
+// on it (majorant, emission bound, vacuum flags: what tracking, line integrals
+// and the exact integrator skip and weight by) and the origin its lookups read
+// the static field along. Without velocity: the static bricks (brick DDA).
+// With velocity: the velocity cells, each with its bounds max-filtered over
+// the cell's sweep (VelocityCell), lookups along the ray shifted by the cell's
+// -v t, and lattice cells fetched through whichever static brick holds them.
 struct BrickWalk {
-  Dda inner;        // static bricks along the shifted ray
-  Dda outer;        // velocity cells along the ray (velocity only)
-  vec3 shift;       // the current velocity cell's shift
-  float outer_end;  // end of the current velocity cell's piece
+  Dda dda;     // static bricks, or velocity cells
+  vec3 shift;  // the current velocity cell's shift (0 without velocity)
 };
 
-const int EMBER_WALK_UNBOUNDED = 1 << 24;  // the shifted ray may start outside the table: its DDA is not clamped to it
+// A DDA along a shifted ray may start outside the table: its cells are not clamped to it.
+const int EMBER_WALK_UNBOUNDED = 1 << 24;
 
-void walk_enter_cell(inout BrickWalk w, vec3 o, vec3 d) {
-  w.shift = velocity_shift(w.outer.cell);
-  w.outer_end = dda_piece_end(w.outer);
-  w.inner = dda_begin(o - w.shift, d, float(EMBER_BRICK_SIZE), 0.5, w.outer.t, ivec3(-EMBER_WALK_UNBOUNDED),
-                      ivec3(EMBER_WALK_UNBOUNDED));
-}
+void walk_enter_cell(inout BrickWalk w) { w.shift = velocity_shift(w.dda.cell); }
 
 BrickWalk walk_begin(vec3 o, vec3 d, float t_start) {
   BrickWalk w;
   w.shift = vec3(0.0);
-  w.outer_end = EMBER_FAR;
   if (!has_velocity()) {
-    w.inner = brick_dda_begin(o, d, t_start);
+    w.dda = brick_dda_begin(o, d, t_start);
     return w;
   }
-  w.outer = dda_begin(o, d, float(EMBER_BRICK_SIZE), 0.5, t_start, frame.velocity.cell_min,
-                      frame.velocity.cell_min + ivec3(frame.velocity.cell_dims) - 1);
-  walk_enter_cell(w, o, d);
+  w.dda = dda_begin(o, d, float(EMBER_BRICK_SIZE), 0.5, t_start, frame.velocity.cell_min,
+                    frame.velocity.cell_min + ivec3(frame.velocity.cell_dims) - 1);
+  walk_enter_cell(w);
   return w;
 }
 
 // Whether the walk has a piece starting before t_end.
 bool walk_going(BrickWalk w, float t_end) {
-  if (!has_velocity()) return brick_inside(w.inner.cell) && w.inner.t < t_end;
-  return velocity_cell_inside(w.outer.cell) && w.inner.t < t_end;
+  return (has_velocity() ? velocity_cell_inside(w.dda.cell) : brick_inside(w.dda.cell)) && w.dda.t < t_end;
 }
 
-ivec3 walk_cell(BrickWalk w) { return w.inner.cell; }
-float walk_start(BrickWalk w) { return w.inner.t; }
-float walk_end(BrickWalk w) { return has_velocity() ? min(dda_piece_end(w.inner), w.outer_end) : dda_piece_end(w.inner); }
-// Origin of the ray the current piece's lookups read the static field along.
+ivec3 walk_cell(BrickWalk w) { return w.dda.cell; }
+float walk_start(BrickWalk w) { return w.dda.t; }
+float walk_end(BrickWalk w) { return dda_piece_end(w.dda); }
+// Origin of the ray whose static field the current piece's lookups read.
 vec3 walk_origin(BrickWalk w, vec3 o) { return has_velocity() ? o - w.shift : o; }
+
+// The bounds of the current piece: the static brick's header, or the velocity
+// cell's dilated bounds as a header without voxels (only its bounds are read).
 BrickHeader walk_header(BrickWalk w) {
-  if (has_velocity() && !brick_inside(w.inner.cell)) return empty_brick_header();
-  return brick_at(w.inner.cell);
+  if (!has_velocity()) return brick_at(w.dda.cell);
+  VelocityCell c = velocity_cell(w.dda.cell);
+  return BrickHeader(EMBER_BRICK_NO_VOXELS, c.sigma_t_majorant, c.emission_bound, c.emission_pdf, vec4(0.0), vec4(0.0),
+                     c.active_box);
 }
 
-void walk_advance(inout BrickWalk w, vec3 o, vec3 d) {
-  if (!has_velocity() || dda_piece_end(w.inner) < w.outer_end) {
-    dda_advance(w.inner);
-    return;
-  }
-  dda_advance(w.outer);
-  if (velocity_cell_inside(w.outer.cell)) walk_enter_cell(w, o, d);
+void walk_advance(inout BrickWalk w) {
+  dda_advance(w.dda);
+  if (has_velocity() && velocity_cell_inside(w.dda.cell)) walk_enter_cell(w);
+}
+
+// Filtered sigma_t at the shifted position p (walk_origin's ray) of the current piece.
+float walk_sigma_t(BrickWalk w, BrickHeader h, vec3 p) {
+  if (has_velocity()) return grid_sigma_t(p);
+  return brick_grid_sigma_t(h, w.dda.cell, p);
 }
 
 #endif

@@ -72,11 +72,15 @@ struct MotionInfo {
 // field at path time t is the static one advected back, f_t(x) = f(x - v t),
 // with v constant over each velocity cell, one brick of the grid's lattice
 // (brick coordinates c, region [8c - 0.5, 8c + 7.5]). The cells cover the
-// brick table grown by the motion radius on every side; emission sampling
-// p_V runs over them, dilated so every cell the blurred emission can reach is drawn.
+// brick table grown by the motion radius on every side; their bounds (and
+// emission sampling p_V) are the static bricks' max-filtered over each cell's
+// sweep (its region shifted by -v t over the shutter), so they hold at every time.
 struct VelocityCell {
   vec3 velocity;            // local index units per frame
   float emission_pdf;       // p_V in this cell's region, per world volume, at any time (0: never sampled)
+  float sigma_t_majorant;   // bounds the blurred sigma_t in the region at any time in the shutter
+  float emission_bound;     // bounds the blurred k_e there
+  uvec2 active_box;         // as BrickHeader's: the whole region, with the sweep's EMBER_BRICK_VACUUM_EMISSION flags
 };
 
 struct VelocityInfo {

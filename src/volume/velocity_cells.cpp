@@ -125,21 +125,32 @@ VelocityCells buildVelocityCells(const BrickGrid& grid, const VelocitySampler& v
   // p_V over the cells: each cell weighted by the largest static p_V in its
   // swept region (lookups in cell c at time t read the static field at
   // region(c) - v t, through the static bricks whose regions hold those points).
+  // The same max filter gives each cell's bounds of the blurred field (majorant,
+  // emission bound, vacuum-emission flags), which walks read where the static
+  // bricks' would be (lib/velocity.glsl).
   std::vector<double> weight(out.cells.size(), 0.0);
+  const uint32_t vacuum = EMBER_BRICK_VACUUM_EMISSION;
+  const uint32_t wholeRegion = gpu::brick_active_box_pack(glm::uvec3(0), glm::uvec3(16));
   forEachCellZ(out.cellMin, out.cellMin + dims, [&](glm::ivec3 c) {
+    gpu::VelocityCell& cell = out.cells[cellIndex(c)];
+    const glm::dvec3 v(cell.velocity);
+    const glm::dvec3 s0 = -v * double(options.shutter.x), s1 = -v * double(options.shutter.y);
+    const glm::dvec3 lo = glm::dvec3(c * 8) - 0.5 + glm::min(s0, s1), hi = glm::dvec3(c * 8) + 7.5 + glm::max(s0, s1);
+    const glm::ivec3 b0 = glm::max(glm::ivec3(glm::floor((lo + 0.5) / 8.0)), glm::ivec3(0));
+    const glm::ivec3 b1 = glm::min(glm::ivec3(glm::floor((hi + 0.5) / 8.0)), tableDims - 1);
     double w = 0.0;
-    if (!options.dilateEmission) {
-      if (grid.table.inside(c)) w = grid.table.at(c).emission_pdf;
-    } else {
-      const glm::dvec3 v(out.cells[cellIndex(c)].velocity);
-      const glm::dvec3 s0 = -v * double(options.shutter.x), s1 = -v * double(options.shutter.y);
-      const glm::dvec3 lo = glm::dvec3(c * 8) - 0.5 + glm::min(s0, s1), hi = glm::dvec3(c * 8) + 7.5 + glm::max(s0, s1);
-      const glm::ivec3 b0 = glm::max(glm::ivec3(glm::floor((lo + 0.5) / 8.0)), glm::ivec3(0));
-      const glm::ivec3 b1 = glm::min(glm::ivec3(glm::floor((hi + 0.5) / 8.0)), tableDims - 1);
-      for (int z = b0.z; z <= b1.z; ++z)
-        for (int y = b0.y; y <= b1.y; ++y)
-          for (int x = b0.x; x <= b1.x; ++x) w = std::max(w, double(grid.table.at(glm::ivec3(x, y, z)).emission_pdf));
-    }
+    glm::uvec2 flags(0u);
+    for (int z = b0.z; z <= b1.z; ++z)
+      for (int y = b0.y; y <= b1.y; ++y)
+        for (int x = b0.x; x <= b1.x; ++x) {
+          const gpu::BrickHeader& h = grid.table.at(glm::ivec3(x, y, z));
+          w = std::max(w, double(h.emission_pdf));
+          cell.sigma_t_majorant = std::max(cell.sigma_t_majorant, h.sigma_t_majorant);
+          cell.emission_bound = std::max(cell.emission_bound, h.emission_bound);
+          flags |= h.active_box & glm::uvec2(vacuum);
+        }
+    cell.active_box = glm::uvec2(wholeRegion) | flags;
+    if (!options.dilateEmission) w = grid.table.inside(c) ? double(grid.table.at(c).emission_pdf) : 0.0;
     weight[cellIndex(c)] = w;
   });
   std::vector<AliasEntry> entries;
