@@ -22,6 +22,7 @@ extern "C" void onSignal(int) { gStop.store(true); }
 struct RenderArgs {
   std::string scene, estimator, combinedWeight, technique, exact, frames;
   int64_t spp = -1, width = -1, height = -1, seed = -1;  // -1: not given
+  double targetError = NAN;  // NaN: not given (checked, then job.targetError)
   RenderJob job;
 };
 
@@ -31,6 +32,13 @@ Scene prepareScene(const RenderArgs& a) {
   const std::string where = "command line";
   if (a.spp >= 0 && !a.job.samples.empty()) throw InputError("--spp and --samples: give one (--samples A:B renders samples A to B - 1)");
   if (a.spp >= 0) checkSpp(where + " --spp", a.spp), scene.integrator.spp = uint32_t(a.spp);
+  if (!std::isnan(a.targetError)) {
+    if (!(a.targetError > 0.0 && a.targetError < 1.0))
+      throw InputError(fmt::format("--target-error {}: must lie in (0, 1) (a relative error: 0.01 is 1%)", a.targetError));
+    if (!a.job.samples.empty())
+      throw InputError("--target-error and --samples: a shard cannot stop on the error of the whole render; give one");
+    if (a.spp < 0) scene.integrator.spp = 1u << 20;  // the error decides; this only caps it
+  }
   overrideFilmSize(scene, where, a.width, a.height);
   if (!a.estimator.empty()) {
     scene.integrator.estimator = parseEstimator("--estimator", a.estimator);
@@ -63,6 +71,7 @@ void run(const RenderArgs& a) {
   const Scene scene = prepareScene(a);
   RenderJob job = a.job;
   job.stop = &gStop;
+  if (!std::isnan(a.targetError)) job.targetError = a.targetError;
   const std::string file = scene.volume.file.string();
   if (!hasFramePattern(file)) {
     if (!a.frames.empty())
@@ -104,6 +113,9 @@ void addRenderCommand(CLI::App& app) {
   c->add_option("-o,--output", a->job.out, "Output EXR (default: <scene name>.exr)")->take_last();
   c->add_option("--spp", a->spp, "Samples per pixel (overrides integrator.spp)");
   c->add_option("--time", a->job.time, "Stop after this many seconds of rendering");
+  c->add_option("--target-error", a->targetError,
+                "Stop once the image's estimated relative error is at or below this (e.g. 0.01), checked at every power of "
+                "two of samples; --spp (default 2^20) caps the samples");
   c->add_option("--estimator", a->estimator, "point | line | combined (stochastic; implies --exact off) | exact");
   c->add_option("--exact", a->exact, "on (default: integrate a non-scattering volume exactly) | off (stochastic estimator)");
   c->add_option("--combined-weight", a->combinedWeight, "majorant | local | residual");

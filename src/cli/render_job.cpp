@@ -1,5 +1,6 @@
 #include "cli/render_job.h"
 
+
 #include <fmt/format.h>
 #include <unistd.h>
 
@@ -8,6 +9,7 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
+#include "analysis/image_error.h"
 #include "cli/peak_memory.h"
 #include "io/atomic_file.h"
 #include "render/progressive.h"
@@ -213,6 +215,34 @@ bool runRenderJob(const RenderJob& a, const Scene& frameScene) {
   po.writeEvery = a.writeEvery;
   po.stop = a.stop;
 
+  // --target-error: at each power of two of samples the image's error is
+  // estimated from its first half (analysis/image_error.h), and the render
+  // stops once it is at or below the target (and has at least kTargetMinSpp).
+  struct ErrorEstimate {
+    Image half;                 // the image at the last power of two
+    uint32_t halfSpp = 0;
+    double estimated = NAN;     // halvesError at the latest power of two
+    double fromStdError = NAN;  // standardErrorNorm there
+    uint32_t atSpp = 0;
+    double seconds = 0.0;
+  } err;
+  constexpr uint32_t kTargetMinSpp = 16;
+  if (a.targetError > 0.0) {
+    po.atDoubling = [&](const Progress& p) {
+      const uint32_t n = p.samplesDone;
+      Image now = renderer.readImage();
+      if (err.halfSpp > 0 && err.halfSpp * 2 == n) {
+        err.estimated = halvesError(now, err.half);
+        err.fromStdError = standardErrorNorm(now);
+        err.atSpp = n;
+        err.seconds = p.seconds;
+      }
+      err.half = std::move(now);
+      err.halfSpp = n;
+      return n >= kTargetMinSpp && err.atSpp == n && err.estimated <= a.targetError;
+    };
+  }
+
   uint32_t writtenSpp = firstSample - range.first;  // spp of the image and film state on disk (a resumed one's until the first write)
   auto write = [&](const Progress& p) {
     if (p.samplesDone == range.first) return;  // stopped before any sample: keep whatever OUT holds
@@ -226,6 +256,10 @@ bool runRenderJob(const RenderJob& a, const Scene& frameScene) {
     attr["ember:scene"] = std::filesystem::absolute(scene.path).string();
     attr["ember:volume.file"] = scene.volume.file.string();
     attr["ember:device"] = ctx.deviceName();
+    if (a.targetError > 0.0) {
+      attr["ember:target_error"] = float(a.targetError);
+      if (err.atSpp > 0) attr["ember:estimated_error"] = float(err.estimated), attr["ember:estimated_error_spp"] = int(err.atSpp);
+    }
     FilmState saved;
     saved.width = rs.filmRect().width;
     saved.height = rs.filmRect().height;
@@ -241,11 +275,23 @@ bool runRenderJob(const RenderJob& a, const Scene& frameScene) {
     if (!tty) return;
     double frac = double(p.samplesDone - range.first) / double(p.samplesTarget - range.first);
     if (a.time > 0) frac = std::max(frac, std::min(1.0, p.seconds / a.time));
-    int bar = int(frac * 30);
     double eta = frac > 0 ? p.seconds * (1 - frac) / frac : NAN;
-    std::cerr << fmt::format("\r[{:<30}] {}/{} spp  {:.3g} Msamples/s  ETA {}   ", std::string(size_t(bar), '#'),
+    std::string error;
+    if (a.targetError > 0.0) {
+      // Error falls as 1/sqrt(spp): the target needs (estimated / target)^2 times the samples so far.
+      frac = 0.0;
+      eta = NAN;
+      if (err.atSpp > 0) {
+        const double need = std::max(1.0, std::pow(err.estimated / a.targetError, 2.0));
+        frac = std::min(1.0, 1.0 / need);
+        eta = err.seconds * need - p.seconds;
+        error = fmt::format("  error {:.3g} (target {:.3g})", err.estimated, a.targetError);
+      }
+    }
+    int bar = int(frac * 30);
+    std::cerr << fmt::format("\r[{:<30}] {}/{} spp  {:.3g} Msamples/s{}  ETA {}   ", std::string(size_t(bar), '#'),
                              p.samplesDone - range.first, p.samplesTarget - range.first, p.samplesPerSecond * 1e-6,
-                             formatDuration(eta))
+                             error, formatDuration(std::max(0.0, eta)))
               << std::flush;
   };
   ProgressiveResult r;
@@ -274,6 +320,17 @@ bool runRenderJob(const RenderJob& a, const Scene& frameScene) {
                              sps * 1e-6, r.seconds > 0 ? t.steps / r.seconds * 1e-9 : 0.0,
                              t.nonFinite ? fmt::format(", {} non-finite samples skipped", t.nonFinite) : "",
                              r.stopped ? " (interrupted)" : "", out.string());
+  if (a.targetError > 0.0) {
+    const std::string estimate = err.atSpp > 0 ? fmt::format("estimated error {:.3g} at {} spp (two halves; the per-pixel "
+                                                             "standard errors say {:.3g})", err.estimated, err.atSpp, err.fromStdError)
+                                               : std::string("no error estimate yet (it needs two powers of two of samples)");
+    if (r.converged) {
+      if (summary) std::cerr << fmt::format("ember: target error {:.3g} reached: {}\n", a.targetError, estimate);
+    } else if (!r.stopped) {
+      std::cerr << fmt::format("ember: warning: target error {:.3g} not reached: {}; {} spp was the limit (--spp, --time)\n",
+                               a.targetError, estimate, r.spp);
+    }
+  }
   // Both are biases the image cannot show: say them even with --quiet.
   if (t.nonFinite && !summary) std::cerr << fmt::format("ember: warning: {} non-finite samples were skipped\n", t.nonFinite);
   if (t.cutWalks)
@@ -304,6 +361,13 @@ bool runRenderJob(const RenderJob& a, const Scene& frameScene) {
                         {"load_seconds", loadSeconds},
                         {"brick_cache", loaded.fromCache ? "used" : loaded.cache.substr(0, loaded.cache.find(' '))}};
     if (renderer.profiler()) j["pass_seconds"] = passSeconds;
+    if (a.targetError > 0.0) {
+      j["target_error"] = a.targetError;
+      j["target_met"] = r.converged;
+      j["estimated_error"] = err.atSpp > 0 ? nlohmann::json(err.estimated) : nlohmann::json();
+      j["estimated_error_stderr"] = err.atSpp > 0 ? nlohmann::json(err.fromStdError) : nlohmann::json();
+      j["estimated_error_spp"] = err.atSpp;
+    }
     writeFileAtomically(a.statsJson, j.dump(2) + "\n");
   }
   return r.stopped;

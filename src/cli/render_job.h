@@ -23,6 +23,7 @@ struct RenderJob {
   std::string statsJson, device, kernel = "compacted", cache = "auto", cacheDir;
   int64_t wavePaths = -1;           // -1: the default
   double time = 0.0, writeEvery = 10.0, exposure = 0.0;
+  double targetError = 0.0;         // > 0: stop at this estimated relative error (analysis/image_error.h)
   bool quiet = false, noPreview = false, withError = false, allowOldDriver = false, generalKernel = false, profile = false;
   const std::atomic<bool>* stop = nullptr;  // set: stop, write what is there
 };

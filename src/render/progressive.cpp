@@ -7,6 +7,13 @@
 
 namespace ember {
 
+// The smallest power of two above n (n < 2^31).
+static uint64_t nextPowerOfTwo(uint32_t n) {
+  uint64_t p = 1;
+  while (p <= n) p <<= 1;
+  return p;
+}
+
 ProgressiveResult renderProgressive(Renderer& renderer, const ProgressiveOptions& o,
                                     const std::function<void(const Progress&)>& onProgress,
                                     const std::function<void(const Progress&)>& onCheckpoint) {
@@ -27,6 +34,8 @@ ProgressiveResult renderProgressive(Renderer& renderer, const ProgressiveOptions
     }
     if (o.timeLimit > 0.0 && renderSeconds >= o.timeLimit) break;
     uint32_t n = std::min(batch, o.spp - r.spp);
+    // The next power of two of samples, where atDoubling looks.
+    if (o.atDoubling) n = uint32_t(std::min<uint64_t>(n, nextPowerOfTwo(r.spp) - r.spp));
     auto t0 = clock::now();
     renderer.renderSamples(r.spp, n);
     double dt = std::chrono::duration<double>(clock::now() - t0).count();
@@ -42,6 +51,10 @@ ProgressiveResult renderProgressive(Renderer& renderer, const ProgressiveOptions
     p.seconds = renderSeconds;
     p.samplesPerSecond = renderSeconds > 0 ? pixels * (r.spp - o.firstSample) / renderSeconds : 0.0;
     if (onProgress) onProgress(p);
+    if (o.atDoubling && (r.spp & (r.spp - 1)) == 0 && o.atDoubling(p)) {
+      r.converged = true;
+      break;
+    }
     if (onCheckpoint && renderSeconds - lastCheckpoint >= o.writeEvery && r.spp < o.spp) {
       onCheckpoint(p);
       lastCheckpoint = renderSeconds;

@@ -11,15 +11,6 @@
 
 namespace ember {
 
-struct ProgressiveOptions {
-  uint32_t spp = 64;
-  uint32_t firstSample = 0;          // samples below it are already in the film (a resumed render)
-  double timeLimit = 0.0;            // seconds; 0 = none
-  double writeEvery = 10.0;          // seconds between checkpoints
-  double targetSubmitSeconds = 0.25; // GPU time per submit (bounds latency; lavapipe has no watchdog)
-  const std::atomic<bool>* stop = nullptr;
-};
-
 struct Progress {
   uint32_t samplesDone = 0;
   uint32_t samplesTarget = 0;
@@ -27,10 +18,24 @@ struct Progress {
   double samplesPerSecond = 0.0;     // pixel samples per second
 };
 
+struct ProgressiveOptions {
+  uint32_t spp = 64;
+  uint32_t firstSample = 0;          // samples below it are already in the film (a resumed render)
+  double timeLimit = 0.0;            // seconds; 0 = none
+  double writeEvery = 10.0;          // seconds between checkpoints
+  double targetSubmitSeconds = 0.25; // GPU time per submit (bounds latency; lavapipe has no watchdog)
+  const std::atomic<bool>* stop = nullptr;
+  // Set: called each time the film holds a power of two of samples (counted
+  // from 0; submits are cut to land there); returning true stops the render
+  // there (render --target-error: docs/design.md "Rendering to an accuracy").
+  std::function<bool(const Progress&)> atDoubling;
+};
+
 struct ProgressiveResult {
   uint32_t spp = 0;
   double seconds = 0.0;              // rendering time, excluding checkpoints
-  bool stopped = false;
+  bool stopped = false;              // by a stop request
+  bool converged = false;            // by atDoubling
 };
 
 ProgressiveResult renderProgressive(Renderer& renderer, const ProgressiveOptions& options,
