@@ -115,8 +115,9 @@ void run(const InfoArgs& a) {
                              loaded.readSeconds, loaded.buildSeconds, tbb::this_task_arena::max_concurrency(), peakLoadMiB);
   std::cout << "  brick cache: " << loaded.cache << "\n";
   if (const VelocityCells* v = loaded.velocity.cells.get())
-    std::cout << fmt::format("  velocity cells: {}x{}x{} ({} bricks of margin), {:.2f} MiB, {} emitting, built in {:.2f} s from {}\n",
-                             v->dims.x, v->dims.y, v->dims.z, v->marginBricks, double(v->bytes()) / (1 << 20),
+    std::cout << fmt::format("  velocity cells: {}x{}x{} ({} brick{} of margin), {:.2f} MiB, {} emitting, built in {:.2f} s from {}\n",
+                             v->dims.x, v->dims.y, v->dims.z, v->marginBricks, v->marginBricks == 1 ? "" : "s",
+                             double(v->bytes()) / (1 << 20),
                              v->emittingCells, loaded.velocity.seconds, loaded.velocity.grids);
   const char* names[4] = {"sigma_t", "k_e.r", "k_e.g", "k_e.b"};
   for (int c = 0; c < 4; ++c)
