@@ -79,8 +79,8 @@ void bench_main(uint lane) {
     Rng rng = rng_make(lane, round, frame.seed, 7u);
     uint steps = 0u;
     bool collided;
-    vec3 shift;
-    checksum += track_delta(o + span.x * d, d, span.y - span.x, rng, steps, collided, shift);
+    vec3 collision_origin;
+    checksum += track_delta(o + span.x * d, d, span.y - span.x, rng, steps, collided, collision_origin);
     done += max(steps, 1u);
 #else
     Rng rng = rng_make(lane, round, frame.seed, 9u);

@@ -227,13 +227,13 @@ vec3 residual_estimate(vec3 o, vec3 d, float t, bool collided, float d_exit, ino
 }
 
 // Emission estimate for the segment [0, t] of a ray that leaves the grid at d_exit;
-// `collided` says t is a real collision (t < d_exit), whose lookups subtract
-// `shift` (track_delta's: the blurred field there is the static one at o + t d - shift).
-vec3 segment_emission(vec3 o, vec3 d, float t, bool collided, vec3 shift, float d_exit, inout uint steps) {
+// `collided` says t is a real collision (t < d_exit), whose field is the static
+// one at collision_origin + t d (track_delta's origin: o without velocity blur).
+vec3 segment_emission(vec3 o, vec3 d, float t, bool collided, vec3 collision_origin, float d_exit, inout uint steps) {
   if (SPEC_ESTIMATOR == EMBER_ESTIMATOR_POINT) {
     vec3 E = vec3(0.0);
     if (collided) {
-      vec4 value = grid_all(o + t * d - shift);
+      vec4 value = grid_all(collision_origin + t * d);
       E = value.yzw / value.x;  // sigma_t > 0 at an accepted collision
     }
     if (has_vacuum_emission()) {  // the emission no collision can reach, by the line integral
@@ -250,7 +250,7 @@ vec3 segment_emission(vec3 o, vec3 d, float t, bool collided, vec3 shift, float 
   float u_end;
   vec3 E = line_integral(o, d, t, d_exit, depth_total, steps, u_end);
   if (SPEC_ESTIMATOR == EMBER_ESTIMATOR_COMBINED && collided) {
-    vec4 value = grid_all(o + t * d - shift);
+    vec4 value = grid_all(collision_origin + t * d);
     E += u_end * value.yzw / value.x;
   }
   return E;

@@ -75,8 +75,8 @@ float shadow_transmittance(vec3 o, vec3 d, float r, inout Rng rng, inout uint st
   float t_end = t1 - span.x;
   if (SPEC_TECHNIQUE == EMBER_TECHNIQUE_NEE_RR) {
     bool collided;
-    vec3 shift;
-    track_delta(entry, d, t_end, rng, steps, collided, shift);
+    vec3 collision_origin;
+    track_delta(entry, d, t_end, rng, steps, collided, collision_origin);
     return collided ? 0.0 : 1.0;
   }
   // Ratio tracking: product of the null-collision probabilities at tentative collisions.

@@ -51,9 +51,9 @@ void integrate_next_events_path(inout PathState p) {
         vec3 entry = o + span.x * d;
         float d_exit = span.y - span.x;
         bool collided;
-        vec3 shift;
-        float t = track_delta(entry, d, d_exit, rng, steps, collided, shift);
-        vec3 E = segment_emission(entry, d, t, collided, shift, d_exit, steps);
+        vec3 collision_origin;
+        float t = track_delta(entry, d, d_exit, rng, steps, collided, collision_origin);
+        vec3 E = segment_emission(entry, d, t, collided, collision_origin, d_exit, steps);
         p.radiance += beta * (rho / (p_e + rho)) * E;  // rho E / p_e times the MIS weight p_e / (p_e + rho)
       }
     }

@@ -28,11 +28,11 @@ void track_segments_path(inout PathState p) {
     o += span.x * d;
     float d_exit = span.y - span.x;
     bool collided;
-    vec3 shift;
+    vec3 collision_origin;
     uint steps = 0u;
-    float t = track_delta(o, d, d_exit, rng, steps, collided, shift);
+    float t = track_delta(o, d, d_exit, rng, steps, collided, collision_origin);
     if (has_emission())
-      p.radiance += (p.throughput * p.emission_weight) * segment_emission(o, d, t, collided, shift, d_exit, steps);
+      p.radiance += (p.throughput * p.emission_weight) * segment_emission(o, d, t, collided, collision_origin, d_exit, steps);
     p.steps += steps;
     scatters = collided && has_scattering() && p.depth < frame.max_depth;
     if (scatters) p.origin += (span.x + t) * p.direction;  // world space: t and span are world distances

@@ -29,11 +29,13 @@ vec2 walk_active_span(BrickWalk w, BrickHeader h, vec3 o, vec3 d, float ta, floa
 void tracking_count_cut() { atomicAdd(counters[EMBER_COUNTER_CUT_SEGMENTS], 1u); }
 
 // Samples the first real collision on [0, t_end]; returns t_end without
-// collision. `shift` receives what the collision's lookups subtract (velocity
-// blur; 0 without): the blurred field there is the static one at o + t d - shift.
-float track_delta(vec3 o, vec3 d, float t_end, inout Rng rng, inout uint steps, out bool collided, out vec3 shift) {
+// collision. `origin` receives the origin of the ray whose static field the
+// collision's lookups read: o, or with velocity blur o shifted by the cell it
+// lies in. The field at the collision is the static one at origin + t d, the
+// very expression tracking accepted it at (so sigma_t > 0 there, bit for bit).
+float track_delta(vec3 o, vec3 d, float t_end, inout Rng rng, inout uint steps, out bool collided, out vec3 origin) {
   collided = false;
-  shift = vec3(0.0);
+  origin = o;
   BrickWalk s = walk_begin(o, d, 0.0);
   float tau = sample_exponential(rng_next(rng));  // optical depth left to the next tentative collision
   uint budget = frame.max_steps;
@@ -61,7 +63,7 @@ float track_delta(vec3 o, vec3 d, float t_end, inout Rng rng, inout uint steps, 
       float sigma_t = walk_sigma_t(s, h, os + ta * d);
       if (rng_next(rng) * m < sigma_t) {
         collided = true;
-        shift = o - os;
+        origin = os;
         return ta;
       }
       tau = sample_exponential(rng_next(rng));

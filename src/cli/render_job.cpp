@@ -291,7 +291,7 @@ bool runRenderJob(const RenderJob& a, const Scene& frameScene) {
     int bar = int(frac * 30);
     std::cerr << fmt::format("\r[{:<30}] {}/{} spp  {:.3g} Msamples/s{}  ETA {}   ", std::string(size_t(bar), '#'),
                              p.samplesDone - range.first, p.samplesTarget - range.first, p.samplesPerSecond * 1e-6,
-                             error, formatDuration(std::max(0.0, eta)))
+                             error, formatDuration(std::isnan(eta) ? eta : std::max(0.0, eta)))
               << std::flush;
   };
   ProgressiveResult r;

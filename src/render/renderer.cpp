@@ -41,10 +41,12 @@ DeviceLimits deviceLimits(const vkx::Context& ctx) {
   return l;
 }
 
-uint64_t sceneUploadBytes(const vkx::Context& ctx, const BrickGrid& grid, const EnvironmentLight* environment) {
+uint64_t sceneUploadBytes(const vkx::Context& ctx, const BrickGrid& grid, const EnvironmentLight* environment,
+                          const VelocityCells* velocity) {
   const bool paged = grid.voxels.fileBacked() && ctx.canImportHostMemory();
+  const bool advects = velocity && velocity->moves();  // its cells and emission table replace the grid's
   uint64_t b = grid.table.bytes() + (paged ? 0 : grid.voxels.bytes()) +
-               grid.emission.size() * sizeof(gpu::AliasSlot) + sizeof(gpu::FrameConstants);
+               (advects ? velocity->bytes() : grid.emission.size() * sizeof(gpu::AliasSlot)) + sizeof(gpu::FrameConstants);
   if (environment && environment->isMap())
     b += environment->texels.size() * sizeof(gpu::EnvironmentTexel) + environment->alias.size() * sizeof(gpu::AliasSlot);
   return b;
@@ -52,7 +54,7 @@ uint64_t sceneUploadBytes(const vkx::Context& ctx, const BrickGrid& grid, const 
 
 void checkRenderFitsMemory(const vkx::Context& ctx, const RenderSettings& s, const BrickGrid& grid, const std::string& where) {
   const DeviceLimits limits = deviceLimits(ctx);
-  const WavePlan plan = planWaves(s, limits, sceneUploadBytes(ctx, grid, s.environment.get()));
+  const WavePlan plan = planWaves(s, limits, sceneUploadBytes(ctx, grid, s.environment.get(), s.velocity.get()));
   const bool cpu = ctx.properties().deviceType == vk::PhysicalDeviceType::eCpu;
   const uint64_t need = cpu ? plan.totalBytes() : plan.deviceBytes();
   if (limits.heapBytes == 0 || need <= limits.heapBytes) return;
@@ -104,7 +106,7 @@ Renderer::Renderer(const vkx::Context& ctx, const BrickGrid& grid, const RenderS
   if (film.width == 0 || film.height == 0 || uint64_t(film.x) + film.width > settings.width ||
       uint64_t(film.y) + film.height > settings.height)
     throw std::logic_error("Renderer: the film rectangle lies outside the image");
-  plan_ = planWaves(settings, deviceLimits(ctx), sceneUploadBytes(ctx, grid, settings.environment.get()));
+  plan_ = planWaves(settings, deviceLimits(ctx), sceneUploadBytes(ctx, grid, settings.environment.get(), settings.velocity.get()));
   const uint32_t effects = frameEffects(settings, grid);
   spec_.filter = settings.filter;
   spec_.storage = grid.storage;

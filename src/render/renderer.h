@@ -77,7 +77,9 @@ DeviceLimits deviceLimits(const vkx::Context& ctx);
 // Bytes of scene data a render uploads: brick headers, voxels, emission and environment tables.
 // A voxel pool mapped from a brick cache file and imported in place is not
 // counted: the operating system pages it in and out (out of core).
-uint64_t sceneUploadBytes(const vkx::Context& ctx, const BrickGrid& grid, const EnvironmentLight* environment);
+// With velocity blur (`velocity` moving) its cells and emission table instead of the grid's emission table.
+uint64_t sceneUploadBytes(const vkx::Context& ctx, const BrickGrid& grid, const EnvironmentLight* environment,
+                          const VelocityCells* velocity = nullptr);
 
 // Throws InputError starting with `where` when the render's memory (render/wave_plan.h)
 // exceeds the device's heap; on a CPU device (lavapipe) host copies count too.
