@@ -652,47 +652,36 @@ std::optional<VelocitySource> loadVelocitySource(const VolumeSpec& spec, glm::iv
     src.why = why;
     src.voxelSize = xform->voxelSize()[0];
     src.unitsPerFrame = spec.motion.perFrame ? 1.0 : 1.0 / double(spec.motion.fps);
+    // The grid's world velocity at a VDB world position, by whichever form the file has.
+    std::function<openvdb::Vec3d(const openvdb::Vec3d&)> atWorld;
     if (found->names.size() == 1) {
       openvdb::GridBase::Ptr base = readGridNamed(f, spec.file, found->names[0]);
       src.grids = fmt::format("\"{}\" ({})", found->names[0], base->valueType());
-      if (auto g = openvdb::gridPtrCast<openvdb::Vec3SGrid>(base)) {
-        src.sampler = [g, xform, toIndex, origin](glm::dvec3 p) {
-          const openvdb::Vec3d w = xform->indexToWorld(openvdb::Vec3d(p.x + origin.x, p.y + origin.y, p.z + origin.z));
-          return toIndex(openvdb::Vec3d(sampleAtWorld(*g, w)));
-        };
-      } else if (auto gd = openvdb::gridPtrCast<openvdb::Vec3DGrid>(base)) {
-        src.sampler = [gd, xform, toIndex, origin](glm::dvec3 p) {
-          const openvdb::Vec3d w = xform->indexToWorld(openvdb::Vec3d(p.x + origin.x, p.y + origin.y, p.z + origin.z));
-          return toIndex(openvdb::Vec3d(sampleAtWorld(*gd, w)));
-        };
-      } else {
+      if (auto g = openvdb::gridPtrCast<openvdb::Vec3SGrid>(base))
+        atWorld = [g](const openvdb::Vec3d& w) { return openvdb::Vec3d(sampleAtWorld(*g, w)); };
+      else if (auto gd = openvdb::gridPtrCast<openvdb::Vec3DGrid>(base))
+        atWorld = [gd](const openvdb::Vec3d& w) { return openvdb::Vec3d(sampleAtWorld(*gd, w)); };
+      else
         throw InputError(fmt::format("{}: grid \"{}\" has type {}, must be vec3s or vec3d", spec.file.string(),
                                      found->names[0], base->valueType()));
-      }
       if (base->getVectorType() == openvdb::VEC_CONTRAVARIANT_RELATIVE ||
           base->getVectorType() == openvdb::VEC_CONTRAVARIANT_ABSOLUTE)
         warn(fmt::format("{}: velocity grid \"{}\" is marked contravariant (index-space vectors); it is read as world "
                          "vectors, as Houdini and Blender write them",
                          spec.file.string(), found->names[0]));
     } else {
+      // Components as float grids (double ones converted, as the density's are).
       std::array<openvdb::FloatGrid::Ptr, 3> c;
-      for (int a = 0; a < 3; ++a) {
-        openvdb::GridBase::Ptr base = readGridNamed(f, spec.file, found->names[size_t(a)]);
-        c[size_t(a)] = openvdb::gridPtrCast<openvdb::FloatGrid>(base);
-        if (auto dbl = openvdb::gridPtrCast<openvdb::DoubleGrid>(base)) {
-          c[size_t(a)] = openvdb::FloatGrid::create(std::make_shared<openvdb::FloatTree>(dbl->tree()));
-          c[size_t(a)]->setTransform(dbl->transform().copy());
-        }
-        if (!c[size_t(a)])
-          throw InputError(fmt::format("{}: grid \"{}\" has type {}, must be float", spec.file.string(), found->names[size_t(a)],
-                                       base->valueType()));
-      }
+      for (size_t a = 0; a < 3; ++a)
+        c[a] = readFloatGrid(f, spec.file, found->names[a], "volume.motion.velocity_grid", LevelSetMode::Refuse, warn).grid;
       src.grids = fmt::format("\"{}\", \"{}\", \"{}\" (float components)", found->names[0], found->names[1], found->names[2]);
-      src.sampler = [c, xform, toIndex, origin](glm::dvec3 p) {
-        const openvdb::Vec3d w = xform->indexToWorld(openvdb::Vec3d(p.x + origin.x, p.y + origin.y, p.z + origin.z));
-        return toIndex(openvdb::Vec3d(sampleAtWorld(*c[0], w), sampleAtWorld(*c[1], w), sampleAtWorld(*c[2], w)));
+      atWorld = [c](const openvdb::Vec3d& w) {
+        return openvdb::Vec3d(sampleAtWorld(*c[0], w), sampleAtWorld(*c[1], w), sampleAtWorld(*c[2], w));
       };
     }
+    src.sampler = [atWorld, xform, toIndex, origin](glm::dvec3 p) {
+      return toIndex(atWorld(xform->indexToWorld(openvdb::Vec3d(p.x + origin.x, p.y + origin.y, p.z + origin.z))));
+    };
     return src;
   } catch (const InputError& e) {
     if (spec.sceneFile.empty()) throw;
