@@ -25,6 +25,7 @@ add_library(ember_core STATIC
   render/wave_plan.cpp
   render/render_identity.cpp
   render/progressive.cpp
+  render/adaptive_sampling.cpp
   render/voxel_pages.cpp
   io/atomic_file.cpp
   io/exr.cpp

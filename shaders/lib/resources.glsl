@@ -71,6 +71,14 @@ uint image_pixel(uint q) {
   return (frame.film_origin.y + q / w) * frame.film_size.x + frame.film_origin.x + q % w;
 }
 
+layout(buffer_reference, scalar, buffer_reference_align = 4) readonly buffer PixelList { uint p[]; };
+
+// Film pixel j of the wave (0 <= j < range_pixels): consecutive, or from the wave's pixel list.
+uint wave_film_pixel(uint j) {
+  if (pc.pixel_list != 0ul) return PixelList(pc.pixel_list).p[pc.first_pixel + j];
+  return pc.first_pixel + j;
+}
+
 // The path slot of this invocation in a per-path pass, or false when it has none.
 bool path_slot(out uint i) {
   uint slot = gl_GlobalInvocationID.x;

@@ -12,7 +12,7 @@ layout(local_size_x = EMBER_WORKGROUP_SIZE) in;
 void main() {
   uint j = gl_GlobalInvocationID.x, n = pc.range_pixels;
   if (j >= n) return;
-  uint index = pc.first_pixel + j - pc.film_base;
+  uint index = wave_film_pixel(j) - pc.film_base;
   FilmPixel f = film[index];
   float largest = 0.0;
   for (uint slot = j; slot < pc.path_count; slot += n) accumulate_film_path(f, largest, paths[slot]);

@@ -15,6 +15,6 @@ layout(local_size_x = EMBER_WORKGROUP_SIZE) in;
 void main() {
   uint slot = gl_GlobalInvocationID.x;
   if (slot >= pc.path_count) return;
-  uint q = pc.first_pixel + slot % pc.range_pixels;
+  uint q = wave_film_pixel(slot % pc.range_pixels);
   paths[slot] = generate_camera_ray(image_pixel(q), pc.sample_index + slot / pc.range_pixels);
 }

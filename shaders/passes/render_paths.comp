@@ -17,7 +17,7 @@ layout(local_size_x = EMBER_WORKGROUP_SIZE) in;
 void main() {
   uint j = gl_GlobalInvocationID.x;
   if (j >= pc.range_pixels) return;  // one sample per film pixel per wave
-  uint q = pc.first_pixel + j;
+  uint q = wave_film_pixel(j);
   PathState p = generate_camera_ray(image_pixel(q), pc.sample_index);
   // Bounded: track_segments ends the path once depth reaches max_depth.
   while (true) {

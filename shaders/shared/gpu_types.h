@@ -120,7 +120,9 @@ struct FrameConstants {
 // each: slot s is film pixel first_pixel + s % range_pixels, sample
 // sample_index + s / range_pixels. The random sequence of a sample depends on
 // its image pixel and sample index only, so the image does not depend on how
-// the film is cut into waves.
+// the film is cut into waves. With a pixel list (adaptive sampling: only some
+// pixels get these samples) the wave's pixels are pixel_list[first_pixel + j]
+// instead of first_pixel + j, all in the bound film chunk.
 struct PushConstants {
   uint sample_index;        // first sample index of the wave
   uint path_count;          // path slots of the wave
@@ -128,6 +130,7 @@ struct PushConstants {
   uint first_pixel;         // film pixel of slot 0
   uint range_pixels;        // film pixels of the wave
   uint film_base;           // film pixel at index 0 of the bound film chunk (EMBER_BINDING_FILM)
+  uint64_t pixel_list;      // device address of uint[] film pixels (0: none, the wave's pixels are consecutive)
 };
 
 // One slot of an alias table: of the emission sampling distribution p_V over

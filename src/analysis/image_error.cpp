@@ -9,15 +9,7 @@
 namespace ember {
 namespace {
 
-double luminance(glm::vec3 c) { return 0.2126 * c.x + 0.7152 * c.y + 0.0722 * c.z; }
-
-// The floor f of the norm for reference R.
-double errorFloor(const Image& r) {
-  double sum = 0;
-  for (const glm::vec3& c : r.rgb) sum += luminance(c);
-  const double mean = r.rgb.empty() ? 0.0 : sum / double(r.rgb.size());
-  return std::max(kErrorFloor * mean, 1e-30);
-}
+double luminance(glm::vec3 c) { return errorLuminance(c); }
 
 template <class F>
 double norm(const Image& r, F difference) {
@@ -37,6 +29,13 @@ void checkSizes(const Image& a, const Image& b, const char* what) {
 }
 
 }  // namespace
+
+double errorFloor(const Image& r) {
+  double sum = 0;
+  for (const glm::vec3& c : r.rgb) sum += luminance(c);
+  const double mean = r.rgb.empty() ? 0.0 : sum / double(r.rgb.size());
+  return std::max(kErrorFloor * mean, 1e-30);
+}
 
 double relativeError(const Image& image, const Image& reference) {
   checkSizes(image, reference, "relative error");

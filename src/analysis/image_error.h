@@ -15,6 +15,11 @@ namespace ember {
 
 inline constexpr double kErrorFloor = 0.05;
 
+// The luminance the norm weighs (Rec. 709).
+inline double errorLuminance(glm::vec3 c) { return 0.2126 * c.x + 0.7152 * c.y + 0.0722 * c.z; }
+// The floor f of the norm for reference R: kErrorFloor times its mean luminance.
+double errorFloor(const Image& reference);
+
 // e(image; reference): the true relative error against a reference. Throws InputError when the sizes differ.
 double relativeError(const Image& image, const Image& reference);
 

@@ -12,6 +12,7 @@
 #include "analysis/image_error.h"
 #include "cli/peak_memory.h"
 #include "io/atomic_file.h"
+#include "render/adaptive_sampling.h"
 #include "render/progressive.h"
 #include "render/renderer.h"
 #include "scene/effects.h"
@@ -142,6 +143,7 @@ bool runRenderJob(const RenderJob& a, const Scene& frameScene) {
   // The samples of this film: [0, spp), or a shard's [A, B) (--samples).
   const SampleRange range = a.samples.empty() ? SampleRange{0, scene.integrator.spp} : parseSampleRange(a.samples);
   uint32_t firstSample = range.first;  // where this run starts (a resumed film holds [range.first, firstSample))
+  uint32_t resumedUniformSpp = 0;      // --adaptive on a resumed uniform film: its spp
   double earlierSeconds = 0.0;         // a resumed film's rendering time
   FilmState state;
   if (!a.resume.empty()) {
@@ -162,6 +164,12 @@ bool runRenderJob(const RenderJob& a, const Scene& frameScene) {
     const std::string differences = describeDifferences(saved, identity);
     if (!differences.empty())
       throw InputError(fmt::format("--resume {}: it is another render: {}", a.resume, differences));
+    if (!state.adaptive.empty() && !a.adaptive)
+      throw InputError(fmt::format("--resume {}: an adaptive render (its pixels hold different sample counts): resume it "
+                                   "with --adaptive --target-error E", a.resume));
+    if (!state.adaptive.empty() && state.adaptive.tileSize != a.tileSize)
+      throw InputError(fmt::format("--resume {}: adaptive in tiles of {} pixels, not {}", a.resume, state.adaptive.tileSize,
+                                   a.tileSize));
     if (state.pixels.size() != size_t(rs.filmRect().width) * rs.filmRect().height)
       throw InputError(fmt::format("--resume {}: its film holds {} pixels, not the {}x{} of this render", a.resume,
                                    state.pixels.size(), rs.width, rs.height));
@@ -179,13 +187,14 @@ bool runRenderJob(const RenderJob& a, const Scene& frameScene) {
       throw InputError(fmt::format("--resume {}: it holds {} spp (samples {}), more than the samples {} asked for (--spp, "
                                    "--samples or integrator.spp); ask for up to {} or more",
                                    a.resume, state.spp, describeRanges(state.ranges), describeRanges({range}), heldEnd));
-    if (range.end == heldEnd) {
+    if (range.end == heldEnd && !a.adaptive) {
       if (!a.quiet) std::cerr << fmt::format("ember: {} already holds samples {}; nothing to render\n", a.resume,
                                              describeRanges(state.ranges));
       return false;  // its image and film state stay as they are
     }
     firstSample = heldEnd;
     earlierSeconds = state.seconds;
+    resumedUniformSpp = state.adaptive.empty() ? heldEnd : 0;
     if (!a.quiet) std::cerr << fmt::format("ember: resuming {} at sample {}\n", a.resume, firstSample);
   }
 
@@ -227,7 +236,7 @@ bool runRenderJob(const RenderJob& a, const Scene& frameScene) {
     double seconds = 0.0;
   } err;
   constexpr uint32_t kTargetMinSpp = 16;
-  if (a.targetError > 0.0) {
+  if (a.targetError > 0.0 && !a.adaptive) {
     po.atDoubling = [&](const Progress& p) {
       const uint32_t n = p.samplesDone;
       Image now = renderer.readImage();
@@ -244,32 +253,51 @@ bool runRenderJob(const RenderJob& a, const Scene& frameScene) {
   }
 
   uint32_t writtenSpp = firstSample - range.first;  // spp of the image and film state on disk (a resumed one's until the first write)
-  auto write = [&](const Progress& p) {
-    if (p.samplesDone == range.first) return;  // stopped before any sample: keep whatever OUT holds
-    const SampleRange held{range.first, p.samplesDone};
+  // The image and film state of samples `held` of every pixel, or with
+  // `adaptive` of [0, n) of each pixel, n its tile's (held is [0, the largest n)).
+  auto writeImage = [&](SampleRange held, double seconds, const AdaptiveFilm* adaptive) {
     Image img = renderer.readImage();
+    FilmState saved;
+    saved.pixels = renderer.film();
+    if (adaptive) {
+      held = {0, 0};
+      for (const auto& f : saved.pixels) held.end = std::max(held.end, uint32_t(f.samples));
+    }
     // What is not identity: progress and provenance.
     Attributes attr;
     attr["ember:spp"] = int(held.count());
     attr["ember:samples"] = describeRanges({held});
-    attr["ember:seconds"] = float(earlierSeconds + p.seconds);
+    if (adaptive) {
+      double least = 1e300, most = 0, sum = 0;
+      for (const auto& f : saved.pixels) least = std::min(least, f.samples), most = std::max(most, f.samples), sum += f.samples;
+      const double mean = saved.pixels.empty() ? 0.0 : sum / double(saved.pixels.size());
+      attr["ember:spp"] = int(std::lround(mean));
+      attr["ember:samples"] = fmt::format("adaptive: [0, n) of each pixel, n {:.0f} to {:.0f} (mean {:.1f}) in tiles of {}", least,
+                                          most, mean, adaptive->tileSize);
+      attr["ember:adaptive_tile"] = int(adaptive->tileSize);
+      saved.adaptive = *adaptive;
+    }
+    attr["ember:seconds"] = float(earlierSeconds + seconds);
     attr["ember:scene"] = std::filesystem::absolute(scene.path).string();
     attr["ember:volume.file"] = scene.volume.file.string();
     attr["ember:device"] = ctx.deviceName();
     if (a.targetError > 0.0) {
       attr["ember:target_error"] = float(a.targetError);
-      if (err.atSpp > 0) attr["ember:estimated_error"] = float(err.estimated), attr["ember:estimated_error_spp"] = int(err.atSpp);
+      if (err.atSpp > 0) attr["ember:estimated_error"] = float(err.estimated);
+      if (err.atSpp > 0 && !adaptive) attr["ember:estimated_error_spp"] = int(err.atSpp);
     }
-    FilmState saved;
     saved.width = rs.filmRect().width;
     saved.height = rs.filmRect().height;
     saved.spp = held.count();
     saved.ranges = {held};
-    saved.seconds = earlierSeconds + p.seconds;
+    saved.seconds = earlierSeconds + seconds;
     saved.settings = identity.serialise();
-    saved.pixels = renderer.film();
     writeRenderOutput(out, img, saved, identity, attr, a.withError, !a.noPreview, float(a.exposure));
     writtenSpp = held.count();
+  };
+  auto write = [&](const Progress& p) {
+    if (p.samplesDone == range.first) return;  // stopped before any sample: keep whatever OUT holds
+    writeImage({range.first, p.samplesDone}, p.seconds, nullptr);
   };
   auto progress = [&](const Progress& p) {
     if (!tty) return;
@@ -294,9 +322,46 @@ bool runRenderJob(const RenderJob& a, const Scene& frameScene) {
                              error, formatDuration(std::isnan(eta) ? eta : std::max(0.0, eta)))
               << std::flush;
   };
+  // --adaptive: the pilot, the plan, its rounds (render/adaptive_sampling.h).
+  AdaptiveFilm adaptiveState = std::move(state.adaptive);
+  AdaptiveResult ar;
+  AdaptiveOptions ao;
+  ao.targetError = a.targetError;
+  ao.tileSize = a.tileSize;
+  ao.maxSpp = range.end;
+  ao.timeLimit = a.time;
+  ao.writeEvery = a.writeEvery;
+  ao.stop = a.stop;
+  auto adaptiveProgress = [&](const AdaptiveProgress& p) {
+    if (!tty) return;
+    const double frac = p.samplesPlanned ? double(p.samplesDone) / double(p.samplesPlanned) : 0.0;
+    const double eta = frac > 0 ? p.seconds * (1 - frac) / frac : NAN;
+    std::cerr << fmt::format("\r[{:<30}] {:.1f} of {:.1f} spp planned (mean){}  error {} (target {:.3g})  ETA {}   ",
+                             std::string(size_t(std::min(1.0, frac) * 30), '#'), double(p.samplesDone) / rs.filmRect().width / rs.filmRect().height,
+                             double(p.samplesPlanned) / rs.filmRect().width / rs.filmRect().height,
+                             p.refinements ? fmt::format(", re-planned {}x", p.refinements) : "",
+                             std::isnan(p.estimatedError) ? std::string("?") : fmt::format("{:.3g}", p.estimatedError),
+                             a.targetError, formatDuration(eta))
+              << std::flush;
+  };
+  auto adaptiveCheckpoint = [&](const AdaptiveProgress& p) {
+    if (p.samplesDone == 0) return;  // nothing rendered yet: keep whatever OUT holds
+    err.estimated = p.estimatedError;
+    err.atSpp = std::isnan(p.estimatedError) ? 0 : 1;
+    writeImage({}, p.seconds, &adaptiveState);
+  };
   ProgressiveResult r;
   try {
-    r = renderProgressive(renderer, po, progress, write);
+    if (a.adaptive) {
+      ar = renderAdaptive(renderer, ao, adaptiveState, resumedUniformSpp, adaptiveProgress, adaptiveCheckpoint);
+      r.spp = ar.maxSpp;
+      r.seconds = ar.seconds;
+      r.stopped = ar.stopped;
+      r.converged = ar.met;
+      err.estimated = ar.estimatedError;
+    } else {
+      r = renderProgressive(renderer, po, progress, write);
+    }
   } catch (const vkx::DeviceLost& e) {
     if (tty) std::cerr << "\n";
     // Every write is atomic: what is on disk is a whole image of writtenSpp samples.
@@ -308,19 +373,31 @@ bool runRenderJob(const RenderJob& a, const Scene& frameScene) {
   FilmTotals t = renderer.totals();
   // Rates of this run only: a resumed film also holds the earlier run's samples and steps
   // (this run's steps are taken as its share of the samples).
-  const double share = r.spp > range.first ? double(r.spp - std::min(r.spp, firstSample)) / double(r.spp - range.first) : 0.0;
+  const double share = a.adaptive ? (ar.samples ? double(ar.samplesThisRun) / double(ar.samples) : 0.0)
+                     : r.spp > range.first ? double(r.spp - std::min(r.spp, firstSample)) / double(r.spp - range.first) : 0.0;
   t.samples = uint64_t(double(t.samples) * share + 0.5);
   t.steps *= share;
   double sps = r.seconds > 0 ? double(t.samples) / r.seconds : 0.0;
   const bool summary = !a.quiet || !tty;
   if (summary)
     std::cerr << fmt::format("ember: {} spp in {:.2f}s ({:.3g} Msamples/s, {:.3g} Gsteps/s){}{} -> {}\n",
-                             a.samples.empty() ? fmt::format("{}", r.spp) : fmt::format("samples {}", describeRanges({{range.first, r.spp}})),
+                             a.adaptive ? fmt::format("adaptive {:.1f} (mean; {} to {})", ar.meanSpp, ar.minSpp, ar.maxSpp)
+                             : a.samples.empty() ? fmt::format("{}", r.spp) : fmt::format("samples {}", describeRanges({{range.first, r.spp}})),
                              r.seconds,
                              sps * 1e-6, r.seconds > 0 ? t.steps / r.seconds * 1e-9 : 0.0,
                              t.nonFinite ? fmt::format(", {} non-finite samples skipped", t.nonFinite) : "",
                              r.stopped ? " (interrupted)" : "", out.string());
-  if (a.targetError > 0.0) {
+  if (a.adaptive) {
+    const std::string estimate = fmt::format("estimated error {:.3g} (its worst {}-pixel tile {:.3g}); pilot {:.2f} s{}",
+                                             ar.estimatedError, a.tileSize, ar.worstTileError, ar.pilotSeconds,
+                                             ar.refinements ? fmt::format(", re-planned {}x", ar.refinements) : "");
+    if (r.converged) {
+      if (summary) std::cerr << fmt::format("ember: target error {:.3g} reached: {}\n", a.targetError, estimate);
+    } else if (!r.stopped) {
+      std::cerr << fmt::format("ember: warning: target error {:.3g} not reached: {}; {} spp was the limit (--spp, --time)\n",
+                               a.targetError, estimate, range.end);
+    }
+  } else if (a.targetError > 0.0) {
     const std::string estimate = err.atSpp > 0 ? fmt::format("estimated error {:.3g} at {} spp (two halves; the per-pixel "
                                                              "standard errors say {:.3g})", err.estimated, err.atSpp, err.fromStdError)
                                                : std::string("no error estimate yet (it needs two powers of two of samples)");
@@ -367,6 +444,17 @@ bool runRenderJob(const RenderJob& a, const Scene& frameScene) {
       j["estimated_error"] = err.atSpp > 0 ? nlohmann::json(err.estimated) : nlohmann::json();
       j["estimated_error_stderr"] = err.atSpp > 0 ? nlohmann::json(err.fromStdError) : nlohmann::json();
       j["estimated_error_spp"] = err.atSpp;
+    }
+    if (a.adaptive) {
+      j["adaptive"] = {{"tile_size", a.tileSize},      {"mean_spp", ar.meanSpp},
+                       {"min_spp", ar.minSpp},          {"max_spp", ar.maxSpp},
+                       {"pilot_spp", kPilotSpp},        {"pilot_seconds", ar.pilotSeconds},
+                       {"refinements", ar.refinements}, {"worst_tile_error", ar.worstTileError}};
+      j["spp"] = ar.meanSpp;
+      j["samples"] = ar.samples;
+      j["estimated_error_stderr"] = nlohmann::json();
+      j["estimated_error_spp"] = nlohmann::json();
+      j["estimated_error"] = std::isnan(ar.estimatedError) ? nlohmann::json() : nlohmann::json(ar.estimatedError);
     }
     writeFileAtomically(a.statsJson, j.dump(2) + "\n");
   }

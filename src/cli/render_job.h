@@ -24,6 +24,8 @@ struct RenderJob {
   int64_t wavePaths = -1;           // -1: the default
   double time = 0.0, writeEvery = 10.0, exposure = 0.0;
   double targetError = 0.0;         // > 0: stop at this estimated relative error (analysis/image_error.h)
+  bool adaptive = false;            // with targetError: adaptive sampling (render/adaptive_sampling.h)
+  uint32_t tileSize = 16;           // its tiles
   bool quiet = false, noPreview = false, withError = false, allowOldDriver = false, generalKernel = false, profile = false;
   const std::atomic<bool>* stop = nullptr;  // set: stop, write what is there
 };

@@ -21,6 +21,13 @@ struct Header {
   double seconds;
 };
 static_assert(sizeof(Header) == 32);
+
+// The adaptive state's section, after the pixels.
+constexpr char kAdaptiveMagic[8] = {'E', 'M', 'B', 'A', 'D', 'A', 'P', 'T'};
+struct AdaptiveHeader {
+  uint32_t tileSize, refinements, tiles, pad;
+};
+static_assert(sizeof(AdaptiveHeader) == 16);
 }  // namespace
 
 std::string describeRanges(const std::vector<SampleRange>& ranges) {
@@ -34,9 +41,19 @@ std::filesystem::path filmStatePath(const std::filesystem::path& image) { return
 void writeFilmState(const std::filesystem::path& path, const FilmState& s) {
   const Header h{s.width, s.height, s.spp, uint32_t(s.settings.size()), uint32_t(s.ranges.size()), 0u, s.seconds};
   auto bytes = [](const auto* p, size_t n) { return std::string_view(reinterpret_cast<const char*>(p), n); };
-  writeFileAtomically(path, {std::string_view(kMagic, sizeof(kMagic)), bytes(&h, sizeof(h)),
-                             bytes(s.ranges.data(), s.ranges.size() * sizeof(SampleRange)), s.settings,
-                             bytes(s.pixels.data(), s.pixels.size() * sizeof(gpu::FilmPixel))});
+  std::vector<std::string_view> parts{std::string_view(kMagic, sizeof(kMagic)), bytes(&h, sizeof(h)),
+                                      bytes(s.ranges.data(), s.ranges.size() * sizeof(SampleRange)), s.settings,
+                                      bytes(s.pixels.data(), s.pixels.size() * sizeof(gpu::FilmPixel))};
+  const AdaptiveFilm& a = s.adaptive;
+  const AdaptiveHeader ah{a.tileSize, a.refinements, uint32_t(a.planned.size()), 0u};
+  if (!a.empty()) {
+    if (a.halfSpp.size() != a.planned.size() || a.halfLuminance.size() != s.pixels.size())
+      throw std::logic_error("writeFilmState: adaptive state of another film");
+    parts.insert(parts.end(), {std::string_view(kAdaptiveMagic, sizeof(kAdaptiveMagic)), bytes(&ah, sizeof(ah)),
+                               bytes(a.planned.data(), a.planned.size() * 4), bytes(a.halfSpp.data(), a.halfSpp.size() * 4),
+                               bytes(a.halfLuminance.data(), a.halfLuminance.size() * 4)});
+  }
+  writeFileAtomically(path, parts);
 }
 
 FilmState readFilmState(const std::filesystem::path& path) {
@@ -75,6 +92,26 @@ FilmState readFilmState(const std::filesystem::path& path) {
   s.pixels.resize(size_t(s.width) * s.height);
   f.read(reinterpret_cast<char*>(s.pixels.data()), std::streamsize(s.pixels.size() * sizeof(gpu::FilmPixel)));
   if (!f) throw InputError(path.string() + ": truncated film state");
+  if (f.peek() != std::char_traits<char>::eof()) {
+    char am[8];
+    AdaptiveHeader ah{};
+    f.read(am, sizeof(am));
+    f.read(reinterpret_cast<char*>(&ah), sizeof(ah));
+    if (!f || std::memcmp(am, kAdaptiveMagic, sizeof(am)) != 0) throw InputError(path.string() + ": corrupt film state (bytes past its end)");
+    const uint64_t tilesX = ah.tileSize ? (uint64_t(s.width) + ah.tileSize - 1) / ah.tileSize : 0;
+    const uint64_t tilesY = ah.tileSize ? (uint64_t(s.height) + ah.tileSize - 1) / ah.tileSize : 0;
+    if (ah.tileSize == 0 || ah.tiles != tilesX * tilesY) throw InputError(path.string() + ": corrupt film state (adaptive tiles)");
+    AdaptiveFilm& a = s.adaptive;
+    a.tileSize = ah.tileSize;
+    a.refinements = ah.refinements;
+    a.planned.resize(ah.tiles);
+    a.halfSpp.resize(ah.tiles);
+    a.halfLuminance.resize(s.pixels.size());
+    f.read(reinterpret_cast<char*>(a.planned.data()), std::streamsize(a.planned.size() * 4));
+    f.read(reinterpret_cast<char*>(a.halfSpp.data()), std::streamsize(a.halfSpp.size() * 4));
+    f.read(reinterpret_cast<char*>(a.halfLuminance.data()), std::streamsize(a.halfLuminance.size() * 4));
+    if (!f) throw InputError(path.string() + ": truncated film state (adaptive section)");
+  }
   if (f.peek() != std::char_traits<char>::eof()) throw InputError(path.string() + ": corrupt film state (bytes past its end)");
   return s;
 }

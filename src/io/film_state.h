@@ -21,6 +21,18 @@ struct SampleRange {
   bool operator==(const SampleRange&) const = default;
 };
 
+// An adaptive render's state (render/adaptive_sampling.h), saved with its
+// film so that it resumes where it stopped. Each pixel's sums hold samples
+// [0, n) of its stream (FilmPixel::samples says n).
+struct AdaptiveFilm {
+  uint32_t tileSize = 0;              // 0: not an adaptive render
+  uint32_t refinements = 0;           // re-plans so far
+  std::vector<uint32_t> planned;      // per tile (row-major, tileSize^2 pixels): samples of the current plan
+  std::vector<uint32_t> halfSpp;      // per tile: the count of its snapshot (0: none)
+  std::vector<float> halfLuminance;   // per film pixel: its luminance at its tile's halfSpp
+  bool empty() const { return tileSize == 0; }
+};
+
 struct FilmState {
   uint32_t spp = 0;               // samples per pixel in the sums (the ranges' total)
   std::vector<SampleRange> ranges;  // which: sorted, disjoint; one unless a merge left gaps
@@ -28,6 +40,9 @@ struct FilmState {
   uint32_t width = 0, height = 0; // the film rectangle's pixels
   std::string settings;           // render/render_identity.h RenderIdentity::serialise(): what must match to resume or merge
   std::vector<gpu::FilmPixel> pixels;
+  // Set: an adaptive render, whose pixels hold different counts (ranges is
+  // then [0, the largest)); written after the pixels.
+  AdaptiveFilm adaptive;
 };
 
 // "[0, 64)" or "[0, 16) [32, 64)".

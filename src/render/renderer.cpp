@@ -205,6 +205,7 @@ gpu::PushConstants Renderer::Wave::push(bool listed) const {
   p.first_pixel = firstPixel;
   p.range_pixels = rangePixels;
   p.film_base = filmBase;
+  p.pixel_list = pixelList;
   return p;
 }
 
@@ -319,33 +320,58 @@ void Renderer::submit(const std::function<void(vk::CommandBuffer)>& record) {
   if (profiler_) profiler_->collect();
 }
 
-std::vector<Renderer::Wave> Renderer::chunkWaves(uint32_t chunk, uint32_t firstSample, uint32_t end) const {
+std::vector<Renderer::Wave> Renderer::rangeWaves(uint32_t chunk, uint32_t p0, uint32_t p1, uint64_t pixelList,
+                                                 uint32_t firstSample, uint32_t end) const {
   // Pixel ranges of the plan, each with as many samples a wave as its slots hold.
-  const uint32_t c0 = chunk * plan_.chunkPixels, c1 = std::min(plan_.filmPixels, c0 + plan_.chunkPixels);
+  const uint32_t c0 = chunk * plan_.chunkPixels;
   std::vector<Wave> waves;
-  for (uint32_t r = c0; r < c1; r += plan_.rangePixels) {
-    const uint32_t n = std::min(plan_.rangePixels, c1 - r);
+  for (uint32_t r = p0; r < p1; r += plan_.rangePixels) {
+    const uint32_t n = std::min(plan_.rangePixels, p1 - r);
     const uint32_t perWave = settings_.megakernel ? 1u : std::max(1u, plan_.pathSlots / n);
-    for (uint32_t s = firstSample; s < end; s += perWave) waves.push_back(Wave{s, std::min(perWave, end - s) * n, r, n, chunk, c0});
+    for (uint32_t s = firstSample; s < end; s += perWave)
+      waves.push_back(Wave{s, std::min(perWave, end - s) * n, r, n, chunk, c0, pixelList});
   }
   return waves;
 }
 
-void Renderer::renderSamples(uint32_t firstSample, uint32_t count) {
-  const uint32_t end = firstSample + count;
-  // One submit per film chunk bounds a submit's length on large films; paths
-  // deeper than one submit's bounces go wave by wave in batches (renderDeepWave).
+void Renderer::renderWaves(const std::vector<Wave>& waves) {
+  // Paths deeper than one submit's bounces go wave by wave in batches (renderDeepWave).
   const bool deep = !settings_.megakernel && settings_.scatters() && settings_.maxDepth > kBouncesPerSubmit;
+  if (deep) {
+    for (const Wave& w : waves) renderDeepWave(w);
+    return;
+  }
+  submit([&](vk::CommandBuffer cb) {
+    for (const Wave& w : waves) renderWave(cb, w);
+    vkx::ComputePasses::hostBarrier(cb);
+  });
+}
+
+void Renderer::renderSamples(uint32_t firstSample, uint32_t count) {
+  // One submit per film chunk bounds a submit's length on large films.
   for (uint32_t chunk = 0; chunk < plan_.chunks; ++chunk) {
-    const std::vector<Wave> waves = chunkWaves(chunk, firstSample, end);
-    if (deep) {
-      for (const Wave& w : waves) renderDeepWave(w);
-      continue;
-    }
-    submit([&](vk::CommandBuffer cb) {
-      for (const Wave& w : waves) renderWave(cb, w);
-      vkx::ComputePasses::hostBarrier(cb);
-    });
+    const uint32_t c0 = chunk * plan_.chunkPixels, c1 = std::min(plan_.filmPixels, c0 + plan_.chunkPixels);
+    renderWaves(rangeWaves(chunk, c0, c1, 0, firstSample, firstSample + count));
+  }
+}
+
+void Renderer::renderPixelSamples(const std::vector<uint32_t>& filmPixels, uint32_t firstSample, uint32_t count) {
+  if (filmPixels.empty() || count == 0) return;
+  for (size_t i = 0; i < filmPixels.size(); ++i)
+    if (filmPixels[i] >= plan_.filmPixels || (i > 0 && filmPixels[i] <= filmPixels[i - 1]))
+      throw std::logic_error("renderPixelSamples: pixels must be sorted, distinct film pixels");
+  const uint64_t bytes = filmPixels.size() * sizeof(uint32_t);
+  if (pixelList_.size < bytes)
+    pixelList_ = ctx_.createAddressedBuffer(std::max<uint64_t>(bytes, 1u << 16), "pixelList");
+  std::memcpy(pixelList_.mapped, filmPixels.data(), bytes);
+  // The list's pixels of each chunk are a run of it (sorted): waves over that run.
+  size_t k = 0;
+  for (uint32_t chunk = 0; chunk < plan_.chunks && k < filmPixels.size(); ++chunk) {
+    const uint32_t c1 = std::min(plan_.filmPixels, (chunk + 1) * plan_.chunkPixels);
+    size_t e = k;
+    while (e < filmPixels.size() && filmPixels[e] < c1) ++e;
+    if (e > k) renderWaves(rangeWaves(chunk, uint32_t(k), uint32_t(e), pixelList_.address, firstSample, firstSample + count));
+    k = e;
   }
 }
 

@@ -100,6 +100,9 @@ class Renderer {
   // Renders samples [firstSample, firstSample + count) of every film pixel, one
   // submit per film chunk, in waves of the plan. The film is the same for any plan.
   void renderSamples(uint32_t firstSample, uint32_t count);
+  // The same for the listed film pixels only (sorted, distinct; adaptive
+  // sampling): each gets exactly the samples renderSamples would give it.
+  void renderPixelSamples(const std::vector<uint32_t>& filmPixels, uint32_t firstSample, uint32_t count);
   void clearFilm();
   // Replaces the running sums (a resumed render); `pixels` must match the film size.
   void loadFilm(const std::vector<gpu::FilmPixel>& pixels);
@@ -128,13 +131,19 @@ class Renderer {
   static constexpr uint32_t kBouncesPerSubmit = 64;
   // One wave: path slots `paths` over film pixels [firstPixel, firstPixel +
   // rangePixels) of film chunk `chunk`, samples from `firstSample` on.
+  // With a pixel list, firstPixel indexes it (PushConstants::pixel_list).
   struct Wave {
     uint32_t firstSample, paths, firstPixel, rangePixels, chunk, filmBase;
+    uint64_t pixelList = 0;
     gpu::PushConstants push(bool listed) const;
   };
   template <class F> void forEachFilmPixel(F&& f) const;
-  // The waves of film chunk `chunk` for samples [firstSample, end), in render order.
-  std::vector<Wave> chunkWaves(uint32_t chunk, uint32_t firstSample, uint32_t end) const;
+  // The waves over pixels [p0, p1) (of the film, or of the pixel list at
+  // `pixelList`) inside film chunk `chunk`, for samples [firstSample, end), in render order.
+  std::vector<Wave> rangeWaves(uint32_t chunk, uint32_t p0, uint32_t p1, uint64_t pixelList, uint32_t firstSample,
+                               uint32_t end) const;
+  // Renders `waves` of one film chunk: one submit, or wave by wave for deep paths.
+  void renderWaves(const std::vector<Wave>& waves);
   // One submit, timed pass by pass when profiling.
   void submit(const std::function<void(vk::CommandBuffer)>& record);
   void renderWave(vk::CommandBuffer cb, Wave w);
@@ -157,6 +166,7 @@ class Renderer {
   WavePlan plan_;
   DeviceBrickTable headers_;
   vkx::Buffer frame_, paths_, counters_, emission_, environmentTexels_, environmentAlias_, pathList_;
+  vkx::Buffer pixelList_;      // addressed: renderPixelSamples' film pixels (grown on demand)
   vkx::Buffer velocityCells_;  // addressed (FrameConstants.velocity.cells); a placeholder without velocity blur
   VoxelPages voxelPages_;
   std::vector<vkx::Buffer> filmChunks_;  // film pixels [k * plan_.chunkPixels, ...) in chunk k

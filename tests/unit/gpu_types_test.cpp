@@ -34,7 +34,7 @@ TEST(GpuTypes, LayoutsMatchScalarBlockLayout) {
   EXPECT_EQ(offsetof(FrameConstants, film_origin), 396u);
   EXPECT_EQ(offsetof(FrameConstants, film_extent), 404u);
   EXPECT_EQ(offsetof(FrameConstants, voxel_page_shift), 412u);
-  EXPECT_EQ(sizeof(PushConstants), 24u);  // well inside the 128 bytes every device allows
+  EXPECT_EQ(sizeof(PushConstants), 32u);  // well inside the 128 bytes every device allows
   EXPECT_EQ(offsetof(PushConstants, compacted), 8u);
   EXPECT_EQ(offsetof(PushConstants, film_base), 20u);
   EXPECT_EQ(offsetof(FrameConstants, environment), 288u);

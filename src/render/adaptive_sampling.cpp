@@ -1,0 +1,317 @@
+#include "render/adaptive_sampling.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <set>
+#include <stdexcept>
+
+#include "analysis/image_error.h"
+#include "render/film_sums.h"
+
+namespace ember {
+
+uint32_t roundUpToSampleGrid(uint64_t n) {
+  if (n < 16) return uint32_t(std::max<uint64_t>(n, 1));
+  int k = 0;
+  while ((n >> (k + 4)) != 0) ++k;  // n in [8 * 2^k, 16 * 2^k): counts m * 2^k, m in 8..16, around it
+  const uint64_t step = uint64_t(1) << k;
+  return uint32_t(std::min<uint64_t>((n + step - 1) / step * step, uint64_t(1) << 31));
+}
+
+std::vector<uint32_t> planTileSamples(const std::vector<TileNoise>& tiles, double target, uint32_t most) {
+  double pixels = 0;
+  for (const TileNoise& t : tiles) pixels += t.pixels;
+  const double budget = pixels * target * target;
+  auto countAt = [&](const TileNoise& t, double lambda) {
+    const double lo = std::max<double>(1.0, std::min<double>(t.least, most));
+    if (!(t.v > 0)) return lo;
+    return std::clamp(lambda * std::sqrt(t.v / std::max(t.cost, 1e-30)), lo, double(most));
+  };
+  auto errorAt = [&](double lambda) {
+    double e = 0;
+    for (const TileNoise& t : tiles) e += t.pixels * t.v / countAt(t, lambda);
+    return e;
+  };
+  // The error falls as lambda grows; the smallest lambda meeting the budget (by bisection in log lambda).
+  double lo = 1e-30, hi = 1e30;
+  if (errorAt(hi) > budget) {
+    lo = hi;
+  } else {
+    for (int i = 0; i < 200; ++i) {
+      const double mid = std::sqrt(lo * hi);
+      (errorAt(mid) <= budget ? hi : lo) = mid;
+    }
+    lo = hi;
+  }
+  std::vector<uint32_t> n(tiles.size());
+  for (size_t i = 0; i < tiles.size(); ++i) {
+    const double c = std::ceil(countAt(tiles[i], lo) - 1e-9);
+    n[i] = std::min(most, std::max<uint32_t>(roundUpToSampleGrid(uint64_t(c)), std::min(tiles[i].least, most)));
+  }
+  return n;
+}
+
+namespace {
+
+using clock = std::chrono::steady_clock;
+
+// The film cut into tiles: tile t's film pixels, and each pixel's tile.
+struct Tiles {
+  uint32_t width = 0, height = 0, size = 0, across = 0, count = 0;
+  std::vector<uint32_t> ofPixel;
+  std::vector<double> pixels;  // per tile
+  Tiles(uint32_t w, uint32_t h, uint32_t s) : width(w), height(h), size(s) {
+    across = (w + s - 1) / s;
+    count = across * ((h + s - 1) / s);
+    ofPixel.resize(size_t(w) * h);
+    pixels.assign(count, 0.0);
+    for (uint32_t y = 0; y < h; ++y)
+      for (uint32_t x = 0; x < w; ++x) {
+        const uint32_t t = (y / s) * across + x / s;
+        ofPixel[size_t(y) * w + x] = t;
+        pixels[t] += 1.0;
+      }
+  }
+  // Film pixels of the tiles `in` says, in film order.
+  std::vector<uint32_t> pixelList(const std::vector<char>& in) const {
+    std::vector<uint32_t> list;
+    for (uint32_t p = 0; p < ofPixel.size(); ++p)
+      if (in[ofPixel[p]]) list.push_back(p);
+    return list;
+  }
+};
+
+double pixelLuminance(const gpu::FilmPixel& f) {
+  return errorLuminance(glm::vec3(float(filmMean(f, 0)), float(filmMean(f, 1)), float(filmMean(f, 2))));
+}
+
+// The floor f of the norm for the film's image.
+double filmFloor(const std::vector<gpu::FilmPixel>& film) {
+  double sum = 0;
+  for (const auto& f : film) sum += pixelLuminance(f);
+  return std::max(kErrorFloor * (film.empty() ? 0.0 : sum / double(film.size())), 1e-30);
+}
+
+// Per tile, its estimated squared relative error (e_t^2) at the count it
+// holds, and its cost per sample. From a snapshot at m < n samples when it has
+// one (halves generalised: E|I_m - I_n|^2 = Var(I_n) (n - m) / m), else from the
+// film's per-pixel sums of squares, pooled over the tile.
+struct TileEstimate {
+  std::vector<double> error2, cost;
+  std::vector<uint32_t> held;
+  double imageError = 0.0, worstTile = 0.0;
+};
+
+TileEstimate estimateTiles(const Tiles& tiles, const std::vector<gpu::FilmPixel>& film, const std::vector<uint32_t>& halfSpp,
+                           const std::vector<float>& halfLuminance) {
+  TileEstimate e;
+  e.error2.assign(tiles.count, 0.0);
+  e.cost.assign(tiles.count, 0.0);
+  e.held.assign(tiles.count, 0);
+  std::vector<double> steps(tiles.count, 0.0), samples(tiles.count, 0.0);
+  for (uint32_t p = 0; p < film.size(); ++p) e.held[tiles.ofPixel[p]] = uint32_t(film[p].samples);
+  const double f = filmFloor(film);
+  for (uint32_t p = 0; p < film.size(); ++p) {
+    const uint32_t t = tiles.ofPixel[p];
+    const gpu::FilmPixel& px = film[p];
+    const double n = px.samples, y = std::max(pixelLuminance(px), 0.0) + f;
+    steps[t] += px.steps;
+    samples[t] += n;
+    const uint32_t m = halfSpp[t];
+    if (m > 0 && m < n) {
+      const double d = (double(halfLuminance[p]) - pixelLuminance(px)) / y;
+      e.error2[t] += d * d * m / (n - m);
+    } else if (n > 1) {
+      glm::vec3 se;
+      for (int c = 0; c < 3; ++c) se[c] = float(filmStdError(px, c));
+      const double d = errorLuminance(se) / y;
+      e.error2[t] += d * d;
+    }
+  }
+  double sum = 0;
+  for (uint32_t t = 0; t < tiles.count; ++t) {
+    sum += e.error2[t];
+    e.error2[t] /= tiles.pixels[t];
+    e.cost[t] = (samples[t] > 0 ? steps[t] / samples[t] : 0.0) + kPathOverheadSteps;
+    e.worstTile = std::max(e.worstTile, std::sqrt(e.error2[t]));
+  }
+  e.imageError = std::sqrt(sum / double(film.size()));
+  return e;
+}
+
+std::vector<TileNoise> noiseOf(const Tiles& tiles, const TileEstimate& e, const std::vector<uint32_t>& least) {
+  std::vector<TileNoise> noise(tiles.count);
+  for (uint32_t t = 0; t < tiles.count; ++t) noise[t] = TileNoise{tiles.pixels[t], e.error2[t] * e.held[t], e.cost[t], least[t]};
+  return noise;
+}
+
+}  // namespace
+
+AdaptiveResult renderAdaptive(Renderer& renderer, const AdaptiveOptions& o, AdaptiveFilm& state, uint32_t uniformSpp,
+                              const std::function<void(const AdaptiveProgress&)>& onProgress,
+                              const std::function<void(const AdaptiveProgress&)>& onCheckpoint) {
+  const FilmRect rect = renderer.settings().filmRect();
+  if (!state.empty() && state.tileSize != o.tileSize)
+    throw std::logic_error("renderAdaptive: the film's tiles are of another size");
+  const Tiles tiles(rect.width, rect.height, o.tileSize);
+  const auto start = clock::now();
+  auto elapsed = [&] { return std::chrono::duration<double>(clock::now() - start).count(); };
+  AdaptiveResult r;
+  AdaptiveProgress progress;
+  std::vector<uint32_t> least(tiles.count, std::max(o.minSpp, 1u));
+
+  if (state.empty()) {
+    state.tileSize = o.tileSize;
+    state.refinements = 0;
+    state.halfSpp.assign(tiles.count, 0);
+    state.halfLuminance.assign(size_t(rect.width) * rect.height, 0.0f);
+    std::vector<TileNoise> noise;
+    if (uniformSpp == 0) {
+      // The pilot, from samples no render uses; thrown away after the plan.
+      renderer.clearFilm();
+      renderer.renderSamples(kPilotFirstSample, kPilotSpp / 2);
+      std::vector<uint32_t> pilotHalf(tiles.count, kPilotSpp / 2);
+      std::vector<float> pilotLuminance;
+      for (const auto& f : renderer.film()) pilotLuminance.push_back(float(pixelLuminance(f)));
+      renderer.renderSamples(kPilotFirstSample + kPilotSpp / 2, kPilotSpp - kPilotSpp / 2);
+      const TileEstimate pilot = estimateTiles(tiles, renderer.film(), pilotHalf, pilotLuminance);
+      renderer.clearFilm();
+      noise = noiseOf(tiles, pilot, least);
+      r.pilotSeconds = elapsed();
+    } else {
+      // A uniform render resumed adaptively: its tiles hold uniformSpp, measured by the film's own sums of squares.
+      const TileEstimate now = estimateTiles(tiles, renderer.film(), state.halfSpp, state.halfLuminance);
+      for (uint32_t t = 0; t < tiles.count; ++t) least[t] = std::max(least[t], now.held[t]);
+      noise = noiseOf(tiles, now, least);
+    }
+    state.planned = planTileSamples(noise, o.targetError / o.planMargin, o.maxSpp);
+  }
+  if (state.planned.size() != tiles.count || state.halfSpp.size() != tiles.count)
+    throw std::logic_error("renderAdaptive: the film's adaptive state is of another film");
+
+  // Where each tile takes its snapshot: half its plan, when it is still ahead.
+  std::vector<uint32_t> held = estimateTiles(tiles, renderer.film(), state.halfSpp, state.halfLuminance).held;
+  std::vector<uint32_t> snapshotAt(tiles.count, 0);
+  // A tile that has none and is already past half its plan takes one now.
+  auto aimSnapshots = [&] {
+    std::vector<gpu::FilmPixel> film;
+    for (uint32_t t = 0; t < tiles.count; ++t) {
+      const uint32_t half = state.planned[t] / 2;
+      snapshotAt[t] = half > held[t] ? half : 0;
+      if (half <= held[t] && state.halfSpp[t] == 0 && held[t] > 0 && state.planned[t] > held[t]) {
+        if (film.empty()) film = renderer.film();
+        state.halfSpp[t] = held[t];
+        for (uint32_t p = 0; p < film.size(); ++p)
+          if (tiles.ofPixel[p] == t) state.halfLuminance[p] = float(pixelLuminance(film[p]));
+      }
+    }
+  };
+  aimSnapshots();
+  const double pixelsTotal = double(rect.width) * rect.height;
+  auto count = [&](const std::vector<uint32_t>& perTile) {
+    uint64_t s = 0;
+    for (uint32_t t = 0; t < tiles.count; ++t) s += uint64_t(tiles.pixels[t]) * perTile[t];
+    return s;
+  };
+  const uint64_t samplesAtStart = count(held);
+  double lastCheckpoint = 0.0, renderSeconds = 0.0;
+  auto report = [&] {
+    progress.samplesDone = count(held);
+    progress.samplesPlanned = count(state.planned);
+    progress.seconds = elapsed();
+    progress.refinements = state.refinements;
+    if (onProgress) onProgress(progress);
+  };
+
+  // Renders the plan: rounds between consecutive counts where a tile ends or takes its snapshot.
+  // False when stopped or out of time.
+  auto renderPlan = [&]() -> bool {
+    std::set<uint32_t> cuts;
+    for (uint32_t t = 0; t < tiles.count; ++t) {
+      cuts.insert(held[t]);
+      cuts.insert(state.planned[t]);
+      if (snapshotAt[t]) cuts.insert(snapshotAt[t]);
+    }
+    double perPixelSample = 0.0;  // seconds, measured
+    for (auto it = cuts.begin(); it != cuts.end() && std::next(it) != cuts.end(); ++it) {
+      const uint32_t b = *std::next(it);
+      std::vector<char> in(tiles.count, 0);
+      for (uint32_t t = 0; t < tiles.count; ++t) in[t] = held[t] <= *it && state.planned[t] >= b;
+      const std::vector<uint32_t> list = tiles.pixelList(in);
+      uint32_t a = *it;
+      while (a < b && !list.empty()) {
+        if (o.stop && o.stop->load()) return false;
+        if (o.timeLimit > 0.0 && elapsed() >= o.timeLimit) return false;
+        const double want = perPixelSample > 0 ? o.targetSubmitSeconds / (perPixelSample * double(list.size())) : 1.0;
+        const uint32_t n = uint32_t(std::clamp(want, 1.0, double(b - a)));
+        const auto t0 = clock::now();
+        renderer.renderPixelSamples(list, a, n);
+        const double dt = std::chrono::duration<double>(clock::now() - t0).count();
+        renderSeconds += dt;
+        perPixelSample = dt / (double(n) * double(list.size()));
+        a += n;
+        for (uint32_t t = 0; t < tiles.count; ++t)
+          if (in[t]) held[t] = a;
+        report();
+        if (onCheckpoint && elapsed() - lastCheckpoint >= o.writeEvery && a < b) {
+          onCheckpoint(progress);
+          lastCheckpoint = elapsed();
+        }
+      }
+      // Snapshots due at b (the tiles' luminance at half their plan).
+      std::vector<gpu::FilmPixel> film;
+      for (uint32_t t = 0; t < tiles.count; ++t) {
+        if (snapshotAt[t] != b || held[t] != b) continue;
+        if (film.empty()) film = renderer.film();
+        state.halfSpp[t] = b;
+        snapshotAt[t] = 0;
+      }
+      if (!film.empty())
+        for (uint32_t p = 0; p < film.size(); ++p)
+          if (state.halfSpp[tiles.ofPixel[p]] == b && held[tiles.ofPixel[p]] == b)
+            state.halfLuminance[p] = float(pixelLuminance(film[p]));
+    }
+    return true;
+  };
+
+  for (;;) {
+    if (!renderPlan()) {
+      r.stopped = !(o.timeLimit > 0.0 && elapsed() >= o.timeLimit);
+      break;
+    }
+    const TileEstimate e = estimateTiles(tiles, renderer.film(), state.halfSpp, state.halfLuminance);
+    progress.estimatedError = e.imageError;
+    r.estimatedError = e.imageError;
+    r.worstTileError = e.worstTile;
+    if (e.imageError <= o.targetError) {
+      r.met = true;
+      break;
+    }
+    // Missed (the pilot underestimated some tile): re-plan from the film's own estimates.
+    bool room = false;
+    for (uint32_t t = 0; t < tiles.count; ++t) room = room || held[t] < o.maxSpp;
+    if (state.refinements >= o.maxRefinements || !room) break;
+    std::vector<uint32_t> lo(tiles.count);
+    for (uint32_t t = 0; t < tiles.count; ++t) lo[t] = std::max(least[t], held[t]);
+    std::vector<uint32_t> next = planTileSamples(noiseOf(tiles, e, lo), o.targetError / o.planMargin, o.maxSpp);
+    if (next == held) break;  // nothing more to render: the target is out of reach under the cap
+    state.planned = std::move(next);
+    ++state.refinements;
+    aimSnapshots();
+  }
+  report();
+  if (onCheckpoint) onCheckpoint(progress);
+
+  r.seconds = elapsed();
+  r.refinements = state.refinements;
+  r.samples = count(held);
+  r.samplesThisRun = r.samples - samplesAtStart;
+  r.minSpp = *std::min_element(held.begin(), held.end());
+  r.maxSpp = *std::max_element(held.begin(), held.end());
+  r.meanSpp = double(r.samples) / pixelsTotal;
+  (void)renderSeconds;
+  return r;
+}
+
+}  // namespace ember
