@@ -14,6 +14,7 @@ add_executable(ember_unit_tests
   unit/emission_conventions_test.cpp
   unit/ray_box_test.cpp
   unit/wave_plan_test.cpp
+  unit/adaptive_plan_test.cpp
   unit/render_identity_test.cpp
   unit/contract_test.cpp
   unit/frame_pattern_test.cpp
@@ -62,7 +63,7 @@ add_test(NAME make_test_scenes
 set_tests_properties(make_test_scenes PROPERTIES FIXTURES_SETUP test_scenes LABELS cli TIMEOUT 300)
 
 add_executable(ember_cli_tests cli/bad_input_test.cpp cli/render_test.cpp cli/converge_test.cpp cli/faults_test.cpp
-  cli/fuzz_input_test.cpp cli/vdb_inputs_test.cpp cli/brick_cache_test.cpp cli/merge_test.cpp cli/slurm_test.cpp cli/target_error_test.cpp
+  cli/fuzz_input_test.cpp cli/vdb_inputs_test.cpp cli/brick_cache_test.cpp cli/merge_test.cpp cli/slurm_test.cpp cli/target_error_test.cpp cli/adaptive_test.cpp
   support/reference_ray.cpp)
 target_link_libraries(ember_cli_tests PRIVATE ember_core GTest::gtest_main)
 target_include_directories(ember_cli_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

@@ -52,6 +52,10 @@ Shard readShard(const std::string& arg) {
     throw InputError(fmt::format("{}: film format {}, this ember merges format {}: render it again", s.film.string(),
                                  format ? *format : "unknown", kFilmFormatVersion));
   if (s.state.ranges.empty()) throw InputError(fmt::format("{}: holds no samples", s.film.string()));
+  if (!s.state.adaptive.empty())
+    throw InputError(fmt::format("{}: an adaptive render (its pixels hold different sample counts, planned from the whole "
+                                 "image): it is no shard; merge adds renders split by --samples A:B",
+                                 s.film.string()));
   return s;
 }
 

@@ -39,6 +39,8 @@ Scene prepareScene(const RenderArgs& a) {
       throw InputError("--target-error and --samples: a shard cannot stop on the error of the whole render; give one");
     if (a.spp < 0) scene.integrator.spp = 1u << 20;  // the error decides; this only caps it
   }
+  if (a.job.tileSize < 4 || a.job.tileSize > 256)
+    throw InputError(fmt::format("--adaptive-tile {}: must lie in [4, 256] pixels", a.job.tileSize));
   if (a.job.adaptive && std::isnan(a.targetError))
     throw InputError("--adaptive needs --target-error E: the estimated error the samples are spent to reach");
   overrideFilmSize(scene, where, a.width, a.height);
@@ -121,6 +123,7 @@ void addRenderCommand(CLI::App& app) {
   c->add_flag("--adaptive", a->job.adaptive,
               "With --target-error: after a pilot, spend samples on the tiles where they lower the error most per second "
               "(docs/design.md \"Adaptive sampling\")");
+  c->add_option("--adaptive-tile", a->job.tileSize, "Adaptive sampling's tiles: N x N pixels (default 16; 4 to 256)");
   c->add_option("--estimator", a->estimator, "point | line | combined (stochastic; implies --exact off) | exact");
   c->add_option("--exact", a->exact, "on (default: integrate a non-scattering volume exactly) | off (stochastic estimator)");
   c->add_option("--combined-weight", a->combinedWeight, "majorant | local | residual");

@@ -136,3 +136,36 @@ TEST_F(GpuTest, FourKAndEightKFilmsEqualTheirCrops) {
       ASSERT_EQ(std::memcmp(&whole[size_t(h - 5 + y) * w + (w - 37)], &c[size_t(y) * 37], 37 * sizeof(gpu::FilmPixel)), 0);
   }
 }
+
+// Adaptive sampling renders some pixels only (Renderer::renderPixelSamples):
+// each listed pixel gets exactly the samples a uniform render gives it, over
+// film chunks and waves and with either kernel; the others get none.
+TEST_F(GpuTest, PixelListsGiveEachPixelTheSamplesOfTheUniformRender) {
+  BrickGrid g = blob();
+  for (bool mega : {false, true}) {
+    RenderSettings s = film(96, 64);
+    s.camera.fovDeg = 1.5f;  // the blob fills the film
+    s.megakernel = mega;
+    s.filmChunkPixels = 2500;  // lists cross chunks
+    s.wavePaths = 4096;        // and are cut into waves
+    Renderer uniform(test::gpuContext(), g, s), listed(test::gpuContext(), g, s);
+    uniform.clearFilm();
+    uniform.renderSamples(0, 6);
+    std::vector<uint32_t> even, odd, all;
+    for (uint32_t p = 0; p < 96 * 64; ++p) (p % 2 ? odd : even).push_back(p), all.push_back(p);
+    listed.clearFilm();
+    listed.renderPixelSamples(even, 0, 6);
+    listed.renderPixelSamples(odd, 0, 2);
+    listed.renderPixelSamples(odd, 2, 4);
+    EXPECT_TRUE(sameFilm(uniform.film(), listed.film())) << (mega ? "megakernel" : "wavefront");
+    // Only the listed pixels hold samples.
+    listed.clearFilm();
+    listed.renderPixelSamples(odd, 0, 6);
+    const auto part = listed.film(), whole = uniform.film();
+    for (uint32_t p = 0; p < part.size(); ++p) {
+      if (p % 2) ASSERT_EQ(std::memcmp(&part[p], &whole[p], sizeof(gpu::FilmPixel)), 0) << "pixel " << p;
+      else ASSERT_EQ(part[p].samples, 0.0) << "pixel " << p;
+    }
+  }
+  EXPECT_THROW(Renderer(test::gpuContext(), g, film(8, 8)).renderPixelSamples({3, 2}, 0, 1), std::logic_error);
+}
