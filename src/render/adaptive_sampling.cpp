@@ -294,7 +294,7 @@ AdaptiveResult renderAdaptive(Renderer& renderer, const AdaptiveOptions& o, Adap
     if (state.refinements >= o.maxRefinements || !room) break;
     std::vector<uint32_t> lo(tiles.count);
     for (uint32_t t = 0; t < tiles.count; ++t) lo[t] = std::max(least[t], held[t]);
-    std::vector<uint32_t> next = planTileSamples(noiseOf(tiles, e, lo), o.targetError / o.planMargin, o.maxSpp);
+    std::vector<uint32_t> next = planTileSamples(noiseOf(tiles, e, lo), o.targetError / o.replanMargin, o.maxSpp);
     if (next == held) break;  // nothing more to render: the target is out of reach under the cap
     state.planned = std::move(next);
     ++state.refinements;

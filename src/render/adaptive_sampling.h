@@ -66,7 +66,8 @@ struct AdaptiveOptions {
   uint32_t tileSize = 16;          // tiles of tileSize^2 pixels (smaller at the film's right and bottom edges)
   uint32_t minSpp = 16;            // every tile gets at least this many
   uint32_t maxSpp = 1u << 20;      // and at most this many (--spp)
-  double planMargin = 1.1;         // plan for targetError / planMargin
+  double planMargin = 1.1;         // the pilot's plan aims at targetError / planMargin (16 spp estimate tiles roughly)
+  double replanMargin = 1.02;      // a re-plan's, from the film's own estimates (many more samples)
   uint32_t maxRefinements = 6;     // re-plans after the first plan misses
   double timeLimit = 0.0;          // seconds of this run; 0: none
   double writeEvery = 10.0;        // seconds between checkpoints
