@@ -1,51 +1,69 @@
 #!/usr/bin/env bash
-# docs/results.md, experiment 6: what an accuracy costs. Renders the default
-# scenes with `render --target-error` (uniform sampling) for each technique and
-# prints spp, seconds and the estimated error at the stop; a target a run does
-# not reach within --time is extrapolated from where it stopped
-# (seconds * (estimated / target)^2: error falls as 1/sqrt(spp)).
+# docs/results.md, experiment 6: what an accuracy costs, uniform against
+# adaptive sampling. Renders the default scenes with `render --target-error`
+# (uniform: stops at the first power of two of spp whose estimate meets it)
+# and with `--adaptive` (render/adaptive_sampling.h), one after the other for
+# each case, and prints seconds, spp and the estimated error at the stop.
+# A uniform render overshoots its target by up to 2x in samples (powers of
+# two), so it is also given at the exact spp it needed: seconds * (estimate /
+# target)^2 (error falls as 1/sqrt(spp)); the ratio is against that. Targets
+# out of reach here (1% and 0.1% with scattering) are extrapolated the same way
+# from the target measured (5%).
 # Usage: scripts/results-target-error.sh [SIZE] [TIME_CAP]   (TABULATE_ONLY=1: print the table of the last run)
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 cd "$root"
-size=${1:-64}; cap=${2:-240}
+size=${1:-64}; cap=${2:-400}
 out=out/results/target-error
 mkdir -p "$out"
 run() {  # name scene target args...
   local name=$1 scene=$2 target=$3; shift 3
-  build/ember render "$scene" --target-error "$target" --time "$cap" --width "$size" --height "$size" --quiet \
-    --no-preview -o "$out/$name.exr" --stats-json "$out/$name.json" "$@" >/dev/null 2>&1 || true
+  for mode in uniform adaptive; do
+    local extra=()
+    [ "$mode" = adaptive ] && extra=(--adaptive)
+    build/ember render "$scene" --target-error "$target" --time "$cap" --width "$size" --height "$size" --quiet \
+      --no-preview -o "$out/$name-$mode.exr" --stats-json "$out/$name-$mode.json" "${extra[@]}" "$@" >/dev/null 2>&1 || true
+  done
 }
 if [ "${TABULATE_ONLY:-0}" != 1 ]; then
 run exact-1 scenes/explosion.json 0.01
 run exact-0.1 scenes/explosion.json 0.001
 run combined-1 scenes/explosion.json 0.01 --exact off
 run combined-0.1 scenes/explosion.json 0.001 --exact off
-for t in pt nee fnee fnee-connected; do run "scatter-$t-1" scenes/explosion-scatter-thin.json 0.01 --technique "$t"; done
+for t in ${TECHNIQUES:-pt nee fnee fnee-connected}; do run "scatter-$t-5" scenes/explosion-scatter-thin.json 0.05 --technique "$t"; done
 fi
 python3 - "$out" <<'PY'
 import json, os, sys
 out = sys.argv[1]
-rows = [("explosion.json", "exact", "exact"), ("explosion.json", "combined (stochastic)", "combined"),
-        ("explosion-scatter-thin.json", "pt", "scatter-pt"), ("explosion-scatter-thin.json", "nee", "scatter-nee"),
-        ("explosion-scatter-thin.json", "fnee", "scatter-fnee"), ("explosion-scatter-thin.json", "fnee-connected", "scatter-fnee-connected")]
-def at(j):  # seconds when the last estimate was made (the render went on to its cap)
-    return j["seconds"] * j["estimated_error_spp"] / max(j["spp"], 1)
-def cell(name, target):
+rows = [("explosion.json", "exact", "exact-1", 0.01), ("explosion.json", "exact", "exact-0.1", 0.001),
+        ("explosion.json", "combined (stochastic)", "combined-1", 0.01),
+        ("explosion.json", "combined (stochastic)", "combined-0.1", 0.001)]
+rows += [("explosion-scatter-thin.json", t, f"scatter-{t}-5", 0.05) for t in ("pt", "nee", "fnee", "fnee-connected")]
+def load(name):
     p = f"{out}/{name}.json"
-    if not os.path.exists(p): return "-"
-    j = json.load(open(p))
+    return json.load(open(p)) if os.path.exists(p) else None
+def needed(j, target):  # seconds at the exact samples the target needs (pilot included for adaptive)
     e = j.get("estimated_error")
-    if j.get("target_met"): return f"{j['seconds']:.1f} s, {j['spp']} spp (est. {e:.2g})"
-    if e is None: return f"not reached in {j['seconds']:.0f} s"
-    return f"~{at(j) * (e / target) ** 2:.0f} s extrapolated (est. {e:.2g} at {j['estimated_error_spp']} spp)"
-print("| scene | technique | to 1% | to 0.1% |")
-print("|---|---|---|---|")
-for scene, label, base in rows:
-    one = cell(f"{base}-1", 0.01)
-    tenth = cell(f"{base}-0.1", 0.001) if os.path.exists(f"{out}/{base}-0.1.json") else None
-    if tenth is None:
-        j = json.load(open(f"{out}/{base}-1.json")) if os.path.exists(f"{out}/{base}-1.json") else None
-        tenth = f"~{at(j) * (j['estimated_error'] / 0.001) ** 2:.0f} s extrapolated" if j and j.get("estimated_error") else "-"
-    print(f"| {scene} | {label} | {one} | {tenth} |")
+    if e is None: return None
+    pilot = j.get("adaptive", {}).get("pilot_seconds", 0.0) if j.get("adaptive") else 0.0
+    return pilot + (j["seconds"] - pilot) * (e / target) ** 2
+print("| scene | technique | target | uniform (as run) | uniform at the spp needed | adaptive | uniform / adaptive | to 1% (uniform / adaptive) | to 0.1% |")
+print("|---|---|---|---|---|---|---|---|---|")
+for scene, label, base, target in rows:
+    u, a = load(f"{base}-uniform"), load(f"{base}-adaptive")
+    if not u or not a: continue
+    eu, ea = u.get("estimated_error"), a.get("estimated_error")
+    cu = f"{u['seconds']:.1f} s, {u['spp']} spp (est. {eu:.2g}){'' if u['target_met'] else ', not met'}"
+    nu = needed(u, target)
+    ad = a["adaptive"]
+    ca = (f"{a['seconds']:.1f} s, {ad['mean_spp']:.0f} spp mean ({ad['min_spp']}..{ad['max_spp']}), est. {ea:.2g}"
+          f"{', re-planned %dx' % ad['refinements'] if ad['refinements'] else ''}{'' if a['target_met'] else ', not met'}")
+    ratio = f"{u['seconds'] / a['seconds']:.2f}x as run, {nu / a['seconds']:.2f}x at the spp needed" if nu else "-"
+    far = ""
+    if target > 0.01:  # extrapolated: time scales as (target / new target)^2
+        na = needed(a, target)
+        far = " | ".join(f"~{nu * (target / t) ** 2:.0f} s / ~{na * (target / t) ** 2:.0f} s" for t in (0.01, 0.001))
+    else:
+        far = "- | -"
+    print(f"| {scene} | {label} | {target:g} | {cu} | {nu:.1f} s | {ca} | {ratio} | {far} |")
 PY
