@@ -42,11 +42,11 @@ rows += [("explosion-scatter-thin.json", t, f"scatter-{t}-5", 0.05) for t in ("p
 def load(name):
     p = f"{out}/{name}.json"
     return json.load(open(p)) if os.path.exists(p) else None
-def needed(j, target):  # seconds at the exact samples the target needs (pilot included for adaptive)
+def needed(j, target):  # seconds at the exact samples the target needs, at least 16 spp (pilot included for adaptive)
     e = j.get("estimated_error")
     if e is None: return None
     pilot = j.get("adaptive", {}).get("pilot_seconds", 0.0) if j.get("adaptive") else 0.0
-    return pilot + (j["seconds"] - pilot) * (e / target) ** 2
+    return pilot + (j["seconds"] - pilot) * max((e / target) ** 2, 16.0 / j["spp"])
 print("| scene | technique | target | uniform (as run) | uniform at the spp needed | adaptive | uniform / adaptive | to 1% (uniform / adaptive) | to 0.1% |")
 print("|---|---|---|---|---|---|---|---|---|")
 for scene, label, base, target in rows:

@@ -169,12 +169,21 @@ AdaptiveResult renderAdaptive(Renderer& renderer, const AdaptiveOptions& o, Adap
     std::vector<TileNoise> noise;
     if (uniformSpp == 0) {
       // The pilot, from samples no render uses; thrown away after the plan.
+      // A sample of every pixel per submit, so a stop request is heard on large films.
       renderer.clearFilm();
-      renderer.renderSamples(kPilotFirstSample, kPilotSpp / 2);
-      std::vector<uint32_t> pilotHalf(tiles.count, kPilotSpp / 2);
       std::vector<float> pilotLuminance;
-      for (const auto& f : renderer.film()) pilotLuminance.push_back(float(pixelLuminance(f)));
-      renderer.renderSamples(kPilotFirstSample + kPilotSpp / 2, kPilotSpp - kPilotSpp / 2);
+      for (uint32_t k = 0; k < kPilotSpp; ++k) {
+        if (o.stop && o.stop->load()) {
+          renderer.clearFilm();
+          state = AdaptiveFilm{};
+          r.stopped = true;
+          return r;
+        }
+        renderer.renderSamples(kPilotFirstSample + k, 1);
+        if (k + 1 == kPilotSpp / 2)
+          for (const auto& f : renderer.film()) pilotLuminance.push_back(float(pixelLuminance(f)));
+      }
+      std::vector<uint32_t> pilotHalf(tiles.count, kPilotSpp / 2);
       const TileEstimate pilot = estimateTiles(tiles, renderer.film(), pilotHalf, pilotLuminance);
       renderer.clearFilm();
       noise = noiseOf(tiles, pilot, least);
