@@ -100,13 +100,23 @@ float walk_end(BrickWalk w) { return dda_piece_end(w.dda); }
 // Origin of the ray whose static field the current piece's lookups read.
 vec3 walk_origin(BrickWalk w, vec3 o) { return has_velocity() ? o - w.shift : o; }
 
+// The path's slice of the shutter (VelocityCell::slice_majorant): its bounds
+// hold for every time in it, a quarter of the sweep's dilation.
+int velocity_time_slice() {
+  vec2 shutter = frame.motion.shutter;
+  float u = shutter.y > shutter.x ? (velocity_path_time - shutter.x) / (shutter.y - shutter.x) : 0.0;
+  return clamp(int(u * float(EMBER_VELOCITY_TIME_SLICES)), 0, EMBER_VELOCITY_TIME_SLICES - 1);
+}
+
 // The bounds of the current piece: the static brick's header, or the velocity
-// cell's dilated bounds as a header without voxels (only its bounds are read).
+// cell's bounds at the path's time slice as a header without voxels (only
+// its bounds are read).
 BrickHeader walk_header(BrickWalk w) {
   if (!has_velocity()) return brick_at(w.dda.cell);
   VelocityCell c = velocity_cell(w.dda.cell);
-  return BrickHeader(EMBER_BRICK_NO_VOXELS, c.sigma_t_majorant, c.emission_bound, c.emission_pdf, vec4(0.0), vec4(0.0),
-                     c.active_box);
+  int k = velocity_time_slice();
+  return BrickHeader(EMBER_BRICK_NO_VOXELS, c.slice_majorant[k], c.slice_emission_bound[k], c.emission_pdf, vec4(0.0),
+                     vec4(0.0), c.active_box);
 }
 
 void walk_advance(inout BrickWalk w) {

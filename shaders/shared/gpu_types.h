@@ -74,13 +74,18 @@ struct MotionInfo {
 // (brick coordinates c, region [8c - 0.5, 8c + 7.5]). The cells cover the
 // brick table grown by the motion radius on every side; their bounds (and
 // emission sampling p_V) are the static bricks' max-filtered over each cell's
-// sweep (its region shifted by -v t over the shutter), so they hold at every time.
+// sweep (its region shifted by -v t over the shutter), so they hold at every
+// time. Walks read the bounds of the path's slice of the shutter (a quarter of
+// it: a quarter of the sweep), the whole sweep's only where none applies.
+#define EMBER_VELOCITY_TIME_SLICES 4
 struct VelocityCell {
   vec3 velocity;            // local index units per frame
   float emission_pdf;       // p_V in this cell's region, per world volume, at any time (0: never sampled)
   float sigma_t_majorant;   // bounds the blurred sigma_t in the region at any time in the shutter
   float emission_bound;     // bounds the blurred k_e there
   uvec2 active_box;         // as BrickHeader's: the whole region, with the sweep's EMBER_BRICK_VACUUM_EMISSION flags
+  vec4 slice_majorant;      // sigma_t_majorant over slice k of the shutter (k = 0..3, open to close)
+  vec4 slice_emission_bound;
 };
 
 struct VelocityInfo {

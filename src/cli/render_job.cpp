@@ -345,7 +345,7 @@ bool runRenderJob(const RenderJob& a, const Scene& frameScene) {
               << std::flush;
   };
   auto adaptiveCheckpoint = [&](const AdaptiveProgress& p) {
-    if (p.samplesDone == 0) return;  // nothing rendered yet: keep whatever OUT holds
+    if (p.samplesDone == p.samplesAtStart) return;  // nothing rendered in this run: keep whatever OUT holds
     err.estimated = p.estimatedError;
     err.atSpp = std::isnan(p.estimatedError) ? 0 : 1;
     writeImage({}, p.seconds, &adaptiveState);

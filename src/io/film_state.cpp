@@ -111,6 +111,18 @@ FilmState readFilmState(const std::filesystem::path& path) {
     f.read(reinterpret_cast<char*>(a.halfSpp.data()), std::streamsize(a.halfSpp.size() * 4));
     f.read(reinterpret_cast<char*>(a.halfLuminance.data()), std::streamsize(a.halfLuminance.size() * 4));
     if (!f) throw InputError(path.string() + ": truncated film state (adaptive section)");
+    // Every pixel of a tile holds one count, and no count reaches past the sample indices a render uses.
+    std::vector<double> tileCount(ah.tiles, -1.0);
+    for (uint32_t y = 0; y < s.height; ++y)
+      for (uint32_t x = 0; x < s.width; ++x) {
+        const double n = s.pixels[size_t(y) * s.width + x].samples;
+        double& c = tileCount[(y / a.tileSize) * tilesX + x / a.tileSize];
+        if (c >= 0.0 && c != n) throw InputError(path.string() + ": corrupt film state (a tile's pixels hold different counts)");
+        c = n;
+      }
+    for (uint32_t t = 0; t < ah.tiles; ++t)
+      if (a.planned[t] > (1u << 31) || a.halfSpp[t] > (1u << 31) || !(tileCount[t] <= double(1u << 31)))
+        throw InputError(path.string() + ": corrupt film state (adaptive counts)");
   }
   if (f.peek() != std::char_traits<char>::eof()) throw InputError(path.string() + ": corrupt film state (bytes past its end)");
   return s;

@@ -179,7 +179,9 @@ AdaptiveResult renderAdaptive(Renderer& renderer, const AdaptiveOptions& o, Adap
           r.stopped = true;
           return r;
         }
-        renderer.renderSamples(kPilotFirstSample + k, 1);
+        renderer.setSeed(renderer.settings().seed ^ kPilotSeedKey);
+        renderer.renderSamples(k, 1);
+        renderer.setSeed(renderer.settings().seed);
         if (k + 1 == kPilotSpp / 2)
           for (const auto& f : renderer.film()) pilotLuminance.push_back(float(pixelLuminance(f)));
       }
@@ -201,6 +203,8 @@ AdaptiveResult renderAdaptive(Renderer& renderer, const AdaptiveOptions& o, Adap
 
   // Where each tile takes its snapshot: half its plan, when it is still ahead.
   std::vector<uint32_t> held = estimateTiles(tiles, renderer.film(), state.halfSpp, state.halfLuminance).held;
+  // A resumed plan stays under this run's cap (--spp may have been lowered).
+  for (uint32_t t = 0; t < tiles.count; ++t) state.planned[t] = std::min(state.planned[t], std::max(held[t], o.maxSpp));
   std::vector<uint32_t> snapshotAt(tiles.count, 0);
   // A tile that has none and is already past half its plan takes one now.
   auto aimSnapshots = [&] {
@@ -230,7 +234,15 @@ AdaptiveResult renderAdaptive(Renderer& renderer, const AdaptiveOptions& o, Adap
     progress.samplesPlanned = count(state.planned);
     progress.seconds = elapsed();
     progress.refinements = state.refinements;
+    progress.samplesAtStart = samplesAtStart;
     if (onProgress) onProgress(progress);
+  };
+
+  auto checkpoint = [&] {
+    if (onCheckpoint && elapsed() - lastCheckpoint >= o.writeEvery) {
+      onCheckpoint(progress);
+      lastCheckpoint = elapsed();
+    }
   };
 
   // Renders the plan: rounds between consecutive counts where a tile ends or takes its snapshot.
@@ -263,10 +275,7 @@ AdaptiveResult renderAdaptive(Renderer& renderer, const AdaptiveOptions& o, Adap
         for (uint32_t t = 0; t < tiles.count; ++t)
           if (in[t]) held[t] = a;
         report();
-        if (onCheckpoint && elapsed() - lastCheckpoint >= o.writeEvery && a < b) {
-          onCheckpoint(progress);
-          lastCheckpoint = elapsed();
-        }
+        if (a < b) checkpoint();
       }
       // Snapshots due at b (the tiles' luminance at half their plan).
       std::vector<gpu::FilmPixel> film;
@@ -280,13 +289,19 @@ AdaptiveResult renderAdaptive(Renderer& renderer, const AdaptiveOptions& o, Adap
         for (uint32_t p = 0; p < film.size(); ++p)
           if (state.halfSpp[tiles.ofPixel[p]] == b && held[tiles.ofPixel[p]] == b)
             state.halfLuminance[p] = float(pixelLuminance(film[p]));
+      checkpoint();  // between rounds, with this round's snapshots
     }
     return true;
   };
 
+  const uint32_t refinementsBefore = state.refinements;
   for (;;) {
     if (!renderPlan()) {
       r.stopped = !(o.timeLimit > 0.0 && elapsed() >= o.timeLimit);
+      // The estimate of what is there (tiles short of their snapshot: from their sums of squares).
+      const TileEstimate e = estimateTiles(tiles, renderer.film(), state.halfSpp, state.halfLuminance);
+      progress.estimatedError = r.estimatedError = e.imageError;
+      r.worstTileError = e.worstTile;
       break;
     }
     const TileEstimate e = estimateTiles(tiles, renderer.film(), state.halfSpp, state.halfLuminance);
@@ -300,7 +315,7 @@ AdaptiveResult renderAdaptive(Renderer& renderer, const AdaptiveOptions& o, Adap
     // Missed (the pilot underestimated some tile): re-plan from the film's own estimates.
     bool room = false;
     for (uint32_t t = 0; t < tiles.count; ++t) room = room || held[t] < o.maxSpp;
-    if (state.refinements >= o.maxRefinements || !room) break;
+    if (state.refinements - refinementsBefore >= o.maxRefinements || !room) break;
     std::vector<uint32_t> lo(tiles.count);
     for (uint32_t t = 0; t < tiles.count; ++t) lo[t] = std::max(least[t], held[t]);
     std::vector<uint32_t> next = planTileSamples(noiseOf(tiles, e, lo), o.targetError / o.replanMargin, o.maxSpp);

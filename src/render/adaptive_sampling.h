@@ -3,9 +3,8 @@
 // the estimated error (analysis/image_error.h) is at or below E.
 // docs/design.md "Adaptive sampling" has the reasoning; in short:
 //
-// 1. A pilot: kPilotSpp samples of every pixel from an independent part of
-//    the sample stream (indices from kPilotFirstSample, which no render uses),
-//    then thrown away. Per tile it measures the error e_t(n)^2 = v_t / n (two
+// 1. A pilot: kPilotSpp samples of every pixel from an independent sample
+//    stream (another seed, kPilotSeedKey), then thrown away. Per tile it measures the error e_t(n)^2 = v_t / n (two
 //    halves, pooled over the tile's pixels) and the cost of a sample c_t (steps).
 // 2. A plan: n_t samples per tile minimising the time sum_t P_t c_t n_t under
 //    the error target sum_t P_t v_t / n_t <= P E^2 (n_t ~ sqrt(v_t / c_t), by
@@ -37,8 +36,9 @@
 
 namespace ember {
 
-// The pilot's samples: far above any render's (--samples B <= 2^31).
-inline constexpr uint32_t kPilotFirstSample = 1u << 31;
+// The pilot: samples [0, kPilotSpp) of another seed (the render's xor this),
+// so its random numbers and pixel positions are independent of the render's.
+inline constexpr uint32_t kPilotSeedKey = 0x9E3779B9u;
 inline constexpr uint32_t kPilotSpp = 16;
 // A path's fixed cost in steps (ray generation, the walk to the volume,
 // accumulation), added to its measured steps to weigh a tile's sample cost.
@@ -68,8 +68,8 @@ struct AdaptiveOptions {
   uint32_t maxSpp = 1u << 20;      // and at most this many (--spp)
   double planMargin = 1.1;         // the pilot's plan aims at targetError / planMargin (16 spp estimate tiles roughly)
   double replanMargin = 1.02;      // a re-plan's, from the film's own estimates (many more samples)
-  uint32_t maxRefinements = 6;     // re-plans after the first plan misses
-  double timeLimit = 0.0;          // seconds of this run; 0: none
+  uint32_t maxRefinements = 6;     // re-plans after the first plan misses, in one run
+  double timeLimit = 0.0;          // seconds of this run, the pilot's included (checked between submits); 0: none
   double writeEvery = 10.0;        // seconds between checkpoints
   double targetSubmitSeconds = 0.25;
   const std::atomic<bool>* stop = nullptr;
@@ -78,6 +78,7 @@ struct AdaptiveOptions {
 struct AdaptiveProgress {
   uint64_t samplesDone = 0;        // pixel samples in the film
   uint64_t samplesPlanned = 0;     // pixel samples of the current plan
+  uint64_t samplesAtStart = 0;     // pixel samples the film held when this run began
   double seconds = 0.0;            // of this run, pilot included
   double estimatedError = NAN;     // at the last plan reached
   uint32_t refinements = 0;

@@ -385,6 +385,10 @@ void Renderer::forEachFilmPixel(F&& f) const {
   }
 }
 
+void Renderer::setSeed(uint32_t seed) {
+  frame_.as<gpu::FrameConstants>()->seed = seed;  // host-coherent; no submit is in flight between calls
+}
+
 void Renderer::clearFilm() {
   for (auto& c : filmChunks_) std::memset(c.mapped, 0, c.size);
   std::memset(counters_.mapped, 0, counters_.size);

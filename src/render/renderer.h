@@ -104,6 +104,9 @@ class Renderer {
   // sampling): each gets exactly the samples renderSamples would give it.
   void renderPixelSamples(const std::vector<uint32_t>& filmPixels, uint32_t firstSample, uint32_t count);
   void clearFilm();
+  // Samples from here on use `seed` (FrameConstants::seed) instead of settings().seed:
+  // adaptive sampling's pilot, an independent stream thrown away after its plan.
+  void setSeed(uint32_t seed);
   // Replaces the running sums (a resumed render); `pixels` must match the film size.
   void loadFilm(const std::vector<gpu::FilmPixel>& pixels);
   // A copy of the running sums (double) per film pixel, row-major over the film rectangle.

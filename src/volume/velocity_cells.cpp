@@ -128,27 +128,42 @@ VelocityCells buildVelocityCells(const BrickGrid& grid, const VelocitySampler& v
   // The same max filter gives each cell's bounds of the blurred field (majorant,
   // emission bound, vacuum-emission flags), which walks read where the static
   // bricks' would be (lib/velocity.glsl).
+  // Each of the shutter's EMBER_VELOCITY_TIME_SLICES slices gets its own
+  // bounds (walks read the path's slice's, lib/velocity.glsl); the whole
+  // shutter's are their largest (the slices' sweeps cover its sweep). The
+  // slices' shifts are padded by 1e-3 voxels so a time rounded into the
+  // neighbouring slice still reads within the slice's sweep.
   std::vector<double> weight(out.cells.size(), 0.0);
   const uint32_t vacuum = EMBER_BRICK_VACUUM_EMISSION;
   const uint32_t wholeRegion = gpu::brick_active_box_pack(glm::uvec3(0), glm::uvec3(16));
+  constexpr int kSlices = EMBER_VELOCITY_TIME_SLICES;
   forEachCellZ(out.cellMin, out.cellMin + dims, [&](glm::ivec3 c) {
     gpu::VelocityCell& cell = out.cells[cellIndex(c)];
     const glm::dvec3 v(cell.velocity);
-    const glm::dvec3 s0 = -v * double(options.shutter.x), s1 = -v * double(options.shutter.y);
-    const glm::dvec3 lo = glm::dvec3(c * 8) - 0.5 + glm::min(s0, s1), hi = glm::dvec3(c * 8) + 7.5 + glm::max(s0, s1);
-    const glm::ivec3 b0 = glm::max(glm::ivec3(glm::floor((lo + 0.5) / 8.0)), glm::ivec3(0));
-    const glm::ivec3 b1 = glm::min(glm::ivec3(glm::floor((hi + 0.5) / 8.0)), tableDims - 1);
     double w = 0.0;
     glm::uvec2 flags(0u);
-    for (int z = b0.z; z <= b1.z; ++z)
-      for (int y = b0.y; y <= b1.y; ++y)
-        for (int x = b0.x; x <= b1.x; ++x) {
-          const gpu::BrickHeader& h = grid.table.at(glm::ivec3(x, y, z));
-          w = std::max(w, double(h.emission_pdf));
-          cell.sigma_t_majorant = std::max(cell.sigma_t_majorant, h.sigma_t_majorant);
-          cell.emission_bound = std::max(cell.emission_bound, h.emission_bound);
-          flags |= h.active_box & glm::uvec2(vacuum);
-        }
+    for (int k = 0; k < kSlices; ++k) {
+      const double ta = options.shutter.x + (options.shutter.y - options.shutter.x) * double(k) / kSlices;
+      const double tb = options.shutter.x + (options.shutter.y - options.shutter.x) * double(k + 1) / kSlices;
+      const glm::dvec3 s0 = -v * ta, s1 = -v * tb;
+      const glm::dvec3 lo = glm::dvec3(c * 8) - 0.5 + glm::min(s0, s1) - 1e-3, hi = glm::dvec3(c * 8) + 7.5 + glm::max(s0, s1) + 1e-3;
+      const glm::ivec3 b0 = glm::max(glm::ivec3(glm::floor((lo + 0.5) / 8.0)), glm::ivec3(0));
+      const glm::ivec3 b1 = glm::min(glm::ivec3(glm::floor((hi + 0.5) / 8.0)), tableDims - 1);
+      float majorant = 0.0f, emission = 0.0f;
+      for (int z = b0.z; z <= b1.z; ++z)
+        for (int y = b0.y; y <= b1.y; ++y)
+          for (int x = b0.x; x <= b1.x; ++x) {
+            const gpu::BrickHeader& h = grid.table.at(glm::ivec3(x, y, z));
+            w = std::max(w, double(h.emission_pdf));
+            majorant = std::max(majorant, h.sigma_t_majorant);
+            emission = std::max(emission, h.emission_bound);
+            flags |= h.active_box & glm::uvec2(vacuum);
+          }
+      cell.slice_majorant[k] = majorant;
+      cell.slice_emission_bound[k] = emission;
+      cell.sigma_t_majorant = std::max(cell.sigma_t_majorant, majorant);
+      cell.emission_bound = std::max(cell.emission_bound, emission);
+    }
     cell.active_box = glm::uvec2(wholeRegion) | flags;
     if (!options.dilateEmission) w = grid.table.inside(c) ? double(grid.table.at(c).emission_pdf) : 0.0;
     weight[cellIndex(c)] = w;

@@ -25,7 +25,8 @@ TEST(GpuTypes, LayoutsMatchScalarBlockLayout) {
   EXPECT_EQ(offsetof(FrameConstants, velocity), 416u + sizeof(MotionInfo));
   EXPECT_EQ(sizeof(VelocityInfo), 40u);
   EXPECT_EQ(offsetof(VelocityInfo, cell_dims), 24u);
-  EXPECT_EQ(sizeof(VelocityCell), 32u);
+  EXPECT_EQ(sizeof(VelocityCell), 64u);
+  EXPECT_EQ(offsetof(VelocityCell, slice_majorant), 32u);
   EXPECT_EQ(offsetof(VelocityCell, active_box), 24u);
   EXPECT_EQ(sizeof(FrameConstants), 416u + sizeof(MotionInfo) + sizeof(VelocityInfo));
   EXPECT_EQ(offsetof(FrameConstants, emission_max), 384u);
