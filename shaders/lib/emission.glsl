@@ -93,10 +93,20 @@ Dda walk_cell_dda_begin(BrickWalk w, vec3 os, vec3 d, float t_start) {
 // through the piece's brick, or with velocity through a static brick whose
 // block holds all of the cell's voxels (nearest: the voxel's own brick;
 // trilinear: the brick whose lattice cells [8b - 1, 8b + 7] hold it), empty outside the table.
+// With velocity, the static brick the last fetch read and its header:
+// consecutive lattice cells of a shifted ray mostly lie in one, so the table
+// lookup (node, then header) is skipped for them. The table does not change
+// during a dispatch, so the cache holds across the invocation's walks.
+ivec3 walk_fetch_brick = ivec3(-2147483647);
+BrickHeader walk_fetch_header;
 CellValues walk_cell_fetch(BrickWalk w, BrickHeader h, ivec3 cell) {
   if (!has_velocity()) return cell_fetch(h, walk_cell(w), cell);
   ivec3 b = (SPEC_FILTER == EMBER_FILTER_NEAREST ? cell : cell + 1) >> 3;
-  return cell_fetch(brick_inside(b) ? brick_at(b) : empty_brick_header(), b, cell);
+  if (any(notEqual(b, walk_fetch_brick))) {
+    walk_fetch_brick = b;
+    walk_fetch_header = brick_inside(b) ? brick_at(b) : empty_brick_header();
+  }
+  return cell_fetch(walk_fetch_header, b, cell);
 }
 
 // Start of the current cell along the ray (the DDA may have begun inside it).
