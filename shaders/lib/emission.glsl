@@ -106,6 +106,14 @@ CellValues walk_cell_fetch(BrickWalk w, BrickHeader h, ivec3 cell) {
     walk_fetch_brick = b;
     walk_fetch_header = brick_inside(b) ? brick_at(b) : empty_brick_header();
   }
+  // A brick without voxels holds value_min throughout its block (apron
+  // included): no loads. Dilated cells meet many such (empty) bricks.
+  if (walk_fetch_header.voxel_block == EMBER_BRICK_NO_VOXELS) {
+    CellValues c;
+    c.cell = cell;
+    for (uint k = 0u; k < 8u; ++k) c.corner[k] = walk_fetch_header.value_min;
+    return c;
+  }
   return cell_fetch(walk_fetch_header, b, cell);
 }
 
