@@ -228,7 +228,7 @@ AdaptiveResult renderAdaptive(Renderer& renderer, const AdaptiveOptions& o, Adap
     return s;
   };
   const uint64_t samplesAtStart = count(held);
-  double lastCheckpoint = 0.0, renderSeconds = 0.0;
+  double lastCheckpoint = 0.0;
   auto report = [&] {
     progress.samplesDone = count(held);
     progress.samplesPlanned = count(state.planned);
@@ -269,7 +269,6 @@ AdaptiveResult renderAdaptive(Renderer& renderer, const AdaptiveOptions& o, Adap
         const auto t0 = clock::now();
         renderer.renderPixelSamples(list, a, n);
         const double dt = std::chrono::duration<double>(clock::now() - t0).count();
-        renderSeconds += dt;
         perPixelSample = dt / (double(n) * double(list.size()));
         a += n;
         for (uint32_t t = 0; t < tiles.count; ++t)
@@ -334,7 +333,6 @@ AdaptiveResult renderAdaptive(Renderer& renderer, const AdaptiveOptions& o, Adap
   r.minSpp = *std::min_element(held.begin(), held.end());
   r.maxSpp = *std::max_element(held.begin(), held.end());
   r.meanSpp = double(r.samples) / pixelsTotal;
-  (void)renderSeconds;
   return r;
 }
 

@@ -18,6 +18,7 @@
 #include "analysis/image_error.h"
 #include "io/exr.h"
 #include "io/film_state.h"
+#include "support/accuracy_scene.h"
 #include "support/cli_runner.h"
 #include "support/exr_attributes.h"
 
@@ -27,18 +28,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-const fs::path kScenes = EMBER_TEST_SCENES;
-
-// The explosion through pixel centres (the exact integrator's image of it is
-// then noise-free); `albedo` 0: emission-absorption only.
-std::string scene(uint32_t size, double albedo, double emissionScale) {
-  return fmt::format(R"({{"camera": {{"position": [0.0, 0.3, 3.3], "look_at": [0, 0, 0], "fov_deg": 35}},
-    "film": {{"width": {}, "height": {}, "jitter": false}},
-    "volume": {{"file": "{}", "density_grid": "density", "sigma_t_scale": 0.6, "albedo": [{}, {}, {}], "phase_g": 0.3,
-      "emission": {{"temperature_grid": "temperature", "reference_kelvin": 1500, "scale": {}}}}},
-    "integrator": {{"max_depth": 8, "seed": 3}}}})",
-                     size, size, (kScenes / "explosion.vdb").string(), albedo, albedo, albedo, emissionScale);
-}
+std::string scene(uint32_t size, double albedo, double emissionScale) { return accuracyScene(size, albedo, emissionScale); }
 
 struct Stop {
   double estimated = 0, trueError = 0, meanSpp = 0, seconds = 0;

@@ -17,6 +17,7 @@
 
 #include "analysis/image_error.h"
 #include "io/exr.h"
+#include "support/accuracy_scene.h"
 #include "support/cli_runner.h"
 #include "support/exr_attributes.h"
 
@@ -26,17 +27,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
-const fs::path kScenes = EMBER_TEST_SCENES;
-
-// The explosion at 16x16 through pixel centres; `albedo` 0: emission-absorption only.
-std::string scene(double albedo, double emissionScale) {
-  return fmt::format(R"({{"camera": {{"position": [0.0, 0.3, 3.3], "look_at": [0, 0, 0], "fov_deg": 35}},
-    "film": {{"width": 16, "height": 16, "jitter": false}},
-    "volume": {{"file": "{}", "density_grid": "density", "sigma_t_scale": 0.6, "albedo": [{}, {}, {}], "phase_g": 0.3,
-      "emission": {{"temperature_grid": "temperature", "reference_kelvin": 1500, "scale": {}}}}},
-    "integrator": {{"max_depth": 8, "seed": 3}}}})",
-                     (kScenes / "explosion.vdb").string(), albedo, albedo, albedo, emissionScale);
-}
+// The explosion at 16x16 through pixel centres.
+std::string scene(double albedo, double emissionScale) { return accuracyScene(16, albedo, emissionScale); }
 
 struct Stop {
   double estimated = 0, trueError = 0;
