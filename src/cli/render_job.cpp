@@ -283,8 +283,10 @@ bool runRenderJob(const RenderJob& a, const Scene& frameScene) {
     attr["ember:device"] = ctx.deviceName();
     if (a.targetError > 0.0) {
       attr["ember:target_error"] = float(a.targetError);
-      if (err.atSpp > 0) attr["ember:estimated_error"] = float(err.estimated);
-      if (err.atSpp > 0 && !adaptive) attr["ember:estimated_error_spp"] = int(err.atSpp);
+      // Adaptive: the estimate of the film written (NaN before its first plan is done).
+      const bool estimated = adaptive ? !std::isnan(err.estimated) : err.atSpp > 0;
+      if (estimated) attr["ember:estimated_error"] = float(err.estimated);
+      if (estimated && !adaptive) attr["ember:estimated_error_spp"] = int(err.atSpp);
     }
     saved.width = rs.filmRect().width;
     saved.height = rs.filmRect().height;
@@ -347,7 +349,6 @@ bool runRenderJob(const RenderJob& a, const Scene& frameScene) {
   auto adaptiveCheckpoint = [&](const AdaptiveProgress& p) {
     if (p.samplesDone == p.samplesAtStart) return;  // nothing rendered in this run: keep whatever OUT holds
     err.estimated = p.estimatedError;
-    err.atSpp = std::isnan(p.estimatedError) ? 0 : 1;
     writeImage({}, p.seconds, &adaptiveState);
   };
   ProgressiveResult r;
