@@ -15,6 +15,7 @@ add_library(ember_core STATIC
   volume/blackbody.cpp
   volume/grid_names.cpp
   volume/vdb_loader.cpp
+  volume/grid_resampling.cpp
   volume/velocity_cells.cpp
   volume/brick_table.cpp
   volume/brick_grid.cpp

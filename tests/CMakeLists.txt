@@ -43,6 +43,7 @@ add_executable(ember_gpu_tests
   gpu/hard_cases_test.cpp
   gpu/emission_beyond_density_test.cpp
   gpu/film_size_test.cpp
+  gpu/grid_placement_test.cpp
   support/gpu_fixture.cpp
   support/probe.cpp
   support/sky_map.cpp

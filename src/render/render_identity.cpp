@@ -43,6 +43,11 @@ std::vector<std::pair<std::string, std::string>> brickShapingFields(const Volume
   add("volume.storage", storageName(v.storage));
   add("volume.transform", value(v.worldFromVdbWorld));
   add("volume.level_set", v.levelSet == LevelSetMode::Fog ? "fog" : "refuse");
+  // Named only when not the default, so films and caches of openvdb scenes keep their identity.
+  if (v.convention != VolumeConvention::OpenVdb) {
+    add("volume.convention", conventionName(v.convention));
+    add("volume.voxel_placement", fmt::format("{}", v.voxelPlacement));
+  }
   const EmissionSpec& e = v.emission;
   add("volume.emission.mode", emissionModeName(e.mode));
   if (e.mode != EmissionMode::None) {
@@ -59,6 +64,11 @@ std::vector<std::pair<std::string, std::string>> brickShapingFields(const Volume
           e.temperatureMapping == TemperatureMapping::ScaleThenOffset ? "scale_then_offset" : "offset_then_scale");
       add("volume.emission.temperature_cutoff", value(e.temperatureCutoff));
       add("volume.emission.reference_kelvin", value(e.referenceKelvin));
+      if (e.law == BlackbodyLaw::Cycles) {
+        add("volume.emission.law", "cycles");
+        add("volume.emission.blackbody_intensity", value(e.blackbodyIntensity));
+        add("volume.emission.blackbody_tint", value(e.tint));
+      }
     }
   }
   return f;

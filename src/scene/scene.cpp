@@ -202,6 +202,78 @@ const char* storageName(uint32_t s) {
   return s == EMBER_STORAGE_FLOAT ? "float" : s == EMBER_STORAGE_U16 ? "u16" : "u8";
 }
 
+// Blender's Principled Volume (Cycles 3.4, svm_node_principled_volume) as ember's
+// material: sigma_s = density x color, sigma_a = density x max(1 - color, 0) x
+// max(1 - sqrt(absorption_color), 0), so extinction = density x (color + that);
+// emission = emission_strength x emission_color, plus the blackbody of
+// T = temperature x max(temperature attribute, 0), neither weighted by density.
+static void principledVolume(Reader& pv, VolumeSpec& vol) {
+  const glm::vec3 color = pv.vec3("color", glm::vec3(0.5f), 0.0, 1e30);
+  const std::string colorAttribute = pv.string("color_attribute", "");
+  if (!colorAttribute.empty())
+    pv.fail(fmt::format("volume.principled_volume.color_attribute = \"{}\": a per-voxel colour is not supported (ember's "
+                        "albedo is one colour per volume); leave it empty",
+                        colorAttribute));
+  const float density = float(pv.number("density", 1.0, 0.0, 1e12));
+  vol.densityGrid = pv.string("density_attribute", "density");
+  if (vol.densityGrid.empty())
+    pv.fail("volume.principled_volume.density_attribute is empty: ember needs a density grid (Cycles would fill the "
+            "object's bounds with a constant density)");
+  const glm::vec3 absorptionColor = pv.vec3("absorption_color", glm::vec3(0.0f), 0.0, 1e30);
+  const glm::vec3 absorption =
+      glm::max(glm::vec3(1.0f) - color, glm::vec3(0.0f)) * glm::max(glm::vec3(1.0f) - glm::sqrt(absorptionColor), glm::vec3(0.0f));
+  const glm::vec3 extinction = color + absorption;  // per unit density
+  const float extMax = std::max(extinction.x, std::max(extinction.y, extinction.z));
+  const float extMin = std::min(extinction.x, std::min(extinction.y, extinction.z));
+  if (extMax - extMin > 1e-6f * extMax)
+    pv.fail(fmt::format("volume.principled_volume.color [{:g}, {:g}, {:g}] with absorption_color [{:g}, {:g}, {:g}] gives a "
+                        "coloured extinction ({:.4g}, {:.4g}, {:.4g} per unit density); ember's extinction is one channel "
+                        "(an absorption_color of black, or color and absorption_color grey, give one)",
+                        color.x, color.y, color.z, absorptionColor.x, absorptionColor.y, absorptionColor.z, extinction.x,
+                        extinction.y, extinction.z));
+  vol.sigmaTScale = density * extMax;
+  vol.albedo = extMax > 0.0f ? glm::clamp(color / extMax, glm::vec3(0.0f), glm::vec3(1.0f)) : glm::vec3(0.0f);
+  vol.phaseG = float(pv.number("anisotropy", 0.0, -0.99, 0.99));
+
+  const float strength = float(pv.number("emission_strength", 0.0, 0.0, 1e30));
+  const std::string strengthAttribute = pv.string("emission_strength_attribute", "");
+  const glm::vec3 emissionColor = pv.vec3("emission_color", glm::vec3(1.0f), 0.0, 1e30);
+  const float blackbody = float(pv.number("blackbody_intensity", 0.0, 0.0, 1.0));
+  const glm::vec3 tint = pv.vec3("blackbody_tint", glm::vec3(1.0f), 0.0, 1e30);
+  const float temperature = float(pv.number("temperature", 1000.0, 0.0, 1e6));
+  const std::string temperatureAttribute = pv.string("temperature_attribute", "temperature");
+  const float cutoff = 1e-5f;  // Cycles' CLOSURE_WEIGHT_CUTOFF: weaker closures are skipped
+  const bool emits = strength > cutoff && emissionColor != glm::vec3(0.0f), glows = blackbody > cutoff;
+  if (emits && glows)
+    pv.fail("volume.principled_volume has both emission_strength and blackbody_intensity: ember renders one emission "
+            "term per volume (set one of them to 0)");
+  EmissionSpec& em = vol.emission;
+  if (emits) {
+    if (strengthAttribute.empty())
+      pv.fail("volume.principled_volume.emission_strength without emission_strength_attribute: a constant emission fills "
+              "the object's bounds in Cycles; ember needs a grid (name the attribute that drives Emission Strength)");
+    em.mode = EmissionMode::Grid;
+    em.grid = strengthAttribute;
+    em.scale = strength;
+    em.color = emissionColor;
+  } else if (glows) {
+    if (temperatureAttribute.empty())
+      pv.fail("volume.principled_volume.temperature_attribute is empty: a constant temperature fills the object's bounds "
+              "in Cycles; ember needs a temperature grid");
+    em.mode = EmissionMode::Blackbody;
+    em.grid = temperatureAttribute;
+    em.law = BlackbodyLaw::Cycles;
+    em.temperatureScale = temperature;
+    em.blackbodyIntensity = blackbody;
+    em.tint = tint;
+  }
+  em.weighting = EmissionWeighting::None;
+}
+
+const char* conventionName(VolumeConvention c) {
+  return c == VolumeConvention::Blender ? "blender" : c == VolumeConvention::Pbrt ? "pbrt" : "openvdb";
+}
+
 // Scene file keys (all optional unless marked required):
 //
 // camera.position [3]        world, default [0,0,5]
@@ -341,6 +413,40 @@ Scene loadScene(const std::filesystem::path& path) {
     if (f.empty()) v.fail("volume.file is empty");
     vol.file = std::filesystem::path(f).is_absolute() ? std::filesystem::path(f) : path.parent_path() / f;
     vol.sceneFile = path;
+    // Whose conventions (docs/design.md, "Conventions"): volume.convention, or its
+    // older spelling volume.emission.convention (ember = openvdb); the two must agree.
+    std::string convention = v.string("convention", "");
+    if (v.has("emission") && v.raw("emission").is_object() && v.raw("emission").contains("convention")) {
+      const json& c = v.raw("emission").at("convention");
+      if (!c.is_string()) v.fail(fmt::format("volume.emission.convention must be a string, got {}", c.dump()));
+      std::string ec = c.get<std::string>();
+      if (ec == "ember") ec = "openvdb";
+      if (!convention.empty() && ec != convention)
+        v.fail(fmt::format("volume.emission.convention = \"{}\" differs from volume.convention = \"{}\" (give one: "
+                           "volume.convention)", c.get<std::string>(), convention));
+      convention = ec;
+    }
+    if (convention.empty()) convention = "openvdb";
+    if (convention == "openvdb") vol.convention = VolumeConvention::OpenVdb;
+    else if (convention == "blender") vol.convention = VolumeConvention::Blender;
+    else if (convention == "pbrt") vol.convention = VolumeConvention::Pbrt;
+    else v.fail(fmt::format("volume.convention = \"{}\", must be one of openvdb, blender, pbrt", convention));
+    const bool blender = vol.convention == VolumeConvention::Blender;
+    // Cycles 3.4 samples voxel i at (i + 0.5) x voxel size (measured: docs/design.md).
+    vol.voxelPlacement = v.number("voxel_placement", blender ? 0.5 : 0.0, -1.0, 1.0);
+
+    if (v.has("principled_volume")) {
+      if (!blender) v.fail(fmt::format("volume.principled_volume needs volume.convention \"blender\" (the convention is \"{}\")",
+                                       convention));
+      for (const char* k : {"density_grid", "sigma_t_scale", "albedo", "phase_g", "emission"})
+        if (v.has(k))
+          v.fail(fmt::format("volume.{} and volume.principled_volume both describe the material; give one (the Principled "
+                             "Volume's keys: density, density_attribute, color, absorption_color, anisotropy, "
+                             "emission_strength, emission_color, blackbody_intensity, blackbody_tint, temperature, "
+                             "temperature_attribute)", k));
+      Reader pv = v.object("principled_volume");
+      principledVolume(pv, vol);
+    }
     vol.densityGrid = v.string("density_grid", vol.densityGrid);
     if (v.has("density_grid") && vol.densityGrid.empty()) v.fail("volume.density_grid is empty (leave it out to pick \"density\")");
     vol.sigmaTScale = float(v.number("sigma_t_scale", vol.sigmaTScale, 0.0, 1e12));
@@ -352,19 +458,19 @@ Scene loadScene(const std::filesystem::path& path) {
       bool grid = e.has("grid"), temp = e.has("temperature_grid");
       if (grid && temp) e.fail("volume.emission names both grid and temperature_grid; it takes one");
       em.scale = float(e.number("scale", em.scale, 0.0, 1e30));
-      // A tool's conventions by name: the defaults of the keys below (explicit keys still win).
-      const std::string convention = e.string("convention", "ember");
+      e.string("convention", "");  // read above
+      // A tool's conventions: the defaults of the keys below (explicit keys still win).
       std::string weightingDefault = "none", mappingDefault = "scale_then_offset";
-      if (convention == "blender") {
-        // Cycles' Principled Volume: T = Temperature (1000 K by default) x the temperature attribute.
+      if (blender) {
+        // Cycles' Principled Volume with Blackbody Intensity 1: T = Temperature (1000 K by
+        // default) x the temperature attribute, Cycles' law; emission not weighted by density.
         em.temperatureScale = 1000.0f;
-      } else if (convention == "pbrt") {
+        em.law = BlackbodyLaw::Cycles;
+      } else if (vol.convention == VolumeConvention::Pbrt) {
         // pbrt-v4's nanovdb medium: (grid - temperatureoffset) * temperaturescale, nothing below 100 K, Le scaled by sigma_a.
         mappingDefault = "offset_then_scale";
         em.temperatureCutoff = 100.0f;
         weightingDefault = "absorption";
-      } else if (convention != "ember") {
-        e.fail(fmt::format("volume.emission.convention = \"{}\", must be one of ember, blender, pbrt", convention));
       }
       std::string weighting = e.string("weighting", weightingDefault);
       if (weighting == "none") em.weighting = EmissionWeighting::None;
@@ -381,6 +487,9 @@ Scene loadScene(const std::filesystem::path& path) {
         if (temp) em.grid = e.string("temperature_grid", "");
         em.temperatureScale = float(e.number("temperature_scale", em.temperatureScale, 0.0, 1e9));
         em.temperatureOffset = float(e.number("temperature_offset", em.temperatureOffset, -1e9, 1e9));
+        if (blender && e.has("reference_kelvin"))
+          e.fail("volume.emission.reference_kelvin normalises ember's blackbody; under convention \"blender\" the law is "
+                 "Cycles' (scale multiplies it)");
         em.referenceKelvin = float(e.number("reference_kelvin", em.referenceKelvin, 100.0, 1e6));
         em.temperatureCutoff = float(e.number("temperature_cutoff", em.temperatureCutoff, 0.0, 1e6));
         std::string mapping = e.string("temperature_mapping", mappingDefault);

@@ -46,6 +46,12 @@ enum class TemperatureMapping {
   OffsetThenScale,  // kelvin = (grid - offset) * scale (pbrt-v4's temperatureoffset / temperaturescale)
 };
 
+// Which blackbody law maps a temperature to emission (volume/blackbody.h).
+enum class BlackbodyLaw {
+  Ember,   // Planck's colour normalised so reference_kelvin emits luminance `scale` (ember's, openvdb convention)
+  Cycles,  // Blender's Principled Volume: tint x sigma / pi x mix(1, T^4, intensity) x Cycles' Rec. 709 fit
+};
+
 struct EmissionSpec {
   EmissionMode mode = EmissionMode::None;
   std::string grid;                 // Grid: emission grid; Blackbody: temperature grid
@@ -56,8 +62,20 @@ struct EmissionSpec {
   TemperatureMapping temperatureMapping = TemperatureMapping::ScaleThenOffset;
   float temperatureCutoff = 0.0f;   // Blackbody: voxels below this many Kelvin emit nothing (pbrt-v4: 100)
   EmissionWeighting weighting = EmissionWeighting::None;
-  float referenceKelvin = 1500.0f;  // Blackbody: this temperature emits luminance `scale` per unit length
+  float referenceKelvin = 1500.0f;  // Blackbody, law Ember: this temperature emits luminance `scale` per unit length
+  BlackbodyLaw law = BlackbodyLaw::Ember;
+  float blackbodyIntensity = 1.0f;  // Blackbody, law Cycles: Blackbody Intensity (mix(1, T^4, this))
+  glm::vec3 tint{1, 1, 1};          // Blackbody, law Cycles: Blackbody Tint
 };
+
+// Whose conventions a volume follows (docs/design.md, "Conventions"): where a
+// voxel sits, which blackbody law, which defaults.
+enum class VolumeConvention {
+  OpenVdb,  // voxel i's centre at i x voxel size (OpenVDB's index-to-world); ember's laws
+  Blender,  // Cycles 3.4: voxel i at (i + 0.5) x voxel size, the Principled Volume's keys and blackbody
+  Pbrt,     // pbrt-v4's media: (grid - offset) x scale, 100 K cutoff, k_e = sigma_a Le
+};
+const char* conventionName(VolumeConvention c);
 
 // Whether a medium of this albedo scatters: the one definition (the host's
 // effect bits, the CLI's checks and `info` derive from it; shaders from the bits).
@@ -93,6 +111,10 @@ struct VolumeSpec {
   glm::mat4 worldFromVdbWorld{1.0f};  // optional scene transform after the VDB's own (keyed: at the shutter's open)
   std::vector<TransformKey> transformKeys;  // volume.transform as keys (scene/motion.h); empty: static
   VelocitySpec motion;              // volume.motion
+  VolumeConvention convention = VolumeConvention::OpenVdb;
+  // Where voxel i's value sits in its grid's index space: i + this on every axis
+  // (0: OpenVDB's voxel centres; 0.5: Cycles 3.4's). Applied to every grid read.
+  double voxelPlacement = 0.0;
   bool scatters() const { return albedoScatters(albedo); }
 };
 

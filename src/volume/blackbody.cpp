@@ -45,3 +45,50 @@ glm::vec3 blackbodyRgb(double kelvin) {
 double blackbodyLuminance(double kelvin) { return blackbodyXyz(kelvin).y; }
 
 }  // namespace ember
+
+namespace ember {
+
+glm::dvec3 cyclesBlackbodyColor(double t) {
+  // Cycles' published fit (intern/cycles/kernel/tables.h, Blender 3.4): per band,
+  // R and G = a / T + b T + c, B = ((a T + b) T + c) T + d.
+  static const double r[7][3] = {{1.61919106e+03, -2.05010916e-03, 5.02995757e+00},
+                                 {2.48845471e+03, -1.11330907e-03, 3.22621544e+00},
+                                 {3.34143193e+03, -4.86551192e-04, 1.76486769e+00},
+                                 {4.09461742e+03, -1.27446582e-04, 7.25731635e-01},
+                                 {4.67028036e+03, 2.91258199e-05, 1.26703442e-01},
+                                 {4.59509185e+03, 2.87495649e-05, 1.50345020e-01},
+                                 {3.78717450e+03, 9.35907826e-06, 3.99075871e-01}};
+  static const double g[7][3] = {{-4.88999748e+02, 6.04330754e-04, -7.55807526e-02},
+                                 {-7.55994277e+02, 3.16730098e-04, 4.78306139e-01},
+                                 {-1.02363977e+03, 1.20223470e-04, 9.36662319e-01},
+                                 {-1.26571316e+03, 4.87340896e-06, 1.27054498e+00},
+                                 {-1.42529332e+03, -4.01150431e-05, 1.43972784e+00},
+                                 {-1.17554822e+03, -2.16378048e-05, 1.30408023e+00},
+                                 {-5.00799571e+02, -4.59832026e-06, 1.09098763e+00}};
+  static const double b[7][4] = {{5.96945309e-11, -4.85742887e-08, -9.70622247e-05, -4.07936148e-03},
+                                 {2.40430366e-11, 5.55021075e-08, -1.98503712e-04, 2.89312858e-02},
+                                 {-1.40949732e-11, 1.89878968e-07, -3.56632824e-04, 9.10767778e-02},
+                                 {-3.61460868e-11, 2.84822009e-07, -4.93211319e-04, 1.56723440e-01},
+                                 {-1.97075738e-11, 1.75359352e-07, -2.50542825e-04, -2.22783266e-02},
+                                 {-1.61997957e-13, -1.64216008e-08, 3.86216271e-04, -7.38077418e-01},
+                                 {6.72650283e-13, -2.73078809e-08, 4.24098264e-04, -7.52335691e-01}};
+  if (t >= 12000.0) return {0.8262954810464208, 0.9945080501520986, 1.566307710274283};
+  if (t < 800.0) return {5.413294490189271, -0.20319390035873933, -0.0822535242887164};
+  const int i = t >= 6365.0 ? 6 : t >= 3315.0 ? 5 : t >= 1902.0 ? 4 : t >= 1449.0 ? 3 : t >= 1167.0 ? 2 : t >= 965.0 ? 1 : 0;
+  return {r[i][0] / t + r[i][1] * t + r[i][2], g[i][0] / t + g[i][1] * t + g[i][2],
+          ((b[i][0] * t + b[i][1]) * t + b[i][2]) * t + b[i][3]};
+}
+
+glm::dvec3 cyclesBlackbodyEmission(double kelvin, double intensity, const glm::dvec3& tint) {
+  // Cycles skips a closure whose weight is at most CLOSURE_WEIGHT_CUTOFF (1e-5): an
+  // intensity that small, and (intensity 1) temperatures below about 153 K.
+  const double cutoff = 1e-5;
+  if (!(kelvin > 0.0) || !(intensity > cutoff)) return glm::dvec3(0.0);
+  const double t2 = kelvin * kelvin;
+  const double sigma = 5.670373e-8 * 1e-6 / 3.14159265358979323846;  // Stefan-Boltzmann, as Cycles scales it
+  const double power = sigma * ((1.0 - intensity) + intensity * t2 * t2);
+  if (!(power > cutoff)) return glm::dvec3(0.0);
+  return glm::max(tint * power * cyclesBlackbodyColor(kelvin), glm::dvec3(0.0));
+}
+
+}  // namespace ember

@@ -1,6 +1,10 @@
-// Blackbody emission colour: Planck's law integrated against the CIE 1931
-// colour matching functions (the analytic multi-lobe fit of Wyman, Sloan and
-// Shirley, JCGT 2013), converted to linear sRGB (Rec. 709 primaries).
+// Blackbody emission laws, one per convention (docs/design.md, "Emission conventions"):
+// - ember's: Planck's law integrated against the CIE 1931 colour matching functions
+//   (the analytic multi-lobe fit of Wyman, Sloan and Shirley, JCGT 2013), converted to
+//   linear sRGB (Rec. 709 primaries), normalised by the scene to a reference temperature;
+// - Cycles' (Blender's Principled Volume): its piecewise rational / cubic fit of the
+//   blackbody's Rec. 709 colour (luminance about 1) times the Stefan-Boltzmann law;
+// - pbrt-v4's: each temperature's spectrum normalised to its own peak.
 #pragma once
 #include <glm/glm.hpp>
 
@@ -10,5 +14,16 @@ namespace ember {
 glm::vec3 blackbodyRgb(double kelvin);
 // Luminance (CIE Y) in the same units.
 double blackbodyLuminance(double kelvin);
+
+// Cycles 3.4's Rec. 709 colour of a blackbody (svm_math_blackbody_color_rec709): a fit
+// over 800..12000 K, held at its ends outside; luminance about 1. G and B are negative
+// below about 950 K and 1900 K (a colour outside Rec. 709), as Cycles returns them.
+glm::dvec3 cyclesBlackbodyColor(double kelvin);
+
+// What Cycles' Principled Volume emits per unit length from its blackbody at `kelvin`:
+// tint x (5.670373e-14 / pi) x mix(1, T^4, intensity) x colour(T), with the colour's
+// negative channels clamped to 0 (ember's emission is never negative; docs/design.md
+// measures what that changes). 0 for kelvin <= 0 or intensity <= 0.
+glm::dvec3 cyclesBlackbodyEmission(double kelvin, double intensity, const glm::dvec3& tint);
 
 }  // namespace ember

@@ -3,7 +3,6 @@
 #include <fmt/format.h>
 #include <openvdb/openvdb.h>
 #include <openvdb/tools/Count.h>
-#include <openvdb/tools/GridTransformer.h>
 #include <openvdb/tools/Interpolation.h>
 #include <openvdb/tools/LevelSetUtil.h>
 #include <openvdb/tools/Morphology.h>
@@ -25,6 +24,7 @@
 #include "shared/sampling.h"
 #include "volume/blackbody.h"
 #include "volume/grid_names.h"
+#include "volume/grid_resampling.h"
 
 namespace ember {
 namespace {
@@ -106,8 +106,15 @@ struct Channel {
 // Reads grid `requested` (for scene key `field`) as a float grid: double grids are
 // converted (said through `warn`), level sets refused or turned into fog as the
 // scene's volume.level_set says.
+// Moves a grid's voxels to where its convention places them: voxel i at index
+// i + placement (volume.voxelPlacement; Cycles 3.4's is 0.5), before the grid's own map.
+void placeVoxels(openvdb::GridBase& grid, double placement) {
+  if (placement != 0.0) grid.transform().preTranslate(openvdb::Vec3d(placement));
+}
+
 Channel readFloatGrid(openvdb::io::File& f, const std::filesystem::path& file, const std::string& requested,
-                      const std::string& field, LevelSetMode levelSet, const std::function<void(const std::string&)>& warn) {
+                      const std::string& field, LevelSetMode levelSet, double placement,
+                      const std::function<void(const std::string&)>& warn) {
   std::vector<std::string> names;
   for (auto it = f.beginName(); it != f.endName(); ++it) names.push_back(it.gridName());
   bool found = false;
@@ -163,6 +170,7 @@ Channel readFloatGrid(openvdb::io::File& f, const std::filesystem::path& file, c
   if (!grid->transform().isLinear())
     throw InputError(fmt::format("{}: grid \"{}\" has a non-linear (frustum) transform, which ember does not support",
                                  file.string(), name));
+  placeVoxels(*grid, placement);
   return {grid, name};
 }
 
@@ -356,23 +364,22 @@ static VolumeField loadVolumeFieldOf(const VolumeSpec& spec, const std::function
   for (auto it = f.beginName(); it != f.endName(); ++it) field.gridNames.push_back(it.gridName());
   field.fileBytes = std::filesystem::file_size(file);
 
-  Channel density = readFloatGrid(f, file, spec.densityGrid, "volume.density_grid", spec.levelSet, warn);
+  Channel density = readFloatGrid(f, file, spec.densityGrid, "volume.density_grid", spec.levelSet, spec.voxelPlacement, warn);
   Channel emission;
   const EmissionSpec& em = spec.emission;
   if (em.mode != EmissionMode::None)
     emission = readFloatGrid(f, file, em.grid,
                              em.mode == EmissionMode::Grid ? "volume.emission.grid" : "volume.emission.temperature_grid",
-                             spec.levelSet, warn);
+                             spec.levelSet, spec.voxelPlacement, warn);
   if (emission.grid && !sameIndexSpace(*emission.grid, *density.grid)) {
-    // Tools write temperature or emission at another resolution than density:
-    // resample it trilinearly onto the density grid's voxels (OpenVDB's resampleToMatch).
-    auto resampled = openvdb::FloatGrid::create(emission.grid->background());
-    resampled->setTransform(density.grid->transform().copy());
-    resampled->setGridClass(emission.grid->getGridClass());
-    openvdb::tools::resampleToMatch<openvdb::tools::BoxSampler>(*emission.grid, *resampled);
-    warn(fmt::format("{}: grid \"{}\" (voxel {:.4g}) resampled trilinearly onto grid \"{}\"'s voxels ({:.4g})",
-                     file.string(), emission.name, emission.grid->voxelSize()[0], density.name,
-                     density.grid->voxelSize()[0]));
+    // Tools write temperature or emission at another resolution, offset or
+    // orientation than density: sample its own field at the density grid's voxels.
+    const double ev = emission.grid->voxelSize()[0], dv = density.grid->voxelSize()[0];
+    auto resampled = resampleOntoIndexSpace(*emission.grid, density.grid->transform(), spec.filter);
+    warn(fmt::format("{}: grid \"{}\" (voxel {:.4g}) is in another index space than grid \"{}\" (voxel {:.4g}): its {} "
+                     "field is sampled at \"{}\"'s voxels",
+                     file.string(), emission.name, ev, density.name, dv,
+                     spec.filter == EMBER_FILTER_NEAREST ? "nearest-voxel" : "trilinear", density.name));
     emission.grid = resampled;
   }
 
@@ -418,9 +425,15 @@ static VolumeField loadVolumeFieldOf(const VolumeSpec& spec, const std::function
     if (kelvinMax > 1e6f)
       throw InputError(fmt::format("{}: grid \"{}\" reaches {} K (volume.emission.temperature_scale too large?)",
                                    file.string(), emission.name, kelvinMax));
-    double norm = 1.0 / blackbodyLuminance(em.referenceKelvin);
     bbTable.resize(size_t(std::ceil(kelvinMax)) + 2);
-    for (size_t k = 0; k < bbTable.size(); ++k) bbTable[k] = blackbodyRgb(double(k)) * float(norm);
+    if (em.law == BlackbodyLaw::Cycles) {
+      // Cycles' law in its own units (no reference): what the Principled Volume emits per unit length.
+      for (size_t k = 0; k < bbTable.size(); ++k)
+        bbTable[k] = glm::vec3(cyclesBlackbodyEmission(double(k), em.blackbodyIntensity, glm::dvec3(em.tint)));
+    } else {
+      double norm = 1.0 / blackbodyLuminance(em.referenceKelvin);
+      for (size_t k = 0; k < bbTable.size(); ++k) bbTable[k] = blackbodyRgb(double(k)) * float(norm);
+    }
   }
 
 
@@ -640,6 +653,7 @@ std::optional<VelocitySource> loadVelocitySource(const VolumeSpec& spec, glm::iv
     } catch (const std::exception& e) {
       throw InputError(fmt::format("{}: grid \"{}\" cannot be read ({})", spec.file.string(), spec.densityGrid, readFailure(e)));
     }
+    placeVoxels(*density, spec.voxelPlacement);
     const openvdb::math::Transform::Ptr xform = density->transform().copy();
     const double perFrame = double(spec.motion.scale) / (spec.motion.perFrame ? 1.0 : double(spec.motion.fps));
     const glm::dvec3 origin(originVoxel);
@@ -656,6 +670,7 @@ std::optional<VelocitySource> loadVelocitySource(const VolumeSpec& spec, glm::iv
     std::function<openvdb::Vec3d(const openvdb::Vec3d&)> atWorld;
     if (found->names.size() == 1) {
       openvdb::GridBase::Ptr base = readGridNamed(f, spec.file, found->names[0]);
+      placeVoxels(*base, spec.voxelPlacement);
       src.grids = fmt::format("\"{}\" ({})", found->names[0], base->valueType());
       if (auto g = openvdb::gridPtrCast<openvdb::Vec3SGrid>(base))
         atWorld = [g](const openvdb::Vec3d& w) { return openvdb::Vec3d(sampleAtWorld(*g, w)); };
@@ -673,7 +688,8 @@ std::optional<VelocitySource> loadVelocitySource(const VolumeSpec& spec, glm::iv
       // Components as float grids (double ones converted, as the density's are).
       std::array<openvdb::FloatGrid::Ptr, 3> c;
       for (size_t a = 0; a < 3; ++a)
-        c[a] = readFloatGrid(f, spec.file, found->names[a], "volume.motion.velocity_grid", LevelSetMode::Refuse, warn).grid;
+        c[a] = readFloatGrid(f, spec.file, found->names[a], "volume.motion.velocity_grid", LevelSetMode::Refuse,
+                             spec.voxelPlacement, warn).grid;
       src.grids = fmt::format("\"{}\", \"{}\", \"{}\" (float components)", found->names[0], found->names[1], found->names[2]);
       atWorld = [c](const openvdb::Vec3d& w) {
         return openvdb::Vec3d(sampleAtWorld(*c[0], w), sampleAtWorld(*c[1], w), sampleAtWorld(*c[2], w));

@@ -192,7 +192,7 @@ TEST(VdbInputs, InfoNamesDuplicateGridsAsTheSceneMustUseThem) {
 // stays that ramp (trilinear interpolation reproduces linear functions).
 TEST(VdbInputs, GridsOfOtherResolutionsAreResampled) {
   Loaded l = load(spec("coarse-emission.vdb"));
-  EXPECT_TRUE(mentions(l.warnings, "resampled trilinearly")) << (l.warnings.empty() ? "" : l.warnings[0]);
+  EXPECT_TRUE(mentions(l.warnings, "trilinear field is sampled")) << (l.warnings.empty() ? "" : l.warnings[0]);
   BrickGrid g = buildBrickGrid(l.field, EMBER_STORAGE_FLOAT);
   for (int x = 0; x <= 14; ++x) {
     const glm::vec4 v = g.voxel(glm::ivec3(x, 4, 4) - g.originVoxel);
@@ -200,7 +200,7 @@ TEST(VdbInputs, GridsOfOtherResolutionsAreResampled) {
   }
   // A transform that differs by far less than a voxel (5e-9 world units, voxel 1/16) is the same index space.
   Loaded nudged = load(spec("nudged.vdb"));
-  EXPECT_FALSE(mentions(nudged.warnings, "resampled"));
+  EXPECT_FALSE(mentions(nudged.warnings, "another index space"));
 }
 
 // A non-zero background is what inactive voxels hold inside the grid's active

@@ -102,3 +102,63 @@ TEST(EmissionConventions, OverflowingScalesAreRefused) {
     EXPECT_NE(m.find("volume.emission.scale"), std::string::npos) << m;
   }
 }
+
+// Cycles' blackbody colour against Blender 3.4.1 itself: a Blackbody node at each
+// temperature on an emission plane, rendered by Cycles (1 spp, Standard view, float
+// EXR). The node clamps negative channels to 0 (the Principled Volume does not:
+// cyclesBlackbodyColor keeps them, and the volume's emission clamps them, below).
+TEST(EmissionConventions, CyclesBlackbodyColourMatchesBlender341) {
+  struct Row { double kelvin; glm::dvec3 rgb; };
+  const Row table[] = {
+      {500, {5.4132948, 0, 0}},         {800, {5.4138598, 0, 0}},
+      {900, {4.9839611, 0, 0}},         {965, {4.7305822, 5.3578999e-04, 0}},
+      {1000, {4.6013618, 0.039040793, 0}}, {1200, {3.9655330, 0.22789624, 0}},
+      {1449, {3.3668847, 0.40409759, 0}}, {1500, {3.2643068, 0.43404534, 0}},
+      {1902, {2.6375580, 0.61406243, 0}}, {2000, {2.5200951, 0.64685005, 0.020413024}},
+      {3000, {1.7708402, 0.84428394, 0.27222291}}, {3315, {1.6318007, 0.87773514, 0.35586745}},
+      {5000, {1.2131100, 0.96078050, 0.76221400}}, {6365, {1.0536449, 0.98303807, 1.0141732}},
+      {6500, {1.0425507, 0.98405147, 1.0352712}}, {10000, {0.87138242, 0.99492329, 1.4305084}},
+      {11999, {0.82699782, 0.99407446, 1.5667883}}, {12000, {0.82629371, 0.99450684, 1.5663069}},
+      {15000, {0.82629371, 0.99450684, 1.5663069}},
+  };
+  for (const Row& r : table) {
+    const glm::dvec3 c = glm::max(cyclesBlackbodyColor(r.kelvin), glm::dvec3(0.0));
+    for (int k = 0; k < 3; ++k)  // Cycles evaluates in float: a few ulp
+      EXPECT_NEAR(c[k], r.rgb[k], 2e-6 * std::max(1.0, r.rgb[k])) << r.kelvin << " K, channel " << k;
+  }
+  // The fit's negative channels, as the Principled Volume receives them.
+  EXPECT_LT(cyclesBlackbodyColor(900).y, 0.0);
+  EXPECT_LT(cyclesBlackbodyColor(1500).z, 0.0);
+  EXPECT_GT(cyclesBlackbodyColor(2000).z, 0.0);
+}
+
+// The Principled Volume's blackbody: tint x 5.670373e-14 / pi x mix(1, T^4, intensity) x colour.
+TEST(EmissionConventions, CyclesBlackbodyEmissionIsStefanBoltzmannTimesTheColour) {
+  const double sigma = 5.670373e-14 / M_PI;
+  const glm::dvec3 c = cyclesBlackbodyColor(1500);
+  const glm::dvec3 e = cyclesBlackbodyEmission(1500, 1.0, glm::dvec3(1, 0.5, 2));
+  EXPECT_NEAR(e.x, sigma * std::pow(1500.0, 4) * c.x, 1e-12 * e.x);
+  EXPECT_NEAR(e.y, sigma * std::pow(1500.0, 4) * c.y * 0.5, 1e-12 * e.y);
+  EXPECT_EQ(e.z, 0.0) << "negative blue clamped";
+  // Luminance about 0.0914 at 1500 K (the scale a hand-tuned ember scene needed).
+  const glm::dvec3 w = cyclesBlackbodyEmission(1500, 1.0, glm::dvec3(1));
+  EXPECT_NEAR(0.2126 * w.x + 0.7152 * w.y + 0.0722 * w.z, 0.0914, 0.0005);
+  const glm::dvec3 half = cyclesBlackbodyEmission(1500, 0.5, glm::dvec3(1));
+  EXPECT_NEAR(half.x, sigma * (0.5 + 0.5 * std::pow(1500.0, 4)) * c.x, 1e-12 * half.x);
+  EXPECT_EQ(cyclesBlackbodyEmission(1500, 0.0, glm::dvec3(1)), glm::dvec3(0.0)) << "intensity 0: no blackbody";
+  EXPECT_EQ(cyclesBlackbodyEmission(100, 1.0, glm::dvec3(1)), glm::dvec3(0.0)) << "below Cycles' closure cutoff";
+}
+
+// Under volume.convention "blender" a relative temperature grid becomes Cycles' law of 1000 K x the value.
+TEST(EmissionConventions, BlenderConventionMapsTheGridThroughCyclesLaw) {
+  VolumeSpec spec = boxSpec("blender.vdb", 1.0f, 1.7f);
+  spec.emission.mode = EmissionMode::Blackbody;
+  spec.emission.law = BlackbodyLaw::Cycles;
+  spec.emission.temperatureScale = 1000.0f;
+  spec.emission.tint = glm::vec3(1.0f, 0.8f, 1.0f);
+  const glm::vec4 v = boxVoxel(spec);
+  const glm::dvec3 want = cyclesBlackbodyEmission(1700.0, 1.0, glm::dvec3(1.0, 0.8, 1.0));
+  EXPECT_NEAR(v.y, want.x, 1e-5 * want.x);
+  EXPECT_NEAR(v.z, want.y, 1e-5 * want.y);
+  EXPECT_EQ(v.w, 0.0f);
+}

@@ -198,3 +198,76 @@ TEST(Scene, VolumeMotionKeysAndTheirErrors) {
   EXPECT_NE(err(R"({"velocity_grid": ""})").find("volume.motion.velocity_grid is empty"), std::string::npos);
   EXPECT_NE(err(R"({"blur": 1})").find("unknown key volume.motion.blur"), std::string::npos);
 }
+
+// volume.convention "blender" with a Principled Volume: Cycles' sockets become ember's
+// material (extinction = density x (color + max(1 - color, 0) max(1 - sqrt(absorption), 0))).
+TEST(Scene, PrincipledVolumeBecomesEmbersMaterial) {
+  Scene s = loadScene(writeScene("pv.json", R"({"volume": {"file": "v.vdb", "convention": "blender",
+      "principled_volume": {"color": [0.8, 0.8, 0.8], "density": 2.5, "anisotropy": 0.3, "blackbody_intensity": 1,
+                            "temperature": 1200, "blackbody_tint": [1, 0.5, 0.25]}}})"));
+  EXPECT_EQ(s.volume.convention, VolumeConvention::Blender);
+  EXPECT_EQ(s.volume.voxelPlacement, 0.5);
+  EXPECT_EQ(s.volume.densityGrid, "density");
+  EXPECT_FLOAT_EQ(s.volume.sigmaTScale, 2.5f);  // absorption colour black: extinction = density
+  EXPECT_FLOAT_EQ(s.volume.albedo.x, 0.8f);
+  EXPECT_FLOAT_EQ(s.volume.phaseG, 0.3f);
+  EXPECT_EQ(s.volume.emission.mode, EmissionMode::Blackbody);
+  EXPECT_EQ(s.volume.emission.law, BlackbodyLaw::Cycles);
+  EXPECT_EQ(s.volume.emission.grid, "temperature");
+  EXPECT_FLOAT_EQ(s.volume.emission.temperatureScale, 1200.0f);
+  EXPECT_EQ(s.volume.emission.tint, glm::vec3(1, 0.5, 0.25));
+  EXPECT_EQ(s.volume.emission.weighting, EmissionWeighting::None);
+  // Grey absorption colour: color 0.5, absorption 0.25 -> sqrt 0.5: extinction 0.5 + 0.5 x 0.5 = 0.75.
+  Scene g = loadScene(writeScene("pv2.json", R"({"volume": {"file": "v.vdb", "convention": "blender",
+      "principled_volume": {"absorption_color": 0.25}}})"));
+  EXPECT_FLOAT_EQ(g.volume.sigmaTScale, 0.75f);
+  EXPECT_FLOAT_EQ(g.volume.albedo.x, 0.5f / 0.75f);
+  EXPECT_EQ(g.volume.emission.mode, EmissionMode::None) << "Cycles' defaults emit nothing";
+  // Emission Strength driven by an attribute.
+  Scene e = loadScene(writeScene("pv3.json", R"({"volume": {"file": "v.vdb", "convention": "blender",
+      "principled_volume": {"emission_strength": 4, "emission_strength_attribute": "flame", "emission_color": [1, 0.5, 0]}}})"));
+  EXPECT_EQ(e.volume.emission.mode, EmissionMode::Grid);
+  EXPECT_EQ(e.volume.emission.grid, "flame");
+  EXPECT_FLOAT_EQ(e.volume.emission.scale, 4.0f);
+  // The older spelling: volume.emission.convention "blender" is volume.convention "blender" on ember's keys.
+  Scene old = loadScene(writeScene("old.json", R"({"volume": {"file": "v.vdb", "emission": {"temperature_grid": "t",
+      "convention": "blender"}}})"));
+  EXPECT_EQ(old.volume.convention, VolumeConvention::Blender);
+  EXPECT_EQ(old.volume.voxelPlacement, 0.5);
+  EXPECT_EQ(old.volume.emission.law, BlackbodyLaw::Cycles);
+  EXPECT_FLOAT_EQ(old.volume.emission.temperatureScale, 1000.0f);
+  Scene d = loadScene(writeScene("default.json", R"({"volume": {"file": "v.vdb"}})"));
+  EXPECT_EQ(d.volume.convention, VolumeConvention::OpenVdb);
+  EXPECT_EQ(d.volume.voxelPlacement, 0.0);
+}
+
+TEST(Scene, ConventionErrorsNameTheField) {
+  struct Case { const char* json; const char* field; };
+  const Case cases[] = {
+      {R"({"volume": {"file": "v.vdb", "convention": "houdini"}})", "volume.convention"},
+      {R"({"volume": {"file": "v.vdb", "convention": "blender", "emission": {"convention": "pbrt"}}})", "volume.emission.convention"},
+      {R"({"volume": {"file": "v.vdb", "principled_volume": {}}})", "volume.principled_volume"},
+      {R"({"volume": {"file": "v.vdb", "convention": "blender", "albedo": 0.5, "principled_volume": {}}})", "volume.albedo"},
+      {R"({"volume": {"file": "v.vdb", "convention": "blender", "principled_volume": {"colour": 1}}})",
+       "volume.principled_volume.colour"},
+      {R"({"volume": {"file": "v.vdb", "convention": "blender", "principled_volume": {"color": [1, 0.5, 0.5],
+          "absorption_color": [0.5, 0.5, 0.5]}}})", "volume.principled_volume.color"},
+      {R"({"volume": {"file": "v.vdb", "convention": "blender", "principled_volume": {"color_attribute": "color"}}})",
+       "volume.principled_volume.color_attribute"},
+      {R"({"volume": {"file": "v.vdb", "convention": "blender", "principled_volume": {"emission_strength": 1}}})",
+       "volume.principled_volume.emission_strength"},
+      {R"({"volume": {"file": "v.vdb", "convention": "blender", "principled_volume": {"emission_strength": 1,
+          "emission_strength_attribute": "flame", "blackbody_intensity": 1}}})", "volume.principled_volume"},
+      {R"({"volume": {"file": "v.vdb", "convention": "blender", "emission": {"temperature_grid": "t",
+          "reference_kelvin": 1500}}})", "volume.emission.reference_kelvin"},
+  };
+  for (const Case& c : cases) {
+    try {
+      loadScene(writeScene("bad-convention.json", c.json));
+      ADD_FAILURE() << "accepted: " << c.json;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(c.field), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("bad-convention.json"), std::string::npos) << e.what();
+    }
+  }
+}
