@@ -24,6 +24,27 @@
 namespace ember::cli {
 namespace {
 
+// What the scene's convention decided (docs/design.md, "Conventions"), one line each.
+std::vector<std::string> describeConventions(const VolumeSpec& v) {
+  std::vector<std::string> out;
+  const char* who = v.convention == VolumeConvention::Blender ? " (Cycles 3.4)"
+                    : v.convention == VolumeConvention::Pbrt   ? " (pbrt-v4's emission defaults)"
+                                                               : " (OpenVDB's placement, ember's laws)";
+  out.push_back(fmt::format("convention: {}{}; voxel i at (i + {:g}) x voxel size in every grid", conventionName(v.convention),
+                            who, v.voxelPlacement));
+  const EmissionSpec& e = v.emission;
+  if (e.mode == EmissionMode::Blackbody && e.law == BlackbodyLaw::Cycles)
+    out.push_back(fmt::format("blackbody: Cycles' law, T = {:g} K x max(\"{}\", 0), intensity {:g}, tint [{:g}, {:g}, {:g}]{}; "
+                              "applied per voxel, then interpolated (Cycles interpolates T first: 0.5% block RMS on the "
+                              "explosion); the fit's negative G (< 950 K) and B (< 1900 K) clamped to 0",
+                              e.temperatureScale, e.grid, e.blackbodyIntensity, e.tint.x, e.tint.y, e.tint.z,
+                              e.scale != 1.0f ? fmt::format(", x scale {:g}", e.scale) : ""));
+  else if (e.mode == EmissionMode::Blackbody)
+    out.push_back(fmt::format("blackbody: ember's law (Planck), luminance {:g} at {:g} K", e.scale, e.referenceKelvin));
+  return out;
+}
+
+
 std::string mib(double bytes) { return fmt::format("{:.2f} MiB", bytes / (1 << 20)); }
 
 struct InfoArgs {
@@ -75,6 +96,7 @@ void run(const InfoArgs& a) {
   std::cout << fmt::format("device: {} ({})\n", ctx.deviceName(), ctx.driverInfo());
   std::cout << fmt::format("volume: {} ({})\n", scene.volume.file.string(), mib(double(field.fileBytes)));
   for (auto& c : gridChoices) std::cout << "  " << c << "\n";
+  for (auto& c : describeConventions(scene.volume)) std::cout << "  " << c << "\n";
   for (auto& g : listVdbGrids(scene.volume.file)) {
     const std::string bounds = g.empty ? "empty" : fmt::format("bbox [{} {} {}]..[{} {} {}]", g.voxelMin.x, g.voxelMin.y,
                                                                g.voxelMin.z, g.voxelMax.x, g.voxelMax.y, g.voxelMax.z);

@@ -289,6 +289,20 @@ const char* conventionName(VolumeConvention c) {
 // film.jitter    boolean    default true: primary rays jitter over the pixel (box filter); false: through pixel
 //                            centres, so an exactly integrated (albedo 0) image has no noise at all
 // volume.file     string     required; VDB path relative to the scene file
+// volume.convention string   whose conventions (docs/design.md, "Conventions"): "openvdb" (default: voxel i at
+//                            i x voxel size, ember's laws) | "blender" (Cycles 3.4: voxel i at (i + 0.5) x voxel size,
+//                            Cycles' blackbody law, volume.principled_volume) | "pbrt" (pbrt-v4's emission defaults);
+//                            volume.emission.convention is its older spelling ("ember" = "openvdb"), and must agree
+// volume.voxel_placement number in [-1, 1]: voxel i's value sits at index i + this on every axis, every grid
+//                            (default 0; 0.5 under "blender")
+// volume.principled_volume object  (convention "blender" only, instead of density_grid, sigma_t_scale, albedo,
+//                            phase_g and emission) Blender's Principled Volume with Cycles' defaults: "color" [3]
+//                            (0.5), "density" (1), "density_attribute" ("density"), "anisotropy" (0),
+//                            "absorption_color" [3] (0), "emission_strength" (0), "emission_strength_attribute" (the
+//                            grid an Attribute node feeds Emission Strength with; required when it is > 0),
+//                            "emission_color" [3] (1), "blackbody_intensity" in [0, 1] (0), "blackbody_tint" [3] (1),
+//                            "temperature" Kelvin (1000), "temperature_attribute" ("temperature"); "color_attribute"
+//                            must be empty
 // volume.density_grid string float grid name; default: "density", or the file's only scalar grid
 //                            that no tool's name gives another role (volume/grid_names.h)
 // volume.sigma_t_scale number sigma_t = density * this, 1/world unit, [0, 1e12], default 1
@@ -308,9 +322,10 @@ const char* conventionName(VolumeConvention c) {
 //                            all with "weighting" "none" (default: k_e = Le, Cycles' Principled Volume) |
 //                            "absorption" (k_e = sigma_a Le with sigma_a = sigma_t (1 - albedo), pbrt-v4's media):
 //                            docs/design.md, "Emission conventions", says which tool does which;
-//                            "convention": "ember" (default) | "blender" (temperature_scale 1000: Cycles multiplies
-//                            its Temperature, 1000 K, by the grid, whose values run about 0..2) | "pbrt"
-//                            (offset_then_scale, temperature_cutoff 100, weighting absorption) sets those defaults
+//                            "convention": volume.convention's older spelling: "ember" (= "openvdb") | "blender"
+//                            (Cycles' law, temperature_scale 1000: Cycles multiplies its Temperature, 1000 K, by the
+//                            grid, whose values run about 0..2; no reference_kelvin) | "pbrt" (offset_then_scale,
+//                            temperature_cutoff 100, weighting absorption) sets those defaults
 // volume.filter   string     "trilinear" (default) | "nearest"
 // volume.storage  string     "float" (default) | "u16" | "u8": per-brick quantisation of voxel values
 // volume.level_set string    what a level-set grid (signed distance, as Houdini's and Blender's SDFs) becomes:
