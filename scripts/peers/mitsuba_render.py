@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Render the peers "cloud" scene with Mitsuba 3 (llvm_ad_rgb, volpath), for scripts/peers/compare-peers.sh.
 
-Run with the Mitsuba venv's Python (/work/peers/mitsuba-python, which sets DRJIT_LIBLLVM_PATH to libLLVM 19):
+Run with the Mitsuba venv's Python ($MITSUBA_PYTHON, which sets DRJIT_LIBLLVM_PATH to libLLVM 19):
   mitsuba_render.py CLOUD.npz OUT.exr --spp N [--seed S] [--threads 2]
 Reads the sigma_t voxels, world box, albedo, environment, camera and film from CLOUD.npz (written by
 peers_scenes.py). Prints one JSON line: {"seconds": render time in process (mi.render + evaluation),

@@ -10,6 +10,11 @@ Writes, for one film size, into OUTDIR:
   cloud/  the "cloud" scene: a procedural N^3 cloud (numpy; ember's mkvol has no cloud), ember JSON,
           and cloud.npz (sigma_t voxels + world bounds) for scripts/peers/mitsuba_render.py.
   lecheck/ a homogeneous emissive slab for pbrt (orthographic, albedo 0), to measure the Le normalisation.
+  blender/ the Cycles scenes: ember's `mkvol explosion --res N` as Blender's fluid cache writes it
+          (density, temperature / 1000), and two ember JSONs of volume.convention "blender" with a
+          Principled Volume, which scripts/peers/cycles_render.py (run by blender -b) translates:
+          fire.json (Color black: no scattering, Blackbody Intensity 1, Temperature 1000 K) and
+          smoke.json (the same fire scattering: Color 0.8, fnee).
 
 Alignment: ember samples a VDB trilinearly with voxel centres at integer index coordinates
 (world = index-to-world(ijk)); pbrt's uniformgrid and Mitsuba's gridvolume put sample i at the
@@ -170,6 +175,34 @@ def make_grid(ember, out, n, width, height, spp):
             "hash": content_hash(D, Le, p0, p1, G, CAMERA, [width, height])}
 
 
+BLENDER = {"density": 1.5, "smoke_color": 0.8, "max_depth": 16}
+
+
+def make_blender(ember, out, n, width, height, spp):
+    """Blender's picture: the explosion with a relative temperature, under convention "blender"."""
+    os.makedirs(out, exist_ok=True)
+    raw = os.path.join(out, "explosion%d.vdb" % n)
+    subprocess.run([ember, "mkvol", "explosion", raw, "--res", str(n)], check=True, stdout=subprocess.DEVNULL)
+    grids, _ = vdb.readAll(raw)
+    g = {x.name: x for x in grids}
+    dens, temp = g["density"], g["temperature"]
+    rel = temp.deepCopy()
+    rel.mapOn(lambda x: x / 1000.0)   # Blender's fluid cache: temperature relative to 1000 K
+    vdb_name = "explosion-blender%d.vdb" % n
+    vdb.write(os.path.join(out, vdb_name), grids=[dens, rel])
+    B = BLENDER
+    for name, color, tech in (("fire", 0.0, "pt"), ("smoke", B["smoke_color"], "fnee")):
+        s = {"camera": CAMERA, "film": {"width": width, "height": height},
+             "volume": {"file": vdb_name, "convention": "blender",
+                        "principled_volume": {"color": [color] * 3, "density": B["density"], "blackbody_intensity": 1.0}},
+             "integrator": {"technique": tech, "max_depth": B["max_depth"], "spp": spp, "seed": 1}}
+        with open(os.path.join(out, name + ".json"), "w") as f:
+            json.dump(s, f, indent=2)
+            f.write("\n")
+    lo, hi = index_box([dens, rel], n)
+    return {"hash": content_hash(dense(dens, lo, hi), dense(rel, lo, hi), B, CAMERA, [width, height])}
+
+
 def content_hash(*parts):
     """Short hash of the voxels and parameters (VDB files carry a random UUID, so hash content, not files)."""
     h = hashlib.sha1()
@@ -263,6 +296,7 @@ def main():
     ap.add_argument("outdir")
     ap.add_argument("--ember", required=True)
     ap.add_argument("--grid-res", type=int, default=64)
+    ap.add_argument("--blender-res", type=int, default=128)
     ap.add_argument("--width", type=int, default=256)
     ap.add_argument("--height", type=int, default=256)
     ap.add_argument("--spp", type=int, default=64)
@@ -270,6 +304,7 @@ def main():
     info = {"grid": make_grid(a.ember, os.path.join(a.outdir, "grid"), a.grid_res, a.width, a.height, a.spp),
             "cloud": make_cloud(os.path.join(a.outdir, "cloud"), a.grid_res, a.width, a.height, a.spp),
             "lecheck": make_lecheck(os.path.join(a.outdir, "lecheck")),
+            "blender": make_blender(a.ember, os.path.join(a.outdir, "blender"), a.blender_res, a.width, a.height, a.spp),
             "camera": CAMERA, "grid_params": GRID, "cloud_params": CLOUD,
             "width": a.width, "height": a.height, "grid_res": a.grid_res}
     with open(os.path.join(a.outdir, "scenes.json"), "w") as f:

@@ -28,9 +28,10 @@ def g(x, d=4):
 
 def main():
     ap = argparse.ArgumentParser()
-    for k in ("results", "cross", "lecheck", "pbrt", "mitsuba-python", "readme", "scenes", "out"):
+    for k in ("results", "cross", "lecheck", "agreement", "pbrt", "mitsuba-python", "blender", "readme", "scenes", "out"):
         ap.add_argument("--" + k, default="")
-    for k in ("pixels", "ref-factor", "res", "spp", "ref-spp", "grid-res", "threads", "have-pbrt", "have-mitsuba"):
+    for k in ("pixels", "ref-factor", "res", "spp", "ref-spp", "grid-res", "blender-res", "threads", "have-pbrt",
+              "have-mitsuba", "have-cycles"):
         ap.add_argument("--" + k, type=int, default=0)
     a = ap.parse_args()
 
@@ -102,6 +103,23 @@ def main():
         L.append("(RMSE between the references: both references' noise plus any real difference between the "
                  "scenes; 'expected' is sqrt((MSE_ember + MSE_peer) / ref factor) from the MSE column.)")
         L.append("")
+    agree = read_tsv(a.agreement)
+    if agree:
+        L.append("Agreement with Cycles (issue 28's measures, ember's reference against Cycles' at %d spp each; "
+                 "%d^3 explosion, temperature / 1000, volume.convention \"blender\"; targets: fire luminance within 2%%, "
+                 "channels within 3%%, 16x16 block means within 3%% RMS; smoke block means within 2%%):" % (a.ref_spp, a.blender_res))
+        L.append("")
+        L.append("| scene | peer | luminance ember / peer | R | G | B | block RMS (blocks > 10% of mean) | block RMS (all, / mean) |")
+        L.append("|---|---|---:|---:|---:|---:|---:|---:|")
+        for row in agree:
+            scene, peer, lum, r, gg, b, brms, ball, used, nb = row
+            L.append("| %s | %s | %s | %s | %s | %s | %.2f%% (%s of %s) | %.2f%% |" % (
+                scene, peer, g(num(lum), 5), g(num(r), 5), g(num(gg), 5), g(num(b), 5), 100 * num(brms), used, nb,
+                100 * num(ball)))
+        L.append("")
+        L.append("Cycles keeps its blackbody fit's negative B (below ~1900 K) and G (below ~950 K); ember clamps "
+                 "them to 0, so its B is higher where the gas is cool (docs/design.md, \"Conventions\").")
+        L.append("")
     L.append("Known differences between the scenes: in `grid` ember interpolates k_e = sigma_a Le per voxel "
              "while pbrt multiplies separately interpolated sigma_a and Lescale (ember is ~0.1% brighter on this "
              "grid; with a constant Le the two agree); pbrt is spectral (4 wavelengths a sample: some colour noise "
@@ -120,15 +138,13 @@ def main():
     missing = []
     scenes = a.scenes.split()
     if "grid" in scenes and not a.have_pbrt:
-        missing.append("- pbrt-v4 not found at `%s`: build it as in %s, 'Getting the peers' (mirror mmp/pbrt-v4, "
-                       "`apt-get install libopenexr-dev`, `cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release "
-                       "-DGLFW_BUILD_X11=OFF -DGLFW_BUILD_WAYLAND=OFF -DBUILD_TESTING=OFF`, "
-                       "`cmake --build build --target pbrt`), or set PBRT." % (a.pbrt, a.readme))
+        missing.append("- pbrt-v4 not found at `%s` (see %s, 'Where the peers come from'), or set PBRT." % (a.pbrt, a.readme))
     if "cloud" in scenes and not a.have_mitsuba:
-        missing.append("- Mitsuba 3 not usable via `%s`: see %s, 'Getting the peers' (`python3 -m venv /work/peers/mitsuba-venv "
-                       "&& /work/peers/mitsuba-venv/bin/pip install mitsuba numpy`, `apt-get install libllvm19`, "
-                       "`export DRJIT_LIBLLVM_PATH=/usr/lib/x86_64-linux-gnu/libLLVM.so.19.1`), or set "
-                       "MITSUBA_PYTHON." % (a.mitsuba_python, a.readme))
+        missing.append("- Mitsuba 3 not usable via `%s` (see %s, 'Where the peers come from'), or set MITSUBA_PYTHON."
+                       % (a.mitsuba_python, a.readme))
+    if ("fire" in scenes or "smoke" in scenes) and not a.have_cycles:
+        missing.append("- Blender (Cycles) not found as `%s`: `apt-get install blender` (Debian 12: 3.4.1), or set BLENDER."
+                       % a.blender)
     if missing:
         L.append("Peers missing (their rows are left out):")
         L.append("")
