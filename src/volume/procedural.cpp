@@ -159,9 +159,10 @@ void writeExplosionVdb(const std::filesystem::path& out, const ExplosionParams& 
                 float d = inside * (0.15f + 0.85f * rim) * (0.4f + 0.9f * detail);
                 float heat = std::sqrt(std::clamp(1.0f - r / (0.95f * radius), 0.0f, 1.0f));
                 float temp = 3000.0f * heat * (0.7f + 0.4f * detail);
+                if (p.blender) temp *= 1e-3f;  // Blender: relative to its Temperature socket's 1000 K
                 openvdb::Coord c(i, j, k);
                 if (d > 1e-4f) da.setValue(c, d);
-                if (temp > 1.0f) ta.setValue(c, temp);
+                if (temp > (p.blender ? 1e-3f : 1.0f)) ta.setValue(c, temp);
               }
         }
   });
@@ -172,7 +173,10 @@ void writeExplosionVdb(const std::filesystem::path& out, const ExplosionParams& 
   openvdb::tools::prune(density->tree());
   openvdb::tools::prune(temperature->tree());
   openvdb::GridPtrVec grids{density, temperature};
-  if (p.velocity) grids.push_back(explosionVelocity(p, voxel));
+  if (p.velocity) {
+    grids.push_back(explosionVelocity(p, voxel));
+    if (p.blender) grids.back()->setName("velocity");
+  }
   writeGrids(out, grids);
 }
 

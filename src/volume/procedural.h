@@ -9,6 +9,9 @@ struct ExplosionParams {
   int resolution = 128;      // voxels across the bounding cube
   uint32_t seed = 7;
   bool velocity = true;      // also a "vel" grid (Houdini's name), at half the resolution
+  // As Blender's fluid cache writes it: temperature relative to 1000 K (Kelvin / 1000)
+  // and the velocity grid named "velocity" (for volume.convention "blender").
+  bool blender = false;
 };
 
 // Noise-displaced sphere of radius ~1 world unit centred at the origin: grids
