@@ -139,6 +139,9 @@ void addRenderCommand(CLI::App& app) {
   c->add_option("--cache", a->job.cache, "Brick cache: auto (default: for VDBs of 64 MiB or more) | on | off");
   c->add_option("--cache-dir", a->job.cacheDir, "Brick cache folder (default: $EMBER_CACHE_DIR, else ~/.cache/ember/bricks)");
   c->add_flag("--quiet", a->job.quiet, "No progress bar");
+  c->add_flag("--progress-lines", a->job.progressLines,
+              "Progress for a program that runs ember (the Blender add-on): a line \"progress DONE TARGET SECONDS\" "
+              "on stdout after each submit (samples per pixel; the film's samples under --adaptive)");
   c->add_flag("--no-preview", a->job.noPreview, "Do not write OUT.png");
   c->add_flag("--error-channels", a->job.withError, "Also write the standard error of each pixel mean (stderr.R/G/B)");
   c->add_flag("--allow-old-driver", a->job.allowOldDriver, "Run on lavapipe older than Mesa 24 (wrong images)");

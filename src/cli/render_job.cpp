@@ -302,6 +302,9 @@ bool runRenderJob(const RenderJob& a, const Scene& frameScene) {
     writeImage({range.first, p.samplesDone}, p.seconds, nullptr);
   };
   auto progress = [&](const Progress& p) {
+    if (a.progressLines)
+      std::cout << fmt::format("progress {} {} {:.3f}\n", p.samplesDone - range.first, p.samplesTarget - range.first, p.seconds)
+                << std::flush;
     if (!tty) return;
     double frac = double(p.samplesDone - range.first) / double(p.samplesTarget - range.first);
     if (a.time > 0) frac = std::max(frac, std::min(1.0, p.seconds / a.time));
@@ -335,6 +338,8 @@ bool runRenderJob(const RenderJob& a, const Scene& frameScene) {
   ao.writeEvery = a.writeEvery;
   ao.stop = a.stop;
   auto adaptiveProgress = [&](const AdaptiveProgress& p) {
+    if (a.progressLines)
+      std::cout << fmt::format("progress {} {} {:.3f}\n", p.samplesDone, p.samplesPlanned, p.seconds) << std::flush;
     if (!tty) return;
     const double frac = p.samplesPlanned ? double(p.samplesDone) / double(p.samplesPlanned) : 0.0;
     const double eta = frac > 0 ? p.seconds * (1 - frac) / frac : NAN;

@@ -88,7 +88,7 @@ glm::dvec3 cyclesBlackbodyEmission(double kelvin, double intensity, const glm::d
   const double sigma = 5.670373e-8 * 1e-6 / 3.14159265358979323846;  // Stefan-Boltzmann, as Cycles scales it
   const double power = sigma * ((1.0 - intensity) + intensity * t2 * t2);
   if (!(power > cutoff)) return glm::dvec3(0.0);
-  return glm::max(tint * power * cyclesBlackbodyColor(kelvin), glm::dvec3(0.0));
+  return tint * power * cyclesBlackbodyColor(kelvin);  // negative channels kept, as Cycles keeps them
 }
 
 }  // namespace ember

@@ -22,8 +22,8 @@ glm::dvec3 cyclesBlackbodyColor(double kelvin);
 
 // What Cycles' Principled Volume emits per unit length from its blackbody at `kelvin`:
 // tint x (5.670373e-14 / pi) x mix(1, T^4, intensity) x colour(T), with the colour's
-// negative channels clamped to 0 (ember's emission is never negative; docs/design.md
-// measures what that changes). 0 for kelvin <= 0 or intensity <= 0.
+// negative G and B kept, as the Principled Volume keeps them (docs/design.md measures
+// what clamping them would change). 0 for kelvin <= 0, and below Cycles' closure cutoff.
 glm::dvec3 cyclesBlackbodyEmission(double kelvin, double intensity, const glm::dvec3& tint);
 
 }  // namespace ember

@@ -49,9 +49,11 @@ struct RegionFacts {
   // Voxel u = v - 8b (in [-1, 8]) with decoded `value`.
   void add(glm::ivec3 u, glm::vec4 value) {
     const bool own = glm::all(glm::greaterThanEqual(u, glm::ivec3(0))) && glm::all(glm::lessThan(u, glm::ivec3(8)));
-    const bool emits = value.y > 0.0f || value.z > 0.0f || value.w > 0.0f;
+    // k_e may be negative in a channel (Cycles' blackbody fit below ~1900 K, kept
+    // under convention "blender"): bounds are of |k_e|.
+    const bool emits = value.y != 0.0f || value.z != 0.0f || value.w != 0.0f;
     maxSigma = std::max(maxSigma, value.x);
-    maxEmission = std::max(maxEmission, gpu::max_component(glm::vec3(value.y, value.z, value.w)));
+    maxEmission = std::max(maxEmission, gpu::max_component(glm::abs(glm::vec3(value.y, value.z, value.w))));
     for (int filter = 0; filter < 2; ++filter) {
       if (filter == EMBER_FILTER_NEAREST && !own) continue;
       if (value.x == 0.0f && emits) vacuum[filter] = true;
@@ -156,17 +158,17 @@ BuiltBrick buildBrick(const SlabWindow& w, int x, int y, uint32_t storage, float
         const glm::vec4 v = own->constant ? own->value : own->voxels[size_t(k)];
         lum += luminance(v.y, v.z, v.w);
       }
-      out.ownMeanLuminance = float(lum / 512.0);
+      out.ownMeanLuminance = float(std::max(lum, 0.0) / 512.0);  // a weight: signed channels can make it negative
     }
     const bool constant = std::all_of(block.begin(), block.end(), [&](const glm::vec4& v) { return v == block[0]; });
     if (constant) {
       h.value_min = block[0];
       h.value_step = glm::vec4(0.0f);
       facts.addConstant(block[0]);
-      for (int c = 0; c < 4; ++c) s.maxValue[c] = std::max(s.maxValue[c], block[0][c]);
+      for (int c = 0; c < 4; ++c) s.maxValue[c] = std::max(s.maxValue[c], std::fabs(block[0][c]));
       ++(block[0] == glm::vec4(0.0f) ? s.bricksEmpty : s.bricksConstant);
       const glm::vec4 v = block[0];
-      if (v.x > 0.0f && (v.y > 0.0f || v.z > 0.0f || v.w > 0.0f)) out.emittingInMedium = 512;
+      if (v.x > 0.0f && (v.y != 0.0f || v.z != 0.0f || v.w != 0.0f)) out.emittingInMedium = 512;
     } else {
       ++s.bricksWithVoxels;
       out.stored = true;
@@ -199,7 +201,7 @@ BuiltBrick buildBrick(const SlabWindow& w, int x, int y, uint32_t storage, float
             word |= q << gpu::brick_voxel_shift(storage, c);
           }
           s.maxQuantisationError[c] = std::max(s.maxQuantisationError[c], std::fabs(decoded[i][int(c)] - v));
-          s.maxValue[c] = std::max(s.maxValue[c], decoded[i][int(c)]);
+          s.maxValue[c] = std::max(s.maxValue[c], std::fabs(decoded[i][int(c)]));
         }
       }
       for (int k = 0; k < EMBER_BRICK_APRON_VOXELS; ++k) {
@@ -208,7 +210,7 @@ BuiltBrick buildBrick(const SlabWindow& w, int x, int y, uint32_t storage, float
         facts.add(u, v);
         // Voxels emitting inside the medium, counted once each (through the brick that owns them).
         const bool own = glm::all(glm::greaterThanEqual(u, glm::ivec3(0))) && glm::all(glm::lessThan(u, glm::ivec3(8)));
-        if (own && v.x > 0.0f && (v.y > 0.0f || v.z > 0.0f || v.w > 0.0f)) ++out.emittingInMedium;
+        if (own && v.x > 0.0f && (v.y != 0.0f || v.z != 0.0f || v.w != 0.0f)) ++out.emittingInMedium;
       }
     }
   }

@@ -20,7 +20,7 @@ namespace ember {
 struct BrickGridStats {
   uint64_t bricksTotal = 0, bricksWithVoxels = 0, bricksConstant = 0, bricksEmpty = 0;
   std::array<float, 4> maxQuantisationError{};   // per channel (sigma_t, k_e.rgb), absolute
-  std::array<float, 4> maxValue{};
+  std::array<float, 4> maxValue{};             // per channel, max |value| (k_e may be negative in a channel)
   uint64_t headerBytes = 0, voxelBytes = 0;     // the sparse table's bytes (nodes and headers), the pool's
   uint64_t denseHeaderBytes = 0;                 // a dense table's
   uint64_t denseFloatBytes = 0;   // density + 3 emission channels as dense float over the active bbox

@@ -451,7 +451,7 @@ static VolumeField loadVolumeFieldOf(const VolumeSpec& spec, const std::function
     double keMax = 0.0;
     if (em.mode == EmissionMode::Grid)
       keMax = double(std::max(eCheck.max, 0.0f)) * em.scale * gpu::max_component(em.color);
-    for (auto& c : bbTable) keMax = std::max(keMax, double(em.scale) * gpu::max_component(c));
+    for (auto& c : bbTable) keMax = std::max(keMax, double(em.scale) * gpu::max_component(glm::abs(c)));
     if (em.weighting == EmissionWeighting::Absorption) keMax *= sigmaTMax * double(gpu::max_component(glm::vec3(1.0f) - spec.albedo));
     const double limit = std::numeric_limits<float>::max();
     if (!(sigmaTMax <= limit) || !(keMax <= limit))

@@ -105,8 +105,8 @@ TEST(EmissionConventions, OverflowingScalesAreRefused) {
 
 // Cycles' blackbody colour against Blender 3.4.1 itself: a Blackbody node at each
 // temperature on an emission plane, rendered by Cycles (1 spp, Standard view, float
-// EXR). The node clamps negative channels to 0 (the Principled Volume does not:
-// cyclesBlackbodyColor keeps them, and the volume's emission clamps them, below).
+// EXR). The node clamps negative channels to 0; the Principled Volume does not, and
+// neither does cyclesBlackbodyColor (nor the volume's emission, below).
 TEST(EmissionConventions, CyclesBlackbodyColourMatchesBlender341) {
   struct Row { double kelvin; glm::dvec3 rgb; };
   const Row table[] = {
@@ -139,7 +139,8 @@ TEST(EmissionConventions, CyclesBlackbodyEmissionIsStefanBoltzmannTimesTheColour
   const glm::dvec3 e = cyclesBlackbodyEmission(1500, 1.0, glm::dvec3(1, 0.5, 2));
   EXPECT_NEAR(e.x, sigma * std::pow(1500.0, 4) * c.x, 1e-12 * e.x);
   EXPECT_NEAR(e.y, sigma * std::pow(1500.0, 4) * c.y * 0.5, 1e-12 * e.y);
-  EXPECT_EQ(e.z, 0.0) << "negative blue clamped";
+  EXPECT_NEAR(e.z, sigma * std::pow(1500.0, 4) * c.z * 2, 1e-12 * std::fabs(e.z));
+  EXPECT_LT(e.z, 0.0) << "negative blue kept, as the Principled Volume keeps it";
   // Luminance about 0.0914 at 1500 K (the scale a hand-tuned ember scene needed).
   const glm::dvec3 w = cyclesBlackbodyEmission(1500, 1.0, glm::dvec3(1));
   EXPECT_NEAR(0.2126 * w.x + 0.7152 * w.y + 0.0722 * w.z, 0.0914, 0.0005);
@@ -160,5 +161,6 @@ TEST(EmissionConventions, BlenderConventionMapsTheGridThroughCyclesLaw) {
   const glm::dvec3 want = cyclesBlackbodyEmission(1700.0, 1.0, glm::dvec3(1.0, 0.8, 1.0));
   EXPECT_NEAR(v.y, want.x, 1e-5 * want.x);
   EXPECT_NEAR(v.z, want.y, 1e-5 * want.y);
-  EXPECT_EQ(v.w, 0.0f);
+  EXPECT_NEAR(v.w, want.z, 1e-5 * std::fabs(want.z));
+  EXPECT_LT(v.w, 0.0f) << "1700 K: Cycles' fit has negative blue";
 }
