@@ -42,7 +42,8 @@ $SUDO apt-get install -y -q --no-install-recommends \
   libglm-dev libgtest-dev libgmock-dev googletest \
   nlohmann-json3-dev libcli11-dev libfmt-dev libxxhash-dev \
   python3 python3-numpy python3-matplotlib \
-  slurmctld slurmd slurm-client
+  slurmctld slurmd slurm-client \
+  blender
 
 # Mesa 25 lavapipe and the libdrm it is built against, from backports.
 $SUDO apt-get install -y -q --no-install-recommends -t bookworm-backports \

@@ -65,6 +65,7 @@ set_tests_properties(make_test_scenes PROPERTIES FIXTURES_SETUP test_scenes LABE
 
 add_executable(ember_cli_tests cli/bad_input_test.cpp cli/render_test.cpp cli/converge_test.cpp cli/faults_test.cpp
   cli/fuzz_input_test.cpp cli/vdb_inputs_test.cpp cli/brick_cache_test.cpp cli/merge_test.cpp cli/slurm_test.cpp cli/target_error_test.cpp cli/adaptive_test.cpp
+  cli/cycles_reference_test.cpp
   support/reference_ray.cpp)
 target_link_libraries(ember_cli_tests PRIVATE ember_core GTest::gtest_main)
 target_include_directories(ember_cli_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
@@ -77,3 +78,15 @@ set_target_properties(ember_cli_tests PROPERTIES
   CROSSCOMPILING_EMULATOR "${CMAKE_COMMAND};-E;env;EMBER_VALIDATION=1;LP_NUM_THREADS=2;EMBER_CACHE_DIR=${CMAKE_BINARY_DIR}/test-brick-cache")
 gtest_discover_tests(ember_cli_tests DISCOVERY_MODE PRE_TEST
   PROPERTIES LABELS cli TIMEOUT 600 FIXTURES_REQUIRED test_scenes)
+
+# The Blender add-on (integrations/blender) run by Debian's Blender, headless: a .blend built by the
+# test exports, renders with ember and matches Cycles' render of it (tests/blender/addon_test.py).
+# Skipped where Blender is not installed; scripts/install-deps.sh installs it.
+find_program(EMBER_BLENDER blender)
+add_test(NAME blender_addon
+  COMMAND ${CMAKE_COMMAND} -DBLENDER=${EMBER_BLENDER} -DEMBER=$<TARGET_FILE:ember>
+          -DSCRIPT=${CMAKE_CURRENT_SOURCE_DIR}/blender/addon_test.py -DVDB=${EMBER_TEST_SCENES}/explosion-blender32.vdb
+          -DOUT=${CMAKE_BINARY_DIR}/blender-addon-test -P ${CMAKE_CURRENT_SOURCE_DIR}/blender/run_addon_test.cmake)
+set_tests_properties(blender_addon PROPERTIES LABELS cli TIMEOUT 600 FIXTURES_REQUIRED test_scenes
+  SKIP_REGULAR_EXPRESSION "the add-on test is skipped"
+  ENVIRONMENT "LP_NUM_THREADS=2;EMBER_VALIDATION=1")

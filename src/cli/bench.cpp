@@ -144,7 +144,7 @@ void run(const BenchArgs& a) {
 
   // The renderer on the same scene and grid: its steps per second against the bare rates.
   RenderSettings rs = settingsFromScene(scene, environment);
-  rs.velocity = loadVelocity(scene.volume, grid, scene.camera.shutter, warn).cells;
+  rs.velocity = loadVelocity(scene.volume, grid, field.temperatureRefine, scene.camera.shutter, warn).cells;
   Renderer renderer(ctx, grid, rs);
   renderer.renderSamples(0, 1);  // warm-up
   renderer.clearFilm();

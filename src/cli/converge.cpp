@@ -123,7 +123,8 @@ void run(const ConvergeArgs& a) {
   auto velocity = [&](uint32_t storage) {
     auto it = velocities.find(storage);
     if (it == velocities.end())
-      it = velocities.emplace(storage, loadVelocity(scene.volume, grid(storage), scene.camera.shutter, warn).cells).first;
+      it = velocities.emplace(storage, loadVelocity(scene.volume, grid(storage), field.temperatureRefine, scene.camera.shutter,
+                                                    warn).cells).first;
     return it->second;
   };
   vkx::ContextOptions co;

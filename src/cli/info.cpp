@@ -35,8 +35,9 @@ std::vector<std::string> describeConventions(const VolumeSpec& v) {
   const EmissionSpec& e = v.emission;
   if (e.mode == EmissionMode::Blackbody && e.law == BlackbodyLaw::Cycles)
     out.push_back(fmt::format("blackbody: Cycles' law, T = {:g} K x max(\"{}\", 0), intensity {:g}, tint [{:g}, {:g}, {:g}]{}; "
-                              "applied per voxel, then interpolated (Cycles interpolates T first: 0.5% block RMS on the "
-                              "explosion); the fit's negative G (< 950 K) and B (< 1900 K) clamped to 0",
+                              "baked per voxel (Cycles applies it to the interpolated T; "
+                              "the lattice is refined to match, below); the fit's negative G (< 950 K) and B (< 1900 K) kept, as Cycles "
+                              "keeps them",
                               e.temperatureScale, e.grid, e.blackbodyIntensity, e.tint.x, e.tint.y, e.tint.z,
                               e.scale != 1.0f ? fmt::format(", x scale {:g}", e.scale) : ""));
   else if (e.mode == EmissionMode::Blackbody)
@@ -97,6 +98,14 @@ void run(const InfoArgs& a) {
   std::cout << fmt::format("volume: {} ({})\n", scene.volume.file.string(), mib(double(field.fileBytes)));
   for (auto& c : gridChoices) std::cout << "  " << c << "\n";
   for (auto& c : describeConventions(scene.volume)) std::cout << "  " << c << "\n";
+  if (field.mappingError >= 0.0)
+    std::cout << fmt::format("  blackbody per voxel: estimated {:.3g}% from Cycles' law of the interpolated temperature at the "
+                             "VDB's voxels; {}\n",
+                             100 * field.mappingError,
+                             field.temperatureRefine > 1
+                                 ? fmt::format("lattice refined {}x per axis (volume.temperature_refine): {:.3g}%",
+                                               field.temperatureRefine, 100 * field.refinedMappingError)
+                                 : "not refined (volume.temperature_refine)");
   for (auto& g : listVdbGrids(scene.volume.file)) {
     const std::string bounds = g.empty ? "empty" : fmt::format("bbox [{} {} {}]..[{} {} {}]", g.voxelMin.x, g.voxelMin.y,
                                                                g.voxelMin.z, g.voxelMax.x, g.voxelMax.y, g.voxelMax.z);

@@ -295,6 +295,10 @@ const char* conventionName(VolumeConvention c) {
 //                            volume.emission.convention is its older spelling ("ember" = "openvdb"), and must agree
 // volume.voxel_placement number in [-1, 1]: voxel i's value sits at index i + this on every axis, every grid
 //                            (default 0; 0.5 under "blender")
+// volume.temperature_refine "auto" (default) | integer in [1, 4]: where the blackbody law applies to the
+//                            interpolated temperature (Cycles'), the lattice is refined this many times per axis
+//                            before the law is baked per voxel; auto picks the least that brings the estimated
+//                            mapping error under 0.5% (docs/design.md, "Conventions")
 // volume.principled_volume object  (convention "blender" only, instead of density_grid, sigma_t_scale, albedo,
 //                            phase_g and emission) Blender's Principled Volume with Cycles' defaults: "color" [3]
 //                            (0.5), "density" (1), "density_attribute" ("density"), "anisotropy" (0),
@@ -449,6 +453,12 @@ Scene loadScene(const std::filesystem::path& path) {
     const bool blender = vol.convention == VolumeConvention::Blender;
     // Cycles 3.4 samples voxel i at (i + 0.5) x voxel size (measured: docs/design.md).
     vol.voxelPlacement = v.number("voxel_placement", blender ? 0.5 : 0.0, -1.0, 1.0);
+    if (v.has("temperature_refine")) {
+      const json& r = v.raw("temperature_refine");
+      if (r.is_string() && r.get<std::string>() == "auto") vol.temperatureRefine = 0;
+      else if (r.is_number_integer() && r.get<int64_t>() >= 1 && r.get<int64_t>() <= 4) vol.temperatureRefine = int(r.get<int64_t>());
+      else v.fail(fmt::format("volume.temperature_refine = {}, must be \"auto\" or an integer in [1, 4]", r.dump()));
+    }
 
     if (v.has("principled_volume")) {
       if (!blender) v.fail(fmt::format("volume.principled_volume needs volume.convention \"blender\" (the convention is \"{}\")",

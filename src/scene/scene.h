@@ -115,6 +115,10 @@ struct VolumeSpec {
   // Where voxel i's value sits in its grid's index space: i + this on every axis
   // (0: OpenVDB's voxel centres; 0.5: Cycles 3.4's). Applied to every grid read.
   double voxelPlacement = 0.0;
+  // A blackbody law applied after interpolation (Cycles'): ember bakes it per voxel,
+  // so the lattice is refined this many times first (trilinear refinement is exact
+  // for sigma_t and the temperature); 0: chosen from the estimated per-voxel mapping error.
+  int temperatureRefine = 0;
   bool scatters() const { return albedoScatters(albedo); }
 };
 

@@ -68,7 +68,9 @@ nlohmann::json factsJson(const VolumeField& f, const std::vector<std::string>& w
   return {{"grid_names", f.gridNames},   {"density_grid", f.densityGrid}, {"emission_grid", f.emissionGrid},
           {"temperature_max", f.temperatureMax}, {"file_bytes", f.fileBytes}, {"voxel_min", iv(f.voxelMin)},
           {"voxel_max", iv(f.voxelMax)}, {"brick_min", iv(f.brickMin)}, {"brick_max", iv(f.brickMax)},
-          {"world_from_index", m},       {"warnings", warnings}};
+          {"world_from_index", m},       {"warnings", warnings},
+          {"temperature_refine", f.temperatureRefine}, {"mapping_error", f.mappingError},
+          {"refined_mapping_error", f.refinedMappingError}};
 }
 
 void readFacts(const nlohmann::json& j, VolumeField& f, std::vector<std::string>& warnings) {
@@ -89,6 +91,9 @@ void readFacts(const nlohmann::json& j, VolumeField& f, std::vector<std::string>
   for (int i = 0; i < 4; ++i)
     for (int j2 = 0; j2 < 4; ++j2) f.worldFromIndex[i][j2] = m.at(size_t(4 * i + j2));
   warnings = j.at("warnings").get<std::vector<std::string>>();
+  f.temperatureRefine = j.value("temperature_refine", 1);
+  f.mappingError = j.value("mapping_error", -1.0);
+  f.refinedMappingError = j.value("refined_mapping_error", -1.0);
 }
 
 uint64_t alignUp(uint64_t v) { return (v + kHeaderBlock - 1) / kHeaderBlock * kHeaderBlock; }

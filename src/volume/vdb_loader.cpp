@@ -262,6 +262,54 @@ ValueCheck checkValues(const openvdb::FloatGrid& grid, const openvdb::CoordBBox&
   return c;
 }
 
+// The relative error of baking a blackbody law per voxel where the tool applies it to the
+// interpolated temperature (Cycles): at the centre of each cell the law of the mean of
+// its 8 corner temperatures against the mean of the law at the corners (what trilinear
+// k_e gives there), in luminance, summed over the cells at active voxels and divided by
+// the first's sum. At most about 4M cells are visited (every k-th leaf). Second order:
+// refining the lattice k times divides it by about k^2.
+double perVoxelMappingError(const openvdb::FloatGrid& t, const std::function<double(float)>& law) {
+  using Tree = openvdb::FloatTree;
+  openvdb::tree::LeafManager<const Tree> leaves(t.tree());
+  const size_t count = leaves.leafCount();
+  if (count == 0) return 0.0;
+  const size_t stride = std::max<size_t>(1, count / 8192);
+  struct Sums {
+    double diff = 0, total = 0;
+  };
+  const Sums sums = tbb::parallel_reduce(
+      tbb::blocked_range<size_t>(0, (count + stride - 1) / stride), Sums{},
+      [&](const tbb::blocked_range<size_t>& r, Sums acc) {
+        auto a = t.getConstAccessor();
+        for (size_t k = r.begin(); k != r.end(); ++k)
+          for (auto v = leaves.leaf(k * stride).cbeginValueOn(); v; ++v) {
+            const openvdb::Coord c = v.getCoord();
+            double meanT = 0, meanLaw = 0;
+            for (int i = 0; i < 8; ++i) {
+              const float g = a.getValue(c.offsetBy(i & 1, (i >> 1) & 1, (i >> 2) & 1));
+              meanT += g / 8.0;
+              meanLaw += law(g) / 8.0;
+            }
+            const double exact = law(float(meanT));
+            acc.diff += std::fabs(exact - meanLaw);
+            acc.total += std::fabs(exact);
+          }
+        return acc;
+      },
+      [](Sums x, const Sums& y) {
+        x.diff += y.diff;
+        x.total += y.total;
+        return x;
+      });
+  return sums.total > 0 ? sums.diff / sums.total : 0.0;
+}
+
+// The refinement "auto" picks: the least k whose predicted error (err / k^2) is at most
+// this, and whose refined voxels stay under the cap (beyond it a big volume is
+// left as it is, with a warning: it has fine voxels already, and 8x them would not fit).
+constexpr double kRefinedMappingErrorTarget = 0.005;  // 16x16 block RMS against Cycles measured about 2x it
+constexpr uint64_t kRefineVoxelCap = uint64_t(256) << 20;
+
 }  // namespace
 
 std::vector<GridSummary> listVdbGrids(const std::filesystem::path& file) {
@@ -381,6 +429,40 @@ static VolumeField loadVolumeFieldOf(const VolumeSpec& spec, const std::function
                      file.string(), emission.name, ev, density.name, dv,
                      spec.filter == EMBER_FILTER_NEAREST ? "nearest-voxel" : "trilinear", density.name));
     emission.grid = resampled;
+  }
+
+  // Cycles' law applies to the interpolated temperature; ember bakes k_e per voxel.
+  // Refining the lattice first (trilinear refinement reproduces sigma_t's and the
+  // temperature's fields exactly) makes the baked law converge to Cycles' at 1/k^2.
+  if (em.mode == EmissionMode::Blackbody && em.law == BlackbodyLaw::Cycles && spec.filter == EMBER_FILTER_TRILINEAR &&
+      emission.grid->activeVoxelCount() > 0) {
+    auto law = [&em](float g) {
+      const double k = std::max(0.0f, temperatureKelvin(em, g));
+      const glm::dvec3 e = cyclesBlackbodyEmission(k, em.blackbodyIntensity, glm::dvec3(em.tint));
+      return 0.2126 * e.x + 0.7152 * e.y + 0.0722 * e.z;
+    };
+    field.mappingError = perVoxelMappingError(*emission.grid, law);
+    int k = spec.temperatureRefine;
+    const uint64_t voxels = std::max(density.grid->activeVoxelCount(), emission.grid->activeVoxelCount());
+    if (k == 0) {
+      k = 1;
+      while (k < 4 && field.mappingError / double(k * k) > kRefinedMappingErrorTarget) ++k;
+      if (k > 1 && voxels * uint64_t(k * k * k) > kRefineVoxelCap) {
+        warn(fmt::format("{}: baking the blackbody per voxel differs from Cycles' (law of the interpolated temperature) "
+                         "by an estimated {:.2g}%; refining {}x would take {} voxels, so the VDB's voxels are used "
+                         "(volume.temperature_refine sets it)",
+                         file.string(), 100 * field.mappingError, k, voxels * uint64_t(k * k * k)));
+        k = 1;
+      }
+    }
+    field.temperatureRefine = k;
+    field.refinedMappingError = field.mappingError / double(k * k);
+    if (k > 1) {
+      auto fine = density.grid->transform().copy();
+      fine->preScale(1.0 / double(k));
+      density.grid = resampleOntoIndexSpace(*density.grid, *fine, spec.filter);
+      emission.grid = resampleOntoIndexSpace(*emission.grid, *fine, spec.filter);
+    }
   }
 
   field.worldFromIndex = glm::dmat4(spec.worldFromVdbWorld) *
@@ -637,7 +719,7 @@ auto sampleAtWorld(const GridT& grid, const openvdb::Vec3d& world) {
 
 }  // namespace
 
-std::optional<VelocitySource> loadVelocitySource(const VolumeSpec& spec, glm::ivec3 originVoxel,
+std::optional<VelocitySource> loadVelocitySource(const VolumeSpec& spec, glm::ivec3 originVoxel, int latticeRefine,
                                                  const std::function<void(const std::string&)>& warn) {
   if (spec.motion.grid == "none") return std::nullopt;
   try {
@@ -655,6 +737,7 @@ std::optional<VelocitySource> loadVelocitySource(const VolumeSpec& spec, glm::iv
     }
     placeVoxels(*density, spec.voxelPlacement);
     const openvdb::math::Transform::Ptr xform = density->transform().copy();
+    if (latticeRefine > 1) xform->preScale(1.0 / double(latticeRefine));  // the bricks' lattice
     const double perFrame = double(spec.motion.scale) / (spec.motion.perFrame ? 1.0 : double(spec.motion.fps));
     const glm::dvec3 origin(originVoxel);
     // World velocity (per second or frame) at a density index position -> density index units per frame.

@@ -60,7 +60,8 @@ struct VelocitySource {
 
 // nullopt: volume.motion.velocity_grid is "none", or the scene names none and
 // the file has none. `spec`'s grid names resolved (the density grid's transform is read).
-std::optional<VelocitySource> loadVelocitySource(const VolumeSpec& spec, glm::ivec3 originVoxel,
+// latticeRefine: the bricks' lattice is the density grid's refined that many times per axis.
+std::optional<VelocitySource> loadVelocitySource(const VolumeSpec& spec, glm::ivec3 originVoxel, int latticeRefine,
                                                  const std::function<void(const std::string&)>& warn);
 
 }  // namespace ember

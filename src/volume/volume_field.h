@@ -51,6 +51,11 @@ struct VolumeField {
   std::vector<std::string> gridNames;    // every grid in the file
   std::string densityGrid, emissionGrid;  // the grids used, as the file names them ("" : none)
   float temperatureMax = 0.0f;           // blackbody emission: the temperature grid's largest value (before mapping)
+  // A law applied after interpolation (Cycles'): the lattice refinement (1: none) and the
+  // estimated relative error of baking the law per voxel at the VDB's resolution and after
+  // refining (-1: not estimated; docs/design.md, "Conventions").
+  int temperatureRefine = 1;
+  double mappingError = -1.0, refinedMappingError = -1.0;
   uint64_t fileBytes = 0;
   // At most this many bricks store a block (the grids' leaves and tiles, dilated
   // by one brick: a block reads its neighbours); 0: unknown. Lets a build be

@@ -162,13 +162,13 @@ static LoadedVolume loadBricks(const VolumeSpec& volume, const VolumeLoadOptions
   return out;
 }
 
-VelocityLoad loadVelocity(const VolumeSpec& volume, const BrickGrid& grid, glm::vec2 shutter,
+VelocityLoad loadVelocity(const VolumeSpec& volume, const BrickGrid& grid, int latticeRefine, glm::vec2 shutter,
                           const std::function<void(const std::string&)>& warn) {
   VelocityLoad out;
   // Only while the shutter leaves frame time 0 (the VDB's).
   if (shutter == glm::vec2(0.0f)) return out;
   const auto t = std::chrono::steady_clock::now();
-  std::optional<VelocitySource> src = loadVelocitySource(volume, grid.originVoxel, warn);
+  std::optional<VelocitySource> src = loadVelocitySource(volume, grid.originVoxel, latticeRefine, warn);
   if (!src) return out;
   VelocityCellOptions vo;
   vo.shutter = shutter;
@@ -182,7 +182,7 @@ VelocityLoad loadVelocity(const VolumeSpec& volume, const BrickGrid& grid, glm::
 LoadedVolume loadVolume(const VolumeSpec& volume, const VolumeLoadOptions& options,
                         const std::function<void(const std::string&)>& warn) {
   LoadedVolume out = loadBricks(volume, options, warn);
-  out.velocity = loadVelocity(volume, out.grid, options.shutter, warn);
+  out.velocity = loadVelocity(volume, out.grid, out.field.temperatureRefine, options.shutter, warn);
   return out;
 }
 

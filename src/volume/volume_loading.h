@@ -37,7 +37,8 @@ struct VelocityLoad {
   std::string grids;      // what was read and why
   double seconds = 0;     // reading the velocity grid and building the cells
 };
-VelocityLoad loadVelocity(const VolumeSpec& volume, const BrickGrid& grid, glm::vec2 shutter,
+// latticeRefine: the bricks' lattice is the density grid's refined this many times (VolumeField::temperatureRefine).
+VelocityLoad loadVelocity(const VolumeSpec& volume, const BrickGrid& grid, int latticeRefine, glm::vec2 shutter,
                           const std::function<void(const std::string&)>& warn);
 
 struct LoadedVolume {

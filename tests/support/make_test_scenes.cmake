@@ -14,3 +14,8 @@ if(r)
 endif()
 file(COPY ${SRC}/scenes/explosion.json DESTINATION ${OUT})
 file(COPY ${SRC}/scenes/explosion-scatter-thin.json DESTINATION ${OUT})
+# The explosion as Blender's fluid cache writes it (issue 28: Cycles references, the add-on test).
+execute_process(COMMAND ${EMBER} mkvol explosion ${OUT}/explosion-blender32.vdb --res 32 --as blender RESULT_VARIABLE r)
+if(r)
+  message(FATAL_ERROR "mkvol explosion --as blender failed")
+endif()
