@@ -40,6 +40,11 @@ std::vector<std::string> describeConventions(const VolumeSpec& v) {
                               "keeps them",
                               e.temperatureScale, e.grid, e.blackbodyIntensity, e.tint.x, e.tint.y, e.tint.z,
                               e.scale != 1.0f ? fmt::format(", x scale {:g}", e.scale) : ""));
+  else if (e.mode == EmissionMode::Blackbody && e.law == BlackbodyLaw::Pbrt)
+    out.push_back(fmt::format("blackbody: pbrt-v4's law, Lescale {:g} x its peak-normalised blackbody of T = (\"{}\" - {:g}) x {:g} "
+                              "where T > {:g} K, x sigma_a; baked per voxel (pbrt applies it to the interpolated T: the "
+                              "lattice is refined to match, below)",
+                              e.scale, e.grid, e.temperatureOffset, e.temperatureScale, e.temperatureCutoff));
   else if (e.mode == EmissionMode::Blackbody)
     out.push_back(fmt::format("blackbody: ember's law (Planck), luminance {:g} at {:g} K", e.scale, e.referenceKelvin));
   return out;
@@ -99,7 +104,7 @@ void run(const InfoArgs& a) {
   for (auto& c : gridChoices) std::cout << "  " << c << "\n";
   for (auto& c : describeConventions(scene.volume)) std::cout << "  " << c << "\n";
   if (field.mappingError >= 0.0)
-    std::cout << fmt::format("  blackbody per voxel: estimated {:.3g}% from Cycles' law of the interpolated temperature at the "
+    std::cout << fmt::format("  blackbody per voxel: estimated {:.3g}% from the law of the interpolated temperature at the "
                              "VDB's voxels; {}\n",
                              100 * field.mappingError,
                              field.temperatureRefine > 1

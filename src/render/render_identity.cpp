@@ -68,8 +68,10 @@ std::vector<std::pair<std::string, std::string>> brickShapingFields(const Volume
         add("volume.emission.law", "cycles");
         add("volume.emission.blackbody_intensity", value(e.blackbodyIntensity));
         add("volume.emission.blackbody_tint", value(e.tint));
-        add("volume.temperature_refine", v.temperatureRefine == 0 ? "auto" : fmt::format("{}", v.temperatureRefine));
       }
+      if (e.law == BlackbodyLaw::Pbrt) add("volume.emission.law", "pbrt");
+      if (lawAfterInterpolation(e.law))
+        add("volume.temperature_refine", v.temperatureRefine == 0 ? "auto" : fmt::format("{}", v.temperatureRefine));
     }
   }
   return f;

@@ -270,6 +270,38 @@ static void principledVolume(Reader& pv, VolumeSpec& vol) {
   em.weighting = EmissionWeighting::None;
 }
 
+// pbrt-v4's "nanovdb" medium (media.cpp) as ember's: sigma_t = scale x (sigma_a + sigma_s)
+// x density, albedo = sigma_s / (sigma_a + sigma_s); emission k_e = sigma_a x Lescale x
+// its peak-normalised blackbody of T = (temperature - temperatureoffset) x
+// temperaturescale where T > 100 K. temperaturecutoff is only temperatureoffset's
+// default, as pbrt reads it.
+static void pbrtMedium(Reader& pm, VolumeSpec& vol) {
+  vol.densityGrid = pm.string("gridname", "density");
+  if (vol.densityGrid.empty()) pm.fail("volume.pbrt_medium.gridname is empty");
+  const glm::vec3 sa = pm.vec3("sigma_a", glm::vec3(1.0f), 0.0, 1e30), ss = pm.vec3("sigma_s", glm::vec3(1.0f), 0.0, 1e30);
+  const float scale = float(pm.number("scale", 1.0, 0.0, 1e12));
+  const glm::vec3 st = sa + ss;
+  const float hi = std::max(st.x, std::max(st.y, st.z)), lo = std::min(st.x, std::min(st.y, st.z));
+  if (hi - lo > 1e-6f * hi)
+    pm.fail(fmt::format("volume.pbrt_medium.sigma_a + sigma_s = [{:g}, {:g}, {:g}] is coloured; ember's extinction is one "
+                        "channel", st.x, st.y, st.z));
+  vol.sigmaTScale = scale * hi;
+  vol.albedo = hi > 0.0f ? ss / hi : glm::vec3(0.0f);
+  vol.phaseG = float(pm.number("g", 0.0, -0.99, 0.99));
+  EmissionSpec& em = vol.emission;
+  em.mode = EmissionMode::Blackbody;
+  em.grid = pm.string("temperaturename", "temperature");
+  if (em.grid.empty()) pm.fail("volume.pbrt_medium.temperaturename is empty");
+  em.law = BlackbodyLaw::Pbrt;
+  em.scale = float(pm.number("Lescale", 1.0, 0.0, 1e30));
+  const double cutoff = pm.number("temperaturecutoff", 0.0, -1e9, 1e9);
+  em.temperatureOffset = float(pm.number("temperatureoffset", cutoff, -1e9, 1e9));
+  em.temperatureScale = float(pm.number("temperaturescale", 1.0, 0.0, 1e9));
+  em.temperatureMapping = TemperatureMapping::OffsetThenScale;
+  em.temperatureCutoff = 100.0f;  // pbrt: no emission at or below 100 K, hard-coded
+  em.weighting = EmissionWeighting::Absorption;
+}
+
 const char* conventionName(VolumeConvention c) {
   return c == VolumeConvention::Blender ? "blender" : c == VolumeConvention::Pbrt ? "pbrt" : "openvdb";
 }
@@ -307,6 +339,11 @@ const char* conventionName(VolumeConvention c) {
 //                            "emission_color" [3] (1), "blackbody_intensity" in [0, 1] (0), "blackbody_tint" [3] (1),
 //                            "temperature" Kelvin (1000), "temperature_attribute" ("temperature"); "color_attribute"
 //                            must be empty
+// volume.pbrt_medium object  (convention "pbrt" only, instead of density_grid, sigma_t_scale, albedo, phase_g and
+//                            emission) pbrt-v4's "nanovdb" medium parameters with its defaults: "gridname"
+//                            ("density"), "temperaturename" ("temperature"), "scale" (1), "sigma_a" [3] (1), "sigma_s"
+//                            [3] (1), "g" (0), "Lescale" (1), "temperatureoffset" (default temperaturecutoff, default
+//                            0), "temperaturecutoff", "temperaturescale" (1)
 // volume.density_grid string float grid name; default: "density", or the file's only scalar grid
 //                            that no tool's name gives another role (volume/grid_names.h)
 // volume.sigma_t_scale number sigma_t = density * this, 1/world unit, [0, 1e12], default 1
@@ -472,6 +509,17 @@ Scene loadScene(const std::filesystem::path& path) {
       Reader pv = v.object("principled_volume");
       principledVolume(pv, vol);
     }
+    if (v.has("pbrt_medium")) {
+      if (vol.convention != VolumeConvention::Pbrt)
+        v.fail(fmt::format("volume.pbrt_medium needs volume.convention \"pbrt\" (the convention is \"{}\")", convention));
+      for (const char* k : {"density_grid", "sigma_t_scale", "albedo", "phase_g", "emission"})
+        if (v.has(k))
+          v.fail(fmt::format("volume.{} and volume.pbrt_medium both describe the medium; give one (pbrt-v4's nanovdb "
+                             "parameters: gridname, temperaturename, scale, sigma_a, sigma_s, g, Lescale, temperatureoffset, "
+                             "temperaturecutoff, temperaturescale)", k));
+      Reader pm = v.object("pbrt_medium");
+      pbrtMedium(pm, vol);
+    }
     vol.densityGrid = v.string("density_grid", vol.densityGrid);
     if (v.has("density_grid") && vol.densityGrid.empty()) v.fail("volume.density_grid is empty (leave it out to pick \"density\")");
     vol.sigmaTScale = float(v.number("sigma_t_scale", vol.sigmaTScale, 0.0, 1e12));
@@ -492,10 +540,12 @@ Scene loadScene(const std::filesystem::path& path) {
         em.temperatureScale = 1000.0f;
         em.law = BlackbodyLaw::Cycles;
       } else if (vol.convention == VolumeConvention::Pbrt) {
-        // pbrt-v4's nanovdb medium: (grid - temperatureoffset) * temperaturescale, nothing below 100 K, Le scaled by sigma_a.
+        // pbrt-v4's media: (grid - temperatureoffset) * temperaturescale, nothing at or below 100 K,
+        // its peak-normalised blackbody times `scale` (Lescale), Le scaled by sigma_a.
         mappingDefault = "offset_then_scale";
         em.temperatureCutoff = 100.0f;
         weightingDefault = "absorption";
+        em.law = BlackbodyLaw::Pbrt;
       }
       std::string weighting = e.string("weighting", weightingDefault);
       if (weighting == "none") em.weighting = EmissionWeighting::None;
@@ -512,9 +562,9 @@ Scene loadScene(const std::filesystem::path& path) {
         if (temp) em.grid = e.string("temperature_grid", "");
         em.temperatureScale = float(e.number("temperature_scale", em.temperatureScale, 0.0, 1e9));
         em.temperatureOffset = float(e.number("temperature_offset", em.temperatureOffset, -1e9, 1e9));
-        if (blender && e.has("reference_kelvin"))
-          e.fail("volume.emission.reference_kelvin normalises ember's blackbody; under convention \"blender\" the law is "
-                 "Cycles' (scale multiplies it)");
+        if (em.law != BlackbodyLaw::Ember && e.has("reference_kelvin"))
+          e.fail(fmt::format("volume.emission.reference_kelvin normalises ember's blackbody; under convention \"{}\" the law "
+                             "is {}'s (scale multiplies it)", convention, blender ? "Cycles" : "pbrt"));
         em.referenceKelvin = float(e.number("reference_kelvin", em.referenceKelvin, 100.0, 1e6));
         em.temperatureCutoff = float(e.number("temperature_cutoff", em.temperatureCutoff, 0.0, 1e6));
         std::string mapping = e.string("temperature_mapping", mappingDefault);

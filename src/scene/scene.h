@@ -50,7 +50,11 @@ enum class TemperatureMapping {
 enum class BlackbodyLaw {
   Ember,   // Planck's colour normalised so reference_kelvin emits luminance `scale` (ember's, openvdb convention)
   Cycles,  // Blender's Principled Volume: tint x sigma / pi x mix(1, T^4, intensity) x Cycles' Rec. 709 fit
+  Pbrt,    // pbrt-v4's media: `scale` (Lescale) x its peak-normalised blackbody spectrum's RGB
 };
+// Whether the tool applies the law to the interpolated temperature (Cycles', pbrt's): the
+// loader then refines the lattice before baking it (VolumeSpec::temperatureRefine).
+inline bool lawAfterInterpolation(BlackbodyLaw l) { return l != BlackbodyLaw::Ember; }
 
 struct EmissionSpec {
   EmissionMode mode = EmissionMode::None;

@@ -31,22 +31,29 @@ glm::dvec3 blackbodyXyz(double kelvin) {
   return xyz;
 }
 
+glm::dvec3 xyzToLinearSrgb(const glm::dvec3& c) {
+  return {3.2404542 * c.x - 1.5371385 * c.y - 0.4985314 * c.z, -0.9692660 * c.x + 1.8760108 * c.y + 0.0415560 * c.z,
+          0.0556434 * c.x - 0.2040259 * c.y + 1.0572252 * c.z};
+}
+
 }  // namespace
+
+glm::dvec3 pbrtBlackbodyRgb(double kelvin) {
+  if (!(kelvin > 0.0)) return glm::dvec3(0.0);
+  const double peak = planck(2.8977721e-3 / kelvin * 1e9, kelvin);
+  glm::dvec3 xyz(0.0);
+  for (double l = 360.0; l <= 830.0; l += 1.0) xyz += planck(l, kelvin) / peak * cie(l);
+  return xyzToLinearSrgb(xyz / 106.856895);
+}
 
 glm::vec3 blackbodyRgb(double kelvin) {
   glm::dvec3 c = blackbodyXyz(kelvin);
-  glm::dvec3 rgb(3.2404542 * c.x - 1.5371385 * c.y - 0.4985314 * c.z,
-                 -0.9692660 * c.x + 1.8760108 * c.y + 0.0415560 * c.z,
-                 0.0556434 * c.x - 0.2040259 * c.y + 1.0572252 * c.z);
+  glm::dvec3 rgb = xyzToLinearSrgb(c);
   // Low temperatures lie outside the sRGB gamut (negative blue): clamp, keeping luminance-ish order.
   return glm::vec3(glm::max(rgb, glm::dvec3(0.0)));
 }
 
 double blackbodyLuminance(double kelvin) { return blackbodyXyz(kelvin).y; }
-
-}  // namespace ember
-
-namespace ember {
 
 glm::dvec3 cyclesBlackbodyColor(double t) {
   // Cycles' published fit (intern/cycles/kernel/tables.h, Blender 3.4): per band,

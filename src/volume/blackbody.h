@@ -26,4 +26,11 @@ glm::dvec3 cyclesBlackbodyColor(double kelvin);
 // what clamping them would change). 0 for kelvin <= 0, and below Cycles' closure cutoff.
 glm::dvec3 cyclesBlackbodyEmission(double kelvin, double intensity, const glm::dvec3& tint);
 
+// pbrt-v4's BlackbodySpectrum(T) (Planck's law divided by its own peak, Wien's
+// lambda_max = 2.8977721e-3 m K / T) seen by its default film: XYZ = the integral of the
+// spectrum against the CIE 1931 matching functions (here their multi-lobe fit) over
+// 360..830 nm divided by the CIE Y integral 106.856895, then linear sRGB. Negative
+// channels kept, as pbrt's film keeps them. 0 for kelvin <= 0.
+glm::dvec3 pbrtBlackbodyRgb(double kelvin);
+
 }  // namespace ember

@@ -434,11 +434,13 @@ static VolumeField loadVolumeFieldOf(const VolumeSpec& spec, const std::function
   // Cycles' law applies to the interpolated temperature; ember bakes k_e per voxel.
   // Refining the lattice first (trilinear refinement reproduces sigma_t's and the
   // temperature's fields exactly) makes the baked law converge to Cycles' at 1/k^2.
-  if (em.mode == EmissionMode::Blackbody && em.law == BlackbodyLaw::Cycles && spec.filter == EMBER_FILTER_TRILINEAR &&
+  if (em.mode == EmissionMode::Blackbody && lawAfterInterpolation(em.law) && spec.filter == EMBER_FILTER_TRILINEAR &&
       emission.grid->activeVoxelCount() > 0) {
     auto law = [&em](float g) {
       const double k = std::max(0.0f, temperatureKelvin(em, g));
-      const glm::dvec3 e = cyclesBlackbodyEmission(k, em.blackbodyIntensity, glm::dvec3(em.tint));
+      if (k < em.temperatureCutoff) return 0.0;
+      const glm::dvec3 e = em.law == BlackbodyLaw::Cycles ? cyclesBlackbodyEmission(k, em.blackbodyIntensity, glm::dvec3(em.tint))
+                                                          : pbrtBlackbodyRgb(k);
       return 0.2126 * e.x + 0.7152 * e.y + 0.0722 * e.z;
     };
     field.mappingError = perVoxelMappingError(*emission.grid, law);
@@ -448,7 +450,7 @@ static VolumeField loadVolumeFieldOf(const VolumeSpec& spec, const std::function
       k = 1;
       while (k < 4 && field.mappingError / double(k * k) > kRefinedMappingErrorTarget) ++k;
       if (k > 1 && voxels * uint64_t(k * k * k) > kRefineVoxelCap) {
-        warn(fmt::format("{}: baking the blackbody per voxel differs from Cycles' (law of the interpolated temperature) "
+        warn(fmt::format("{}: baking the blackbody per voxel differs from the law of the interpolated temperature "
                          "by an estimated {:.2g}%; refining {}x would take {} voxels, so the VDB's voxels are used "
                          "(volume.temperature_refine sets it)",
                          file.string(), 100 * field.mappingError, k, voxels * uint64_t(k * k * k)));
@@ -512,6 +514,8 @@ static VolumeField loadVolumeFieldOf(const VolumeSpec& spec, const std::function
       // Cycles' law in its own units (no reference): what the Principled Volume emits per unit length.
       for (size_t k = 0; k < bbTable.size(); ++k)
         bbTable[k] = glm::vec3(cyclesBlackbodyEmission(double(k), em.blackbodyIntensity, glm::dvec3(em.tint)));
+    } else if (em.law == BlackbodyLaw::Pbrt) {
+      for (size_t k = 0; k < bbTable.size(); ++k) bbTable[k] = glm::vec3(pbrtBlackbodyRgb(double(k)));
     } else {
       double norm = 1.0 / blackbodyLuminance(em.referenceKelvin);
       for (size_t k = 0; k < bbTable.size(); ++k) bbTable[k] = blackbodyRgb(double(k)) * float(norm);

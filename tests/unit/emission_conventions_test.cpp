@@ -164,3 +164,22 @@ TEST(EmissionConventions, BlenderConventionMapsTheGridThroughCyclesLaw) {
   EXPECT_NEAR(v.w, want.z, 1e-5 * std::fabs(want.z));
   EXPECT_LT(v.w, 0.0f) << "1700 K: Cycles' fit has negative blue";
 }
+
+// pbrt-v4's blackbody: the spectrum divided by its own peak (Wien: B(lambda_max, T) grows
+// as T^5), so its luminance times T^5 is ember's unnormalised Planck luminance up to one
+// constant; and the 100 K cutoff, offset-then-scale mapping and sigma_a weighting of its media.
+TEST(EmissionConventions, PbrtBlackbodyIsPeakNormalised) {
+  auto y = [](double t) {
+    const glm::dvec3 c = pbrtBlackbodyRgb(t);
+    return 0.2126 * c.x + 0.7152 * c.y + 0.0722 * c.z;
+  };
+  const double k = y(1500) * std::pow(1500.0, 5) / blackbodyLuminance(1500);
+  for (double t : {800.0, 1000.0, 2000.0, 3000.0, 6500.0, 10000.0})
+    EXPECT_NEAR(y(t) * std::pow(t, 5) / blackbodyLuminance(t), k, 1e-3 * k) << t << " K";
+  // Peak 1: the luminance of a normalised spectrum is below the Y integral's 1 and, at the
+  // temperatures of fire, a few percent of it.
+  EXPECT_GT(y(6500), 0.3);
+  EXPECT_LT(y(6500), 1.0);
+  EXPECT_LT(pbrtBlackbodyRgb(1500).z, 0.0) << "negative blue kept, as pbrt's film keeps it";
+  EXPECT_EQ(pbrtBlackbodyRgb(0), glm::dvec3(0.0));
+}

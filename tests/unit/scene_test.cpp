@@ -271,3 +271,37 @@ TEST(Scene, ConventionErrorsNameTheField) {
     }
   }
 }
+
+// volume.convention "pbrt" with pbrt-v4's nanovdb parameters, read as pbrt reads them.
+TEST(Scene, PbrtMediumReadsAsPbrtReadsIt) {
+  Scene s = loadScene(writeScene("pbrt.json", R"({"volume": {"file": "v.vdb", "convention": "pbrt",
+      "pbrt_medium": {"sigma_a": [0.5, 0.5, 0.5], "sigma_s": 1.5, "scale": 3, "g": 0.2, "Lescale": 2,
+                      "temperaturecutoff": 300, "temperaturescale": 1.5}}})"));
+  EXPECT_EQ(s.volume.voxelPlacement, 0.0);
+  EXPECT_FLOAT_EQ(s.volume.sigmaTScale, 6.0f);  // 3 x (0.5 + 1.5)
+  EXPECT_FLOAT_EQ(s.volume.albedo.x, 0.75f);
+  EXPECT_FLOAT_EQ(s.volume.phaseG, 0.2f);
+  const EmissionSpec& e = s.volume.emission;
+  EXPECT_EQ(e.mode, EmissionMode::Blackbody);
+  EXPECT_EQ(e.law, BlackbodyLaw::Pbrt);
+  EXPECT_EQ(e.grid, "temperature");
+  EXPECT_FLOAT_EQ(e.scale, 2.0f);
+  EXPECT_FLOAT_EQ(e.temperatureOffset, 300.0f) << "temperaturecutoff is temperatureoffset's default";
+  EXPECT_FLOAT_EQ(e.temperatureScale, 1.5f);
+  EXPECT_EQ(e.temperatureMapping, TemperatureMapping::OffsetThenScale);
+  EXPECT_FLOAT_EQ(e.temperatureCutoff, 100.0f) << "pbrt's hard-coded 100 K";
+  EXPECT_EQ(e.weighting, EmissionWeighting::Absorption);
+  Scene o = loadScene(writeScene("pbrt2.json", R"({"volume": {"file": "v.vdb", "convention": "pbrt",
+      "pbrt_medium": {"temperaturecutoff": 300, "temperatureoffset": 50}}})"));
+  EXPECT_FLOAT_EQ(o.volume.emission.temperatureOffset, 50.0f);
+  for (const char* bad : {R"({"volume": {"file": "v.vdb", "pbrt_medium": {}}})",
+                          R"({"volume": {"file": "v.vdb", "convention": "pbrt", "pbrt_medium": {"sigma_a": [1, 0, 0]}}})",
+                          R"({"volume": {"file": "v.vdb", "convention": "pbrt", "sigma_t_scale": 2, "pbrt_medium": {}}})"}) {
+    try {
+      loadScene(writeScene("bad-pbrt.json", bad));
+      ADD_FAILURE() << "accepted: " << bad;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("volume."), std::string::npos) << e.what();
+    }
+  }
+}
