@@ -30,8 +30,8 @@ std::vector<std::string> describeConventions(const VolumeSpec& v) {
   const char* who = v.convention == VolumeConvention::Blender ? " (Cycles 3.4)"
                     : v.convention == VolumeConvention::Pbrt   ? " (pbrt-v4's emission defaults)"
                                                                : " (OpenVDB's placement, ember's laws)";
-  out.push_back(fmt::format("convention: {}{}; voxel i at (i + {:g}) x voxel size in every grid", conventionName(v.convention),
-                            who, v.voxelPlacement));
+  out.push_back(fmt::format("convention: {}{}; voxel i at {} x voxel size in every grid", conventionName(v.convention), who,
+                            v.voxelPlacement == 0.0 ? std::string("i") : fmt::format("(i + {:g})", v.voxelPlacement)));
   const EmissionSpec& e = v.emission;
   if (e.mode == EmissionMode::Blackbody && e.law == BlackbodyLaw::Cycles)
     out.push_back(fmt::format("blackbody: Cycles' law, T = {:g} K x max(\"{}\", 0), intensity {:g}, tint [{:g}, {:g}, {:g}]{}; "

@@ -721,6 +721,14 @@ auto sampleAtWorld(const GridT& grid, const openvdb::Vec3d& world) {
   return openvdb::tools::BoxSampler::sample(grid.tree(), grid.transform().worldToIndex(world));
 }
 
+// A staggered (MAC) vector grid, as Blender's mantaflow cache writes "velocity" (grid
+// class staggered): component a of voxel i lies at the centre of its -a face, i - 0.5 e_a;
+// OpenVDB's StaggeredBoxSampler interpolates each component from its own faces.
+template <class GridT>
+auto sampleStaggeredAtWorld(const GridT& grid, const openvdb::Vec3d& world) {
+  return openvdb::tools::StaggeredBoxSampler::sample(grid.tree(), grid.transform().worldToIndex(world));
+}
+
 }  // namespace
 
 std::optional<VelocitySource> loadVelocitySource(const VolumeSpec& spec, glm::ivec3 originVoxel, int latticeRefine,
@@ -758,11 +766,17 @@ std::optional<VelocitySource> loadVelocitySource(const VolumeSpec& spec, glm::iv
     if (found->names.size() == 1) {
       openvdb::GridBase::Ptr base = readGridNamed(f, spec.file, found->names[0]);
       placeVoxels(*base, spec.voxelPlacement);
-      src.grids = fmt::format("\"{}\" ({})", found->names[0], base->valueType());
+      const bool staggered = base->getGridClass() == openvdb::GRID_STAGGERED;
+      src.grids = fmt::format("\"{}\" ({}{})", found->names[0], base->valueType(),
+                              staggered ? ", staggered: each component at its face centre" : "");
       if (auto g = openvdb::gridPtrCast<openvdb::Vec3SGrid>(base))
-        atWorld = [g](const openvdb::Vec3d& w) { return openvdb::Vec3d(sampleAtWorld(*g, w)); };
+        atWorld = staggered ? std::function<openvdb::Vec3d(const openvdb::Vec3d&)>(
+                                  [g](const openvdb::Vec3d& w) { return openvdb::Vec3d(sampleStaggeredAtWorld(*g, w)); })
+                            : [g](const openvdb::Vec3d& w) { return openvdb::Vec3d(sampleAtWorld(*g, w)); };
       else if (auto gd = openvdb::gridPtrCast<openvdb::Vec3DGrid>(base))
-        atWorld = [gd](const openvdb::Vec3d& w) { return openvdb::Vec3d(sampleAtWorld(*gd, w)); };
+        atWorld = staggered ? std::function<openvdb::Vec3d(const openvdb::Vec3d&)>(
+                                  [gd](const openvdb::Vec3d& w) { return openvdb::Vec3d(sampleStaggeredAtWorld(*gd, w)); })
+                            : [gd](const openvdb::Vec3d& w) { return openvdb::Vec3d(sampleAtWorld(*gd, w)); };
       else
         throw InputError(fmt::format("{}: grid \"{}\" has type {}, must be vec3s or vec3d", spec.file.string(),
                                      found->names[0], base->valueType()));
