@@ -4,6 +4,8 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build/ember mkvol explosion scenes/explosion.vdb --res 128 >/dev/null
+# The same explosion as Blender's fluid cache writes it, for scenes/explosion-blender*.json.
+build/ember mkvol explosion scenes/explosion-blender.vdb --res 128 --as blender >/dev/null
 build/ember mkvol box scenes/box.vdb --size 32 --voxel-size 0.03125 >/dev/null
 # A sky for scenes/explosion-sky.json: a lat-long gradient (ground below the
 # horizon) with a small sun, made by OpenImageIO's oiiotool.

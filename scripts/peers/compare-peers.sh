@@ -154,7 +154,8 @@ render_cycles() {
     --seed "$4" --width "$RES" --height "$RES" --threads "$THREADS" >"$3.log" 2>&1 \
     || { say "cycles failed: $(tail -3 "$3.log")"; return 1; }
   t1=$(now)
-  echo "$(elapsed "$t0" "$t1") $("$PY" -c "import json,sys; print(json.loads(open(sys.argv[1]).read().strip().splitlines()[-1])['seconds'])" "$3.log")"
+  # Blender prints more after the script's JSON line ("Blender quit"): take the last JSON line.
+  echo "$(elapsed "$t0" "$t1") $("$PY" -c "import json,sys; print(json.loads([l for l in open(sys.argv[1]) if l.startswith('{')][-1])['seconds'])" "$3.log")"
 }
 
 # ensure_ref KIND ARGS... : the cached reference (seed 999, REF_SPP), rendered once.

@@ -117,8 +117,9 @@ def main():
                 scene, peer, g(num(lum), 5), g(num(r), 5), g(num(gg), 5), g(num(b), 5), 100 * num(brms), used, nb,
                 100 * num(ball)))
         L.append("")
-        L.append("Cycles keeps its blackbody fit's negative B (below ~1900 K) and G (below ~950 K); ember clamps "
-                 "them to 0, so its B is higher where the gas is cool (docs/design.md, \"Conventions\").")
+        L.append("Both keep the blackbody fit's negative B (below ~1900 K) and G (below ~950 K); what remains is "
+                 "ember baking the law per voxel where Cycles applies it to the interpolated temperature, which "
+                 "volume.temperature_refine bounds (docs/design.md, \"Conventions\").")
         L.append("")
     L.append("Known differences between the scenes: in `grid` ember interpolates k_e = sigma_a Le per voxel "
              "while pbrt multiplies separately interpolated sigma_a and Lescale (ember is ~0.1% brighter on this "
