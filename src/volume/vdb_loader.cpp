@@ -103,14 +103,15 @@ struct Channel {
   std::string name;
 };
 
-// Reads grid `requested` (for scene key `field`) as a float grid: double grids are
-// converted (said through `warn`), level sets refused or turned into fog as the
-// scene's volume.level_set says.
 // Moves a grid's voxels to where its convention places them: voxel i at index
 // i + placement (volume.voxelPlacement; Cycles 3.4's is 0.5), before the grid's own map.
 void placeVoxels(openvdb::GridBase& grid, double placement) {
   if (placement != 0.0) grid.transform().preTranslate(openvdb::Vec3d(placement));
 }
+
+// Reads grid `requested` (for scene key `field`) as a float grid: double grids are
+// converted (said through `warn`), level sets refused or turned into fog as the
+// scene's volume.level_set says, its voxels placed by `placement`.
 
 Channel readFloatGrid(openvdb::io::File& f, const std::filesystem::path& file, const std::string& requested,
                       const std::string& field, LevelSetMode levelSet, double placement,
@@ -436,12 +437,22 @@ static VolumeField loadVolumeFieldOf(const VolumeSpec& spec, const std::function
   // temperature's fields exactly) makes the baked law converge to Cycles' at 1/k^2.
   if (em.mode == EmissionMode::Blackbody && lawAfterInterpolation(em.law) && spec.filter == EMBER_FILTER_TRILINEAR &&
       emission.grid->activeVoxelCount() > 0) {
-    auto law = [&em](float g) {
-      const double k = std::max(0.0f, temperatureKelvin(em, g));
-      if (k < em.temperatureCutoff) return 0.0;
-      const glm::dvec3 e = em.law == BlackbodyLaw::Cycles ? cyclesBlackbodyEmission(k, em.blackbodyIntensity, glm::dvec3(em.tint))
-                                                          : pbrtBlackbodyRgb(k);
-      return 0.2126 * e.x + 0.7152 * e.y + 0.0722 * e.z;
+    // The law's luminance at 1 K steps up to the hottest voxel (pbrt's law integrates a
+    // spectrum: too slow for 9 evaluations a cell), linearly interpolated.
+    const float hottest = std::max(0.0f, temperatureKelvin(em, openvdb::tools::minMax(emission.grid->tree()).max()));
+    std::vector<double> lum(size_t(std::min(1e6f, std::ceil(hottest))) + 2);
+    for (size_t k = 0; k < lum.size(); ++k) {
+      const double kelvin = double(k);
+      const glm::dvec3 e = kelvin < em.temperatureCutoff ? glm::dvec3(0.0)
+                           : em.law == BlackbodyLaw::Cycles
+                               ? cyclesBlackbodyEmission(kelvin, em.blackbodyIntensity, glm::dvec3(em.tint))
+                               : pbrtBlackbodyRgb(kelvin);
+      lum[k] = 0.2126 * e.x + 0.7152 * e.y + 0.0722 * e.z;
+    }
+    auto law = [&em, &lum](float g) {
+      const double k = std::clamp(double(temperatureKelvin(em, g)), 0.0, double(lum.size() - 2));
+      const size_t i = size_t(k);
+      return lum[i] + (k - double(i)) * (lum[i + 1] - lum[i]);
     };
     field.mappingError = perVoxelMappingError(*emission.grid, law);
     int k = spec.temperatureRefine;
