@@ -16,6 +16,9 @@
 #           Blackbody Intensity 1: ember (exact integration) vs Cycles, the scene translated from ember's JSON by
 #           scripts/peers/cycles_render.py under `blender -b`.
 #   "smoke" : the same fire scattering (Color 0.8): ember pt and fnee vs Cycles.
+#   "tgrid" : (not in the default set) pbrt's temperature convention: the 64^3 explosion's temperature grid as
+#           pbrt-v4's uniformgrid `temperature` (Lescale ones) against ember's volume.convention "pbrt"; its
+#           agreement row is issue 28's pbrt target (channel means within 3%, block RMS within 3%).
 #           For both, agreement.tsv holds the targets' measures (luminance and channel means, 16x16 block RMS).
 #
 # For each renderer/technique at equal spp: wall clock of the render command and the renderer's own render
@@ -214,9 +217,10 @@ for scene in $SCENES; do
   case $scene in
     grid)  ejson=$SC/grid/grid.json;   techs="pt fnee"; reftech=fnee; peer=pbrt ;;
     cloud) ejson=$SC/cloud/cloud.json; techs="pt nee";  reftech=nee;  peer=mitsuba ;;
+    tgrid) ejson=$SC/tgrid/tgrid.json; techs="pt fnee"; reftech=fnee; peer=pbrt ;;
     fire)  ejson=$SC/blender/fire.json; techs="pt";      reftech=pt;   peer=cycles ;;   # exact integration
     smoke) ejson=$SC/blender/smoke.json; techs="pt fnee"; reftech=fnee; peer=cycles ;;
-    *) say "compare-peers: unknown scene $scene (grid, cloud, fire, smoke)"; continue ;;
+    *) say "compare-peers: unknown scene $scene (grid, cloud, tgrid, fire, smoke)"; continue ;;
   esac
   hkey=$scene; case $scene in fire|smoke) hkey=blender ;; esac
   # References are cached by the scene's content hash (voxels, parameters, camera, film); delete
@@ -231,7 +235,7 @@ for scene in $SCENES; do
   fi
   # The peer's input and renderer, then one path for both peers.
   input=""
-  if [ $peer = pbrt ] && [ $have_pbrt = 1 ]; then input=$SC/grid/grid.pbrt; fi
+  if [ $peer = pbrt ] && [ $have_pbrt = 1 ]; then input=$SC/$scene/$scene.pbrt; fi
   if [ $peer = mitsuba ] && [ $have_mitsuba = 1 ]; then input=$SC/cloud/cloud.npz; fi
   if [ $peer = cycles ] && [ $have_cycles = 1 ]; then input=$ejson; fi
   if [ -n "$input" ]; then
@@ -240,7 +244,7 @@ for scene in $SCENES; do
       img=$RUNS/$scene-$peer.exr
       if tm=$(render_$peer "$input" "$SPP" "$img" 1); then measure "$scene" $peer volpath "$img" "$pref" "$tm"; fi
       [ -f "$eref" ] && cross "$scene" $peer "$eref" "$pref"
-      if [ $peer = cycles ] && [ -f "$eref" ]; then
+      if { [ $peer = cycles ] || [ $scene = tgrid ]; } && [ -f "$eref" ]; then
         printf '%s\t%s\t%s\n' "$scene" $peer "$("$PY" "$here/agreement.py" "$eref" "$pref")" >>"$AGREE"
       fi
     fi

@@ -105,7 +105,7 @@ def main():
         L.append("")
     agree = read_tsv(a.agreement)
     if agree:
-        L.append("Agreement with Cycles (issue 28's measures, ember's reference against Cycles' at %d spp each; "
+        L.append("Agreement with the peer (issue 28's measures, ember's reference against the peer's at %d spp each; "
                  "%d^3 explosion, temperature / 1000, volume.convention \"blender\"; targets: fire luminance within 2%%, "
                  "channels within 3%%, 16x16 block means within 3%% RMS; smoke block means within 2%%):" % (a.ref_spp, a.blender_res))
         L.append("")
