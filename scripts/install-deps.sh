@@ -42,11 +42,13 @@ $SUDO apt-get install -y -q --no-install-recommends \
   libglm-dev libgtest-dev libgmock-dev googletest \
   nlohmann-json3-dev libcli11-dev libfmt-dev libxxhash-dev \
   python3 python3-numpy python3-matplotlib \
-  slurmctld slurmd slurm-client \
-  blender
+  slurmctld slurmd slurm-client
 
 # Mesa 25 lavapipe and the libdrm it is built against, from backports.
 $SUDO apt-get install -y -q --no-install-recommends -t bookworm-backports \
   mesa-vulkan-drivers libdrm2 libdrm-amdgpu1
+
+# Blender (Cycles, the add-on's tests), after Mesa 25 so that its GL libraries follow the same Mesa.
+$SUDO apt-get install -y -q --no-install-recommends blender
 
 echo "install-deps.sh: done ($(dpkg-query -W -f='${Version}' mesa-vulkan-drivers) mesa-vulkan-drivers)"

@@ -11,12 +11,13 @@ Needs numpy and OpenImageIO's Python module (Debian: python3-openimageio).
 import argparse
 
 import numpy as np
-import OpenImageIO as oiio
 
 REC709_Y = np.array([0.2126, 0.7152, 0.0722])
 
 
 def read_rgb(path):
+    import OpenImageIO as oiio  # here, so agreement() can be used where OpenImageIO is not (Blender's Python)
+
     buf = oiio.ImageBuf(path)
     if buf.has_error:
         raise SystemExit("agreement.py: %s: %s" % (path, buf.geterror()))

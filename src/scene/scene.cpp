@@ -202,6 +202,13 @@ const char* storageName(uint32_t s) {
   return s == EMBER_STORAGE_FLOAT ? "float" : s == EMBER_STORAGE_U16 ? "u16" : "u8";
 }
 
+// A tool's material block (`block`) replaces ember's material keys: both at once is refused.
+static void refuseEmberMaterialKeys(Reader& v, const char* block, const char* itsKeys) {
+  for (const char* k : {"density_grid", "sigma_t_scale", "albedo", "phase_g", "emission"})
+    if (v.has(k))
+      v.fail(fmt::format("volume.{} and volume.{} both describe the material; give one ({})", k, block, itsKeys));
+}
+
 // Blender's Principled Volume (Cycles 3.4, svm_node_principled_volume) as ember's
 // material: sigma_s = density x color, sigma_a = density x max(1 - color, 0) x
 // max(1 - sqrt(absorption_color), 0), so extinction = density x (color + that);
@@ -500,23 +507,19 @@ Scene loadScene(const std::filesystem::path& path) {
     if (v.has("principled_volume")) {
       if (!blender) v.fail(fmt::format("volume.principled_volume needs volume.convention \"blender\" (the convention is \"{}\")",
                                        convention));
-      for (const char* k : {"density_grid", "sigma_t_scale", "albedo", "phase_g", "emission"})
-        if (v.has(k))
-          v.fail(fmt::format("volume.{} and volume.principled_volume both describe the material; give one (the Principled "
-                             "Volume's keys: density, density_attribute, color, absorption_color, anisotropy, "
-                             "emission_strength, emission_color, blackbody_intensity, blackbody_tint, temperature, "
-                             "temperature_attribute)", k));
+      refuseEmberMaterialKeys(v, "principled_volume",
+                              "the Principled Volume's keys: density, density_attribute, color, absorption_color, "
+                              "anisotropy, emission_strength, emission_color, blackbody_intensity, blackbody_tint, "
+                              "temperature, temperature_attribute");
       Reader pv = v.object("principled_volume");
       principledVolume(pv, vol);
     }
     if (v.has("pbrt_medium")) {
       if (vol.convention != VolumeConvention::Pbrt)
         v.fail(fmt::format("volume.pbrt_medium needs volume.convention \"pbrt\" (the convention is \"{}\")", convention));
-      for (const char* k : {"density_grid", "sigma_t_scale", "albedo", "phase_g", "emission"})
-        if (v.has(k))
-          v.fail(fmt::format("volume.{} and volume.pbrt_medium both describe the medium; give one (pbrt-v4's nanovdb "
-                             "parameters: gridname, temperaturename, scale, sigma_a, sigma_s, g, Lescale, temperatureoffset, "
-                             "temperaturecutoff, temperaturescale)", k));
+      refuseEmberMaterialKeys(v, "pbrt_medium",
+                              "pbrt-v4's nanovdb parameters: gridname, temperaturename, scale, sigma_a, sigma_s, g, "
+                              "Lescale, temperatureoffset, temperaturecutoff, temperaturescale");
       Reader pm = v.object("pbrt_medium");
       pbrtMedium(pm, vol);
     }

@@ -25,6 +25,7 @@ EMBER, VDB, OUT = os.path.abspath(args["--ember"]), os.path.abspath(args["--vdb"
 SIZE, SPP = int(args.get("--size", 64)), int(args.get("--spp", 64))
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(HERE, "..", "..", "integrations", "blender"))
+sys.path.insert(0, os.path.join(HERE, "..", "..", "scripts", "peers"))
 os.makedirs(OUT, exist_ok=True)
 failures = []
 passes = []
@@ -90,28 +91,23 @@ def pixels(path):
     return a
 
 
-def agreement(a, b, block=16):
-    w = np.array([0.2126, 0.7152, 0.0722])
-    ya, yb = a @ w, b @ w
-    h, wd = ya.shape
-    def blocks(y):
-        return y[:h // block * block, :wd // block * block].reshape(h // block, block, wd // block, block).mean(axis=(1, 3))
-    ba, bb = blocks(ya), blocks(yb)
-    used = bb > 0.1 * bb.mean()
-    return ya.mean() / yb.mean(), a.mean(axis=(0, 1)) / b.mean(axis=(0, 1)), math.sqrt(np.mean(((ba - bb) / bb)[used] ** 2))
-
-
 import ember_render  # noqa: E402  (the add-on, from integrations/blender)
+from agreement import agreement  # noqa: E402  (issue 28's measures, scripts/peers/agreement.py)
+
+
+def open_fresh(blend, exr):
+    """Opens `blend` with the add-on registered; removes what an earlier run left at `exr`."""
+    bpy.ops.wm.open_mainfile(filepath=blend)
+    ember_render.register()
+    for p in (exr, exr + ".scene.json"):
+        if os.path.exists(p):
+            os.remove(p)
 
 # 1-3: export, render, compare with Cycles.
 blend = os.path.join(OUT, "fire.blend")
 build_blend(blend)
-bpy.ops.wm.open_mainfile(filepath=blend)
-ember_render.register()
 ember_exr = os.path.join(OUT, "fire-ember.exr")
-for p in (ember_exr, ember_exr + ".scene.json"):
-    if os.path.exists(p):
-        os.remove(p)
+open_fresh(blend, ember_exr)
 img = ember_render.render_blend(EMBER, out=ember_exr)
 check(img.name == "ember: %s" % bpy.context.scene.name and os.path.exists(ember_exr), "the add-on rendered and loaded %s" % ember_exr)
 scene_json = open(ember_exr + ".scene.json").read()
@@ -119,7 +115,8 @@ check('"convention": "blender"' in scene_json and '"principled_volume"' in scene
 cycles_exr = os.path.join(OUT, "fire-cycles.exr")
 bpy.context.scene.render.filepath = cycles_exr
 bpy.ops.render.render(write_still=True)
-lum, chan, brms = agreement(pixels(ember_exr), pixels(cycles_exr))
+r = agreement(pixels(ember_exr), pixels(cycles_exr))
+lum, chan, brms = r["lum_ratio"], r["channel_ratio"], r["block_rms"]
 print("ember / Cycles: luminance %.4f, channels %s, 16x16 block RMS %.4f" % (lum, np.round(chan, 4), brms))
 check(abs(lum - 1) <= 0.02, "luminance mean within 2%% of Cycles' (%.4f)" % lum)
 check(all(abs(c - 1) <= 0.03 for c in chan), "channel means within 3%% of Cycles' (%s)" % np.round(chan, 4))
@@ -129,12 +126,8 @@ ember_render.unregister()
 # 4: what the add-on cannot map is refused on one line, and nothing is written.
 bad = os.path.join(OUT, "noise.blend")
 build_blend(bad, noise_colour=True)
-bpy.ops.wm.open_mainfile(filepath=bad)
-ember_render.register()
 bad_exr = os.path.join(OUT, "noise-ember.exr")
-for p in (bad_exr, bad_exr + ".scene.json"):
-    if os.path.exists(p):
-        os.remove(p)
+open_fresh(bad, bad_exr)
 try:
     ember_render.render_blend(EMBER, out=bad_exr)
     check(False, "a Noise Texture on Color is refused")
