@@ -80,7 +80,8 @@ void bench_main(uint lane) {
     uint steps = 0u;
     bool collided;
     vec3 collision_origin;
-    checksum += track_delta(o + span.x * d, d, span.y - span.x, rng, steps, collided, collision_origin);
+    vec2 first = vec2(rng_next(rng), rng_next(rng));
+    checksum += track_delta(o + span.x * d, d, span.y - span.x, first, rng, steps, collided, collision_origin);
     done += max(steps, 1u);
 #else
     Rng rng = rng_make(lane, round, frame.seed, 9u);

@@ -27,22 +27,21 @@ float environment_pdf(vec3 w_world) {
   return environment_texels[t.y * frame.environment.size.x + t.x].pdf;
 }
 
-// A world direction drawn from the environment's distribution; pdf is its
+// A world direction drawn from the environment's distribution from two uniform
+// words (the texel) and u (the direction in it, or on the sphere); pdf is its
 // density over solid angle (equal to environment_pdf of the direction).
-vec3 environment_sample(inout Rng rng, out float pdf) {
+vec3 environment_sample(uvec2 bits, vec2 u, out float pdf) {
   if (!environment_is_map()) {
-    float z = 1.0 - 2.0 * rng_next(rng);
-    float phi = 2.0 * EMBER_PI * rng_next(rng);
+    float z = 1.0 - 2.0 * u.x;
+    float phi = 2.0 * EMBER_PI * u.y;
     float s = sqrt(max(0.0, 1.0 - z * z));
     pdf = 1.0 / (4.0 * EMBER_PI);
     return vec3(s * cos(phi), s * sin(phi), z);
   }
-  uvec2 bits = rng_next_bits(rng);
   AliasSlot s = environment_alias[alias_slot(frame.environment.alias_count, bits.x)];
   uint texel = alias_choose(s.own, s.alias, s.threshold, bits.y);
   uint row = texel / frame.environment.size.x, column = texel - row * frame.environment.size.x;
-  float u1 = rng_next(rng), u2 = rng_next(rng);
-  vec3 w = latlong_direction_in_texel(uvec2(column, row), frame.environment.size, u1, u2);
+  vec3 w = latlong_direction_in_texel(uvec2(column, row), frame.environment.size, u.x, u.y);
   pdf = environment_texels[texel].pdf;
   // env_from_world is a rotation: its transpose maps back to the world.
   return normalize((transpose(frame.environment.env_from_world) * vec4(w, 0.0)).xyz);

@@ -26,11 +26,11 @@ ivec3 emission_brick_coord(uint index) { return has_velocity() ? velocity_cell_c
 // p_V in the region of brick (or velocity cell) c, per world volume; c inside the table (the cells).
 float emission_pdf_at(ivec3 c) { return has_velocity() ? velocity_cell(c).emission_pdf : brick_at(c).emission_pdf; }
 
-// A point y ~ p_V in local index space; `brick` receives its entry (emission_brick_coord).
-vec3 emission_sample_point(inout Rng rng, out uint brick) {
-  brick = emission_sample_brick(rng_next_bits(rng));
-  return vec3(emission_brick_coord(brick) * EMBER_BRICK_SIZE) - 0.5 +
-         float(EMBER_BRICK_SIZE) * vec3(rng_next(rng), rng_next(rng), rng_next(rng));
+// A point y ~ p_V in local index space from two uniform words (the brick) and
+// u (the point in its region); `brick` receives its entry (emission_brick_coord).
+vec3 emission_sample_point(uvec2 bits, vec3 u, out uint brick) {
+  brick = emission_sample_brick(bits);
+  return vec3(emission_brick_coord(brick) * EMBER_BRICK_SIZE) - 0.5 + float(EMBER_BRICK_SIZE) * u;
 }
 
 // The bricks (with velocity blur: the velocity cells) p_V is defined over, along a ray.
@@ -66,8 +66,10 @@ float emission_pdf_solid_angle(vec3 o, vec3 d) {
 // Ratio tracking's weight below which a shadow ray plays roulette (docs/design.md).
 const float EMBER_SHADOW_ROULETTE_T = 0.1;
 
-// Transmittance from local o along local d over world distance [0, r].
-float shadow_transmittance(vec3 o, vec3 d, float r, inout Rng rng, inout uint steps) {
+// Transmittance from local o along local d over world distance [0, r]. `first`:
+// the first free flight and the first draw after it (acceptance, or roulette),
+// a pair of the path's sequence; later draws come from `rng`'s stream.
+float shadow_transmittance(vec3 o, vec3 d, float r, vec2 first, inout Rng rng, inout uint steps) {
   vec2 span = grid_clip(o, d);
   float t1 = min(span.y, r);
   if (!(span.x < t1)) return 1.0;
@@ -76,11 +78,12 @@ float shadow_transmittance(vec3 o, vec3 d, float r, inout Rng rng, inout uint st
   if (SPEC_TECHNIQUE == EMBER_TECHNIQUE_NEE_RR) {
     bool collided;
     vec3 collision_origin;
-    track_delta(entry, d, t_end, rng, steps, collided, collision_origin);
+    track_delta(entry, d, t_end, first, rng, steps, collided, collision_origin);
     return collided ? 0.0 : 1.0;
   }
   // Ratio tracking: product of the null-collision probabilities at tentative collisions.
   float T = 1.0;
+  float u_flight = first.x, u_roulette = first.y;
   BrickWalk s = walk_begin(entry, d, 0.0);
   uint budget = frame.max_steps;
   while (walk_going(s, t_end) && T > 0.0) {
@@ -96,14 +99,16 @@ float shadow_transmittance(vec3 o, vec3 d, float r, inout Rng rng, inout uint st
         return T;
       }
       --budget;
-      ta += sample_exponential(rng_next(rng)) / m;
+      ta += sample_exponential(u_flight) / m;
+      u_flight = rng_next(rng);
       if (ta >= tb) break;
       ++steps;
       T *= max(0.0, 1.0 - walk_sigma_t(s, h, os + ta * d) / m);
       if (T < EMBER_SHADOW_ROULETTE_T && T > 0.0) {
         // Roulette on a faint shadow ray: it goes on at weight EMBER_SHADOW_ROULETTE_T
         // with probability T / EMBER_SHADOW_ROULETTE_T (unbiased), else it is dark.
-        if (rng_next(rng) * EMBER_SHADOW_ROULETTE_T >= T) return 0.0;
+        if (u_roulette * EMBER_SHADOW_ROULETTE_T >= T) return 0.0;
+        u_roulette = rng_next(rng);
         T = EMBER_SHADOW_ROULETTE_T;
       }
     }

@@ -13,7 +13,7 @@
 #include "shared/sampling.h"
 #include "shared/ray_box.h"
 #include "shared/rng.h"
-#include "shared/pixel_sequence.h"
+#include "shared/path_sequence.h"
 #include "shared/brick_layout.h"
 #include "shared/environment_mapping.h"
 

@@ -7,11 +7,8 @@
 PathState generate_camera_ray(uint pixel, uint sample_index) {
   uvec2 size = frame.film_size;
   uint x = pixel % size.x, y = pixel / size.x;
-  // The sub-pixel position from the pixel's scrambled (0,2)-sequence
-  // (shared/pixel_sequence.h); the path's own draws start at dimension 2, where
-  // they started when the jitter took the first two.
-  Rng rng = rng_make(pixel, sample_index, frame.seed, 2u);
-  vec2 j = frame.pixel_jitter != 0u ? pixel_sample_position(pixel, sample_index, frame.seed) : vec2(0.5);
+  // The sub-pixel position: pair 0 of the path's sequence (shared/path_sequence.h).
+  vec2 j = frame.pixel_jitter != 0u ? pixel_sample_position(pixel, sample_index, frame.seed, frame.path_sampler) : vec2(0.5);
   float jx = j.x, jy = j.y;
   float sx = 2.0 * (float(x) + jx) / float(size.x) - 1.0;  // -1 left .. +1 right
   float sy = 1.0 - 2.0 * (float(y) + jy) / float(size.y);  // +1 top .. -1 bottom
@@ -27,19 +24,19 @@ PathState generate_camera_ray(uint pixel, uint sample_index) {
   p.pixel = pixel;
   p.sample_index = sample_index;
   p.radiance = vec3(0.0);
-  p.rng_dimension = rng.key.w;
+  p.rng_dimension = 0u;
   p.throughput = vec3(1.0);
   p.steps = 0u;
   p.depth = 0u;
   p.alive = 1u;
   p.emission_weight = 1.0;
   p.environment_weight = 1.0;
-  // One time per path in the shutter, from its own stream (dimension
-  // EMBER_RNG_TIME_DIMENSION), so the path's other draws are those of a static render.
+  // One time per path in the shutter, from its own pair, so the path's other
+  // draws are those of a static render.
   p.time = 0.0;
   if (has_path_time()) {
-    Rng time_rng = rng_make(pixel, sample_index, frame.seed, EMBER_RNG_TIME_DIMENSION);
-    p.time = mix(frame.motion.shutter.x, frame.motion.shutter.y, rng_next(time_rng));
+    float u = sequence_2d(pixel, sample_index, frame.seed, EMBER_PAIR_TIME, frame.path_sampler).x;
+    p.time = mix(frame.motion.shutter.x, frame.motion.shutter.y, u);
   }
   return p;
 }

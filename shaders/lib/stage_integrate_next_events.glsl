@@ -4,6 +4,7 @@
 #include "lib/emission.glsl"
 #include "lib/next_event.glsl"
 #include "lib/environment.glsl"
+#include "lib/path_draws.glsl"
 
 void integrate_next_events_path(inout PathState p) {
   if (p.alive == 0u) return;
@@ -16,12 +17,13 @@ void integrate_next_events_path(inout PathState p) {
     // The environment as one more solid-angle technique: a direction from its
     // distribution, shadow transmittance to the bounds, MIS with phase.
     float p_env;
-    vec3 w = environment_sample(rng, p_env);
+    vec3 w = environment_sample(path_draw_bits(p, p.depth, EMBER_SLOT_ENVIRONMENT_TEXEL),
+                                path_draw_2d(p, p.depth, EMBER_SLOT_ENVIRONMENT_DIRECTION), p_env);
     if (p_env > 0.0) {
       float rho = hg_eval(dot(p.direction, w), frame.phase_g);
       vec3 o = (gf.index_from_world * vec4(p.origin, 1.0)).xyz;
       vec3 d = (gf.index_from_world * vec4(w, 0.0)).xyz;
-      float T = shadow_transmittance(o, d, EMBER_FAR, rng, steps);
+      float T = shadow_transmittance(o, d, EMBER_FAR, path_draw_2d(p, p.depth, EMBER_SLOT_ENVIRONMENT_FLIGHT), rng, steps);
       // rho T L / p_env times the MIS weight p_env / (p_env + rho)
       if (T > 0.0) p.radiance += beta * (rho * T / (p_env + rho)) * environment_radiance(w);
     }
@@ -32,7 +34,10 @@ void integrate_next_events_path(inout PathState p) {
     return;
   }
   uint brick;
-  vec3 y_local = emission_sample_point(rng, brick);
+  vec3 y_local = emission_sample_point(path_draw_bits(p, p.depth, EMBER_SLOT_EMISSION_BRICK),
+                                       vec3(path_draw_2d(p, p.depth, EMBER_SLOT_EMISSION_POINT),
+                                            path_draw_2d(p, p.depth, EMBER_SLOT_EMISSION_POINT_Z).x),
+                                       brick);
   vec3 y = (gf.world_from_index * vec4(y_local, 1.0)).xyz;
   vec3 to_y = y - p.origin;
   float r = length(to_y);
@@ -52,7 +57,8 @@ void integrate_next_events_path(inout PathState p) {
         float d_exit = span.y - span.x;
         bool collided;
         vec3 collision_origin;
-        float t = track_delta(entry, d, d_exit, rng, steps, collided, collision_origin);
+        float t = track_delta(entry, d, d_exit, path_draw_2d(p, p.depth, EMBER_SLOT_EMISSION_FLIGHT), rng, steps, collided,
+                              collision_origin);
         vec3 E = segment_emission(entry, d, t, collided, collision_origin, d_exit, steps);
         p.radiance += beta * (rho / (p_e + rho)) * E;  // rho E / p_e times the MIS weight p_e / (p_e + rho)
       }
@@ -64,7 +70,7 @@ void integrate_next_events_path(inout PathState p) {
       float rho = hg_eval(dot(p.direction, w), frame.phase_g);
       vec3 o = (gf.index_from_world * vec4(p.origin, 1.0)).xyz;
       vec3 d = (gf.index_from_world * vec4(w, 0.0)).xyz;
-      float T = shadow_transmittance(o, d, r, rng, steps);
+      float T = shadow_transmittance(o, d, r, path_draw_2d(p, p.depth, EMBER_SLOT_EMISSION_FLIGHT), rng, steps);
       if (T > 0.0) {
         float p_v = emission_pdf_at(emission_brick_coord(brick));
         float p_e = emission_pdf_solid_angle(o, d);

@@ -3,12 +3,15 @@
 #define EMBER_STAGE_SCATTER_GLSL
 #include "lib/next_event.glsl"
 #include "lib/environment.glsl"
+#include "lib/path_draws.glsl"
 
 void scatter_path(inout PathState p) {
   if (p.alive == 0u) return;
   GridFrame gf = grid_frame(p.time);  // the volume where it is at the path's time (lib/motion.glsl)
   velocity_begin_path(p.time);        // and its field then (lib/velocity.glsl)
-  Rng rng = rng_make(p.pixel, p.sample_index, frame.seed, p.rng_dimension);
+  const uint bounce = p.depth;  // this vertex's pairs: the depth before its scattering event counts
+  vec2 u_decide = path_draw_2d(p, bounce, EMBER_SLOT_DECISIONS);
+  vec2 u_direction = path_draw_2d(p, bounce, EMBER_SLOT_DIRECTION);
   p.throughput *= frame.albedo;  // collision estimator of in-scattering: sigma_s / sigma_t
   p.depth += 1u;
   if (p.depth >= frame.rr_depth) {
@@ -17,7 +20,7 @@ void scatter_path(inout PathState p) {
     // albedo 1: an infinite-variance estimate in dense media. Albedo 1 is then
     // never cut by roulette; max_depth bounds such paths.
     float survive = min(max_component(p.throughput), 1.0);
-    if (rng_next(rng) >= survive) {
+    if (u_decide.x >= survive) {
       p.alive = 0u;
     } else {
       p.throughput /= survive;
@@ -29,11 +32,14 @@ void scatter_path(inout PathState p) {
     const float c = EMBER_FNEE_CONNECTED_PHASE_FRACTION;
     vec3 w_in = p.direction;
     vec3 w;
-    if (!has_emission() || rng_next(rng) < c) {
-      w = direction_around(w_in, hg_sample_cos(frame.phase_g, rng_next(rng)), rng_next(rng));
+    if (!has_emission() || u_decide.y < c) {
+      w = direction_around(w_in, hg_sample_cos(frame.phase_g, u_direction.x), u_direction.y);
     } else {
       uint brick;
-      vec3 y_local = emission_sample_point(rng, brick);
+      vec3 y_local = emission_sample_point(path_draw_bits(p, bounce, EMBER_SLOT_EMISSION_BRICK),
+                                           vec3(path_draw_2d(p, bounce, EMBER_SLOT_EMISSION_POINT),
+                                                path_draw_2d(p, bounce, EMBER_SLOT_EMISSION_POINT_Z).x),
+                                           brick);
       vec3 to_y = (gf.world_from_index * vec4(y_local, 1.0)).xyz - p.origin;
       w = length(to_y) > 0.0 ? normalize(to_y) : w_in;
     }
@@ -50,8 +56,8 @@ void scatter_path(inout PathState p) {
     p.emission_weight = 1.0;
     p.environment_weight = 1.0;
   } else if (p.alive != 0u) {
-    float cos_theta = hg_sample_cos(frame.phase_g, rng_next(rng));
-    p.direction = direction_around(p.direction, cos_theta, rng_next(rng));
+    float cos_theta = hg_sample_cos(frame.phase_g, u_direction.x);
+    p.direction = direction_around(p.direction, cos_theta, u_direction.y);
     p.emission_weight = 1.0;
     p.environment_weight = 1.0;
     float rho = hg_eval(cos_theta, frame.phase_g);
@@ -63,7 +69,6 @@ void scatter_path(inout PathState p) {
       p.emission_weight = rho / (rho + emission_pdf_solid_angle(o, d));
     }
   }
-  p.rng_dimension = rng.key.w;
 }
 
 #endif

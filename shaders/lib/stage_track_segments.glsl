@@ -4,6 +4,7 @@
 #include "lib/emission.glsl"
 #include "lib/environment.glsl"
 #include "lib/exact.glsl"
+#include "lib/path_draws.glsl"
 
 void track_segments_path(inout PathState p) {
   if (p.alive == 0u) return;
@@ -30,7 +31,7 @@ void track_segments_path(inout PathState p) {
     bool collided;
     vec3 collision_origin;
     uint steps = 0u;
-    float t = track_delta(o, d, d_exit, rng, steps, collided, collision_origin);
+    float t = track_delta(o, d, d_exit, path_draw_2d(p, p.depth, EMBER_SLOT_FREE_FLIGHT), rng, steps, collided, collision_origin);
     if (has_emission())
       p.radiance += (p.throughput * p.emission_weight) * segment_emission(o, d, t, collided, collision_origin, d_exit, steps);
     p.steps += steps;

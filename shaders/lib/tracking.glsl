@@ -33,11 +33,15 @@ void tracking_count_cut() { atomicAdd(counters[EMBER_COUNTER_CUT_SEGMENTS], 1u);
 // collision's lookups read: o, or with velocity blur o shifted by the cell it
 // lies in. The field at the collision is the static one at origin + t d, the
 // very expression tracking accepted it at (so sigma_t > 0 there, bit for bit).
-float track_delta(vec3 o, vec3 d, float t_end, inout Rng rng, inout uint steps, out bool collided, out vec3 origin) {
+// `first` draws the first tentative collision (its optical depth, its acceptance:
+// a pair of the path's sequence); later ones draw from `rng`'s stream.
+float track_delta(vec3 o, vec3 d, float t_end, vec2 first, inout Rng rng, inout uint steps, out bool collided,
+                  out vec3 origin) {
   collided = false;
   origin = o;
   BrickWalk s = walk_begin(o, d, 0.0);
-  float tau = sample_exponential(rng_next(rng));  // optical depth left to the next tentative collision
+  float tau = sample_exponential(first.x);  // optical depth left to the next tentative collision
+  float u_accept = first.y;
   uint budget = frame.max_steps;
   while (walk_going(s, t_end)) {
     BrickHeader h = walk_header(s);
@@ -61,12 +65,13 @@ float track_delta(vec3 o, vec3 d, float t_end, inout Rng rng, inout uint steps, 
       ta += dt;
       ++steps;
       float sigma_t = walk_sigma_t(s, h, os + ta * d);
-      if (rng_next(rng) * m < sigma_t) {
+      if (u_accept * m < sigma_t) {
         collided = true;
         origin = os;
         return ta;
       }
       tau = sample_exponential(rng_next(rng));
+      u_accept = rng_next(rng);
     }
     walk_advance(s);
     ++steps;

@@ -50,7 +50,12 @@
 #define EMBER_EFFECT_VELOCITY 64u        // a velocity grid advects the field over the shutter (volume/velocity_cells.h)
 #define EMBER_EFFECTS_ALL 127u
 #define EMBER_MOTION_MAX_KEYS 8          // volume.transform keys (gpu::MotionInfo)
-#define EMBER_RNG_TIME_DIMENSION 0x80000000u  // a path's shutter time: a stream its sequential draws never reach
+
+// integrator.sampler (shared/path_sequence.h): a path's pairs from the padded,
+// Owen-scrambled Sobol sequence, or every pair independent (plain Monte Carlo,
+// for side-by-side comparisons).
+#define EMBER_SAMPLER_SOBOL 0u
+#define EMBER_SAMPLER_INDEPENDENT 1u
 
 // Techniques at scattering vertices (estimators.md, "Next-event techniques").
 #define EMBER_TECHNIQUE_PT 0       // phase sampling only

@@ -117,6 +117,8 @@ struct FrameConstants {
   uint voxel_page_shift;    // a voxel page holds 1 << voxel_page_shift blocks (render/voxel_pages.h)
   MotionInfo motion;        // used where EMBER_EFFECT_MOTION or EMBER_EFFECT_VELOCITY is on (shutter)
   VelocityInfo velocity;    // used where EMBER_EFFECT_VELOCITY is on
+  uint path_sampler;        // EMBER_SAMPLER_*: where a path's pairs come from (shared/path_sequence.h)
+  uint pad_end0, pad_end1, pad_end2;
 };
 
 // Push constants of every pass: which part of the film and which samples a
@@ -187,7 +189,7 @@ struct PathState {
   vec3 direction;           // world space, unit
   uint sample_index;
   vec3 radiance;            // contribution collected so far
-  uint rng_dimension;
+  uint rng_dimension;       // the next draw of the path's hashed stream (shared/rng.h)
   vec3 throughput;
   uint steps;               // voxel + tracking steps taken (benchmark counter)
   uint depth;               // scattering events so far

@@ -14,7 +14,8 @@ void main() {
   PathState p = paths[i];
   Rng rng = rng_make(i, 0u, frame.seed, 0u);
   float pdf;
-  vec3 w = environment_sample(rng, pdf);
+  uvec2 bits = rng_next_bits(rng);
+  vec3 w = environment_sample(bits, vec2(rng_next(rng), rng_next(rng)), pdf);
   p.origin = w;
   p.radiance = vec3(pdf, environment_pdf(w), environment_pdf(p.direction));
   p.throughput = environment_radiance(p.direction);

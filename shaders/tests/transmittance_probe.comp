@@ -16,7 +16,7 @@ void main() {
   vec3 o = (frame.grid.index_from_world * vec4(p.origin, 1.0)).xyz;
   vec3 d = (frame.grid.index_from_world * vec4(p.direction, 0.0)).xyz;
   uint steps = 0u;
-  p.radiance.x = shadow_transmittance(o, d, EMBER_FAR, rng, steps);
+  p.radiance.x = shadow_transmittance(o, d, EMBER_FAR, vec2(rng_next(rng), rng_next(rng)), rng, steps);
   p.steps = steps;
   paths[i] = p;
 }

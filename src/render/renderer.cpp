@@ -23,6 +23,7 @@ RenderSettings settingsFromScene(const Scene& scene, std::shared_ptr<const Envir
   rs.combinedWeight = scene.integrator.combinedWeight;
   rs.filter = scene.volume.filter;
   rs.seed = scene.integrator.seed;
+  rs.sampler = scene.integrator.sampler;
   rs.albedo = scene.volume.albedo;
   rs.phaseG = scene.volume.phaseG;
   rs.maxDepth = scene.integrator.maxDepth;
@@ -123,6 +124,7 @@ Renderer::Renderer(const vkx::Context& ctx, const BrickGrid& grid, const RenderS
   fc.film_origin = glm::uvec2(film.x, film.y);
   fc.film_extent = glm::uvec2(film.width, film.height);
   fc.seed = settings.seed;
+  fc.path_sampler = settings.sampler;
   fc.max_steps = settings.maxSteps;
   fc.albedo = settings.albedo;
   fc.phase_g = settings.phaseG;

@@ -36,6 +36,7 @@ struct RenderSettings {
   uint32_t combinedWeight = EMBER_WEIGHT_RESIDUAL;
   uint32_t filter = EMBER_FILTER_TRILINEAR;
   uint32_t seed = 1;
+  uint32_t sampler = EMBER_SAMPLER_SOBOL;  // where a path's pairs come from (shared/path_sequence.h)
   glm::vec3 albedo{0.0f};        // > 0 in any channel: paths scatter
   float phaseG = 0.0f;
   uint32_t maxDepth = 16;        // scattering events per path; kUnboundedDepth: no limit

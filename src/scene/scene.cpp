@@ -168,6 +168,13 @@ uint32_t parseTechnique(const std::string& where, const std::string& v) {
   throw InputError(fmt::format("{} = \"{}\", must be one of pt, nee, nee-rr, fnee, fnee-connected", where, v));
 }
 
+uint32_t parseSampler(const std::string& where, const std::string& v) {
+  if (v == "sobol") return EMBER_SAMPLER_SOBOL;
+  if (v == "independent") return EMBER_SAMPLER_INDEPENDENT;
+  throw InputError(fmt::format("{} = \"{}\", must be one of sobol, independent", where, v));
+}
+const char* samplerName(uint32_t s) { return s == EMBER_SAMPLER_INDEPENDENT ? "independent" : "sobol"; }
+
 uint32_t parseFilter(const std::string& where, const std::string& v) {
   if (v == "trilinear") return EMBER_FILTER_TRILINEAR;
   if (v == "nearest") return EMBER_FILTER_NEAREST;
@@ -417,6 +424,8 @@ const char* conventionName(VolumeConvention c) {
 //                            (survival = the path's throughput, at most 1)
 // integrator.spp  integer [1, 2^31], default 64
 // integrator.seed integer [0, 2^32), default 1
+// integrator.sampler string "sobol" (default: every fixed decision of a path from its own scrambled Sobol
+//                 pair, shared/path_sequence.h) | "independent" (plain Monte Carlo, for comparisons)
 Scene loadScene(const std::filesystem::path& path) {
   const std::string file = path.string();
   std::error_code ec;
@@ -656,6 +665,7 @@ Scene loadScene(const std::filesystem::path& path) {
     in.combinedWeight = g.enumeration("combined_weight", in.combinedWeight, parseCombinedWeight);
     in.exact = g.boolean("exact", in.exact);
     in.technique = g.enumeration("technique", in.technique, parseTechnique);
+    in.sampler = g.enumeration("sampler", in.sampler, parseSampler);
     int64_t depth = g.integer("max_depth", in.maxDepth);
     if (depth != -1 && (depth < 1 || depth >= int64_t(kUnboundedDepth)))
       g.fail(fmt::format("integrator.max_depth = {}, must be -1 (unbounded) or lie in [1, 2^32 - 1)", depth));

@@ -141,6 +141,7 @@ struct IntegratorSpec {
   uint32_t rrDepth = 5;             // Russian roulette from this many scattering events on (docs/design.md)
   uint32_t spp = 64;
   uint32_t seed = 1;
+  uint32_t sampler = EMBER_SAMPLER_SOBOL;  // integrator.sampler: sobol (QMC over the whole path) | independent
   bool exact = true;                // a non-scattering volume is integrated exactly (no random walk)
 };
 
@@ -172,6 +173,8 @@ void checkSpp(const std::string& where, int64_t spp);
 uint32_t parseEstimator(const std::string& where, const std::string& value);
 uint32_t parseCombinedWeight(const std::string& where, const std::string& value);
 uint32_t parseTechnique(const std::string& where, const std::string& value);
+uint32_t parseSampler(const std::string& where, const std::string& value);
+const char* samplerName(uint32_t sampler);
 uint32_t parseFilter(const std::string& where, const std::string& value);
 uint32_t parseStorage(const std::string& where, const std::string& value);
 const char* techniqueName(uint32_t technique);

@@ -43,7 +43,7 @@ glm::dvec3 pbrtBlackbodyRgb(double kelvin) {
   const double peak = planck(2.8977721e-3 / kelvin * 1e9, kelvin);
   glm::dvec3 xyz(0.0);
   for (double l = 360.0; l <= 830.0; l += 1.0) xyz += planck(l, kelvin) / peak * cie(l);
-  return xyzToLinearSrgb(xyz / 106.856895);
+  return xyzToLinearSrgb(xyz);
 }
 
 glm::vec3 blackbodyRgb(double kelvin) {

@@ -154,12 +154,14 @@ TEST(Adaptive, BiasAtTheStopIsBelowTheTarget) {
 TEST(Adaptive, ResumeEndsWhereOneRunEnds) {
   const fs::path dir = freshWorkDir("ember_adaptive", "resume");
   writeText(dir / "s.json", scene(32, 0.5, 0.006));
-  const std::string args = "--technique fnee --adaptive --target-error 0.08 --adaptive-tile 8 --quiet --no-preview";
+  const std::string args = "--technique fnee --adaptive --target-error 0.04 --adaptive-tile 8 --quiet --no-preview";
   ASSERT_EQ(runEmber(fmt::format("render s.json {} -o whole.exr --stats-json whole.json", args), dir).exitCode, 0);
   const nlohmann::json whole = nlohmann::json::parse(slurp(dir / "whole.json"));
-  ASSERT_GT(whole["seconds"].get<double>(), 2.0) << "the render is too short to be cut";
+  // Cut halfway through the planned samples, after the pilot (a cut inside the pilot has nothing to resume).
+  const double pilot = whole["adaptive"]["pilot_seconds"].get<double>(), seconds = whole["seconds"].get<double>();
+  ASSERT_GT(seconds - pilot, 0.8) << "the render is too short to be cut";
   CliResult cut = runEmber(fmt::format("render s.json {} -o part.exr --time {:.2f} --stats-json part.json", args,
-                                       whole["seconds"].get<double>() / 2), dir);
+                                       pilot + (seconds - pilot) / 2), dir);
   ASSERT_EQ(cut.exitCode, 0) << cut.err;
   const FilmState part = readFilmState(dir / "part.exr.film");
   ASSERT_FALSE(part.adaptive.empty());

@@ -176,10 +176,12 @@ TEST(EmissionConventions, PbrtBlackbodyIsPeakNormalised) {
   const double k = y(1500) * std::pow(1500.0, 5) / blackbodyLuminance(1500);
   for (double t : {800.0, 1000.0, 2000.0, 3000.0, 6500.0, 10000.0})
     EXPECT_NEAR(y(t) * std::pow(t, 5) / blackbodyLuminance(t), k, 1e-3 * k) << t << " K";
-  // Peak 1: the luminance of a normalised spectrum is below the Y integral's 1 and, at the
-  // temperatures of fire, a few percent of it.
-  EXPECT_GT(y(6500), 0.3);
-  EXPECT_LT(y(6500), 1.0);
+  // Peak 1 and no division by the Y integral (pbrt's film does not divide): the luminance
+  // of a normalised spectrum is below that of the constant 1, the Y integral 106.857,
+  // and at the temperatures of fire a few percent of it.
+  EXPECT_GT(y(6500), 0.3 * 106.856895);
+  EXPECT_LT(y(6500), 106.856895);
+  EXPECT_LT(y(1500), 0.05 * 106.856895);
   EXPECT_LT(pbrtBlackbodyRgb(1500).z, 0.0) << "negative blue kept, as pbrt's film keeps it";
   EXPECT_EQ(pbrtBlackbodyRgb(0), glm::dvec3(0.0));
 }

@@ -28,7 +28,8 @@ TEST(GpuTypes, LayoutsMatchScalarBlockLayout) {
   EXPECT_EQ(sizeof(VelocityCell), 64u);
   EXPECT_EQ(offsetof(VelocityCell, slice_majorant), 32u);
   EXPECT_EQ(offsetof(VelocityCell, active_box), 24u);
-  EXPECT_EQ(sizeof(FrameConstants), 416u + sizeof(MotionInfo) + sizeof(VelocityInfo));
+  EXPECT_EQ(offsetof(FrameConstants, path_sampler), 416u + sizeof(MotionInfo) + sizeof(VelocityInfo));
+  EXPECT_EQ(sizeof(FrameConstants), 416u + sizeof(MotionInfo) + sizeof(VelocityInfo) + 16u);
   EXPECT_EQ(offsetof(FrameConstants, emission_max), 384u);
   EXPECT_EQ(offsetof(FrameConstants, pixel_jitter), 388u);
   EXPECT_EQ(offsetof(FrameConstants, effects), 392u);
