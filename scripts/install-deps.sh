@@ -34,6 +34,8 @@ add_backports() {
 add_backports
 $SUDO apt-get update -q
 
+# colord-data: the CIE 1931 colour matching functions pbrt's blackbody law integrates against
+# (src/volume/cie_1931.h).
 $SUDO apt-get install -y -q --no-install-recommends \
   build-essential cmake ninja-build pkg-config git \
   libvulkan-dev vulkan-validationlayers glslang-tools spirv-tools vulkan-tools \
@@ -41,7 +43,7 @@ $SUDO apt-get install -y -q --no-install-recommends \
   libopenimageio-dev openimageio-tools \
   libglm-dev libgtest-dev libgmock-dev googletest \
   nlohmann-json3-dev libcli11-dev libfmt-dev libxxhash-dev \
-  python3 python3-numpy python3-matplotlib \
+  python3 python3-numpy python3-matplotlib colord-data \
   slurmctld slurmd slurm-client
 
 # Mesa 25 lavapipe and the libdrm it is built against, from backports.

@@ -13,6 +13,7 @@ add_library(ember_core STATIC
   volume/brick_cache.cpp
   volume/volume_loading.cpp
   volume/blackbody.cpp
+  volume/cie_1931.cpp
   volume/grid_names.cpp
   volume/vdb_loader.cpp
   volume/grid_resampling.cpp

@@ -3,12 +3,25 @@
 #include <fmt/format.h>
 #include <unistd.h>
 
+#include <cctype>
+#include <cstdint>
+#include <cstdio>
 #include <fstream>
+#include <random>
 
 namespace ember {
 
 std::filesystem::path temporaryPathFor(const std::filesystem::path& target) {
-  std::string name = fmt::format(".{}.tmp-{}{}", target.stem().string(), ::getpid(), target.extension().string());
+  // Host, pid and 64 random bits: pids alone repeat across containers and across
+  // nodes that share a folder over NFS (two writers of one name corrupt each other).
+  char host[256] = {0};
+  if (::gethostname(host, sizeof(host) - 1) != 0 || host[0] == '\0') std::snprintf(host, sizeof(host), "host");
+  for (char* c = host; *c; ++c)
+    if (!std::isalnum(static_cast<unsigned char>(*c)) && *c != '-') *c = '_';
+  std::random_device rd;
+  const uint64_t r = (uint64_t(rd()) << 32) ^ uint64_t(rd());
+  std::string name = fmt::format(".{}.tmp-{}-{}-{:016x}{}", target.stem().string(), host, ::getpid(), r,
+                                 target.extension().string());
   return target.parent_path() / name;
 }
 

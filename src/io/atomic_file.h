@@ -14,8 +14,8 @@ struct OutputError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-// Next to `target`, unique per process, with the same extension (OIIO picks
-// an image format by it).
+// Next to `target`, a fresh name for every call (host, pid, 64 random bits), with
+// the same extension (OIIO picks an image format by it).
 std::filesystem::path temporaryPathFor(const std::filesystem::path& target);
 
 // Moves a finished temporary file over `target`; removes it and throws OutputError on failure.

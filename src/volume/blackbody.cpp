@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "volume/cie_1931.h"
+
 namespace ember {
 namespace {
 
@@ -40,9 +42,10 @@ glm::dvec3 xyzToLinearSrgb(const glm::dvec3& c) {
 
 glm::dvec3 pbrtBlackbodyRgb(double kelvin) {
   if (!(kelvin > 0.0)) return glm::dvec3(0.0);
+  const Cie1931Table& cmf = cie1931Table();
   const double peak = planck(2.8977721e-3 / kelvin * 1e9, kelvin);
   glm::dvec3 xyz(0.0);
-  for (double l = 360.0; l <= 830.0; l += 1.0) xyz += planck(l, kelvin) / peak * cie(l);
+  for (double l = 360.0; l <= 830.0; l += 1.0) xyz += planck(l, kelvin) / peak * cmf.at(l);
   return xyzToLinearSrgb(xyz);
 }
 

@@ -8,9 +8,12 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cerrno>
+#include <cmath>
 #include <cstdlib>
 #include <cstring>
+#include <stdexcept>
 #include <nlohmann/json.hpp>
 
 #include "io/atomic_file.h"
@@ -250,8 +253,22 @@ std::vector<std::pair<std::filesystem::file_time_type, std::filesystem::path>> c
 }
 }  // namespace
 
+uint64_t parseCacheMaxGib(const char* text) {
+  // Strict: atof read "inf" as a huge cap and "1e20" or a typo as 0, which evicted every other cache.
+  const std::string s = text;
+  char* end = nullptr;
+  errno = 0;
+  const double gib = std::strtod(s.c_str(), &end);
+  while (end && *end != '\0' && std::isspace(static_cast<unsigned char>(*end))) ++end;
+  // 2^33 GiB (8 EiB) still fits 64 bits of bytes.
+  if (s.empty() || end == s.c_str() || *end != '\0' || errno == ERANGE || !std::isfinite(gib) || gib < 0.0 ||
+      gib > double(1ull << 33))
+    throw std::invalid_argument(fmt::format("EMBER_CACHE_MAX_GIB = \"{}\": must be a finite number of GiB in [0, 2^33]", s));
+  return uint64_t(gib * double(1ull << 30));
+}
+
 uint64_t brickCacheCapBytes(const std::filesystem::path& dir) {
-  if (const char* g = std::getenv("EMBER_CACHE_MAX_GIB"); g && *g) return uint64_t(std::max(0.0, std::atof(g)) * double(1ull << 30));
+  if (const char* g = std::getenv("EMBER_CACHE_MAX_GIB"); g && *g) return parseCacheMaxGib(g);
   uint64_t total = 0;
   cachesIn(dir, total);
   struct statvfs s {};
@@ -278,7 +295,7 @@ BrickCacheWriter::BrickCacheWriter(const std::filesystem::path& path, std::strin
   std::error_code ec;
   std::filesystem::create_directories(path.parent_path(), ec);
   tmp_ = temporaryPathFor(path);
-  fd_ = ::open(tmp_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  fd_ = ::open(tmp_.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);  // never another writer's file
   if (fd_ < 0) throw OutputError(fmt::format("{}: cannot be written ({})", tmp_.string(), std::strerror(errno)));
   const std::vector<char> zero(kHeaderBlock, 0);
   write(zero.data(), zero.size());  // the header block, written last

@@ -57,7 +57,10 @@ std::optional<CachedBricks> readBrickCache(const std::filesystem::path& path, co
 // How much the cache folder may hold: EMBER_CACHE_MAX_GIB, else half of its
 // disk's free space plus what its caches hold now (a sequence of frames must
 // not fill the disk).
+// Throws std::invalid_argument (one line naming the variable) for anything but a finite
+// number of GiB in [0, 2^33]; the loader asks before it builds anything.
 uint64_t brickCacheCapBytes(const std::filesystem::path& dir);
+uint64_t parseCacheMaxGib(const char* text);
 
 // Deletes the least recently used caches in `dir` (by modification time, which
 // a use renews) other than `keep` until the caches hold at most `capBytes`;

@@ -137,6 +137,7 @@ static LoadedVolume loadBricks(const VolumeSpec& volume, const VolumeLoadOptions
     warnings.push_back(m);
     warn(m);
   };
+  const uint64_t cap = brickCacheCapBytes(dir);  // before any work: a bad EMBER_CACHE_MAX_GIB is refused here
   try {
     BrickCacheWriter writer(path, key);
     BrickGrid built = build(keep, writer.sink());
@@ -147,7 +148,6 @@ static LoadedVolume loadBricks(const VolumeSpec& volume, const VolumeLoadOptions
     out.grid = std::move(mapped->grid);
     out.cache = whyNot == "none" ? fmt::format("written {}", path.string())
                                  : fmt::format("rebuilt {} (the old one was {})", path.string(), whyNot);
-    const uint64_t cap = brickCacheCapBytes(dir);
     const auto [evicted, freed] = evictBrickCaches(dir, path, cap);
     if (evicted)
       out.cache += fmt::format("; evicted {} least recently used cache{} ({:.2f} GiB) to stay under {:.2f} GiB", evicted,

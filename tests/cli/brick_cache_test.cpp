@@ -17,6 +17,7 @@
 
 #include "io/exr.h"
 #include "support/cli_runner.h"
+#include "volume/brick_cache.h"
 
 using namespace ember;
 using namespace ember::test;
@@ -120,6 +121,23 @@ TEST(BrickCache, SecondRenderUsesItAndMatches) {
   caches = 0;
   for (auto& e : fs::directory_iterator(dir / "cache")) caches += e.path().extension() == ".bricks";
   EXPECT_EQ(caches, 1u) << "the one just written stays";
+  // A cap that is not a finite number of GiB is a one-line error before any work, and evicts
+  // nothing (atof read "inf", "1e20" and typos as a cap of 0 and emptied the folder).
+  writeText(dir / "fourth.json", std::regex_replace(text, std::regex("\"sigma_t_scale\": *[0-9.]+"), "\"sigma_t_scale\": 0.5"));
+  for (const char* cap : {"inf", "nan", "1e20", "-1", "12x", "lots"}) {
+    CliResult bad = runEmber("render fourth.json -o fourth.exr --width 24 --height 24 --spp 2 --no-preview --quiet --cache on "
+                             "--cache-dir cache",
+                             dir, std::string("EMBER_CACHE_MAX_GIB=") + cap);
+    EXPECT_EQ(bad.exitCode, 1) << cap;
+    EXPECT_EQ(bad.errLines().size(), 1u) << cap << ": " << bad.err;
+    EXPECT_NE(bad.err.find("EMBER_CACHE_MAX_GIB"), std::string::npos) << bad.err;
+    EXPECT_FALSE(fs::exists(dir / "fourth.exr")) << cap;
+  }
+  caches = 0;
+  for (auto& e : fs::directory_iterator(dir / "cache")) caches += e.path().extension() == ".bricks";
+  EXPECT_EQ(caches, 1u) << "bad caps evict nothing and write nothing";
+  EXPECT_EQ(parseCacheMaxGib("1.5"), uint64_t(1.5 * double(1ull << 30)));
+  EXPECT_EQ(parseCacheMaxGib("0 "), 0u);
 }
 
 // Each damage is named, the cache rebuilt, and the image is the same.
