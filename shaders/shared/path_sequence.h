@@ -44,9 +44,23 @@ EMBER_BEGIN_NAMESPACE
 EMBER_INLINE uint sequence_pair(uint bounce, uint slot) { return 2u + bounce * EMBER_PAIRS_PER_BOUNCE + slot; }
 
 // The first two Sobol generator matrices applied to index i (32-bit fixed point):
-// dimension 0 is the van der Corput radical inverse (bit reversal), dimension 1
-// uses direction numbers v_0 = 2^31, v_j = v_{j-1} ^ (v_{j-1} >> 1).
+// dimension 0 is the van der Corput radical inverse (bit reversal); dimension 1
+// has direction numbers v_0 = 2^31, v_j = v_{j-1} ^ (v_{j-1} >> 1), the Pascal
+// matrix mod 2: output digit r (r = 0 the most significant) is the XOR of index
+// bits c with C(c, r) odd, i.e. r's bits a subset of c's (Lucas). That superset
+// sum over the 5-bit bit positions takes five shift-mask-xor steps instead of a
+// loop over 32 bits (the shuffled index uses all of them); the loop is kept as
+// sobol_2d_reference for the tests.
 EMBER_INLINE uvec2 sobol_2d(uint i) {
+  uint w = i;
+  w ^= (w >> 1u) & 0x55555555u;
+  w ^= (w >> 2u) & 0x33333333u;
+  w ^= (w >> 4u) & 0x0F0F0F0Fu;
+  w ^= (w >> 8u) & 0x00FF00FFu;
+  w ^= (w >> 16u) & 0x0000FFFFu;
+  return uvec2(bitfieldReverse(i), bitfieldReverse(w));
+}
+EMBER_INLINE uvec2 sobol_2d_reference(uint i) {
   uint x = 0u, y = 0u, v = 0x80000000u;
   for (uint j = 0u; j < 32u && (i >> j) != 0u; ++j) {
     if (((i >> j) & 1u) != 0u) {

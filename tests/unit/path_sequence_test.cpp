@@ -125,3 +125,12 @@ TEST(PathSequence, ScrambleIsABijectionThatKeepsBlocks) {
       EXPECT_EQ(blocks.size(), 1u) << "seed " << seed << ", m " << m;
     }
 }
+
+TEST(PathSequence, FastSobolEqualsTheDirectionNumberLoop) {
+  // Every index below 2^16 and 2^16 spread over all 32 bits.
+  for (uint32_t i = 0; i < (1u << 16); ++i) {
+    ASSERT_EQ(sobol_2d(i), sobol_2d_reference(i)) << i;
+    const uint32_t j = i * 2654435761u ^ (i << 16);
+    ASSERT_EQ(sobol_2d(j), sobol_2d_reference(j)) << j;
+  }
+}
