@@ -422,7 +422,9 @@ TEST_F(GpuTest, HardCaseRouletteWeightsStayBoundedInAVeryDenseMedium) {
   const gpu::FilmPixel* f = filmSums.data();
   double worst = 0;
   for (uint32_t i = 0; i < s.width * s.height; ++i) worst = std::max(worst, f[i].sum_sq[0] / f[i].samples);
-  EXPECT_LE(worst, 1.0 + 1024 * kFloatRounding) << "a sample's weight exceeded 1";
+  EXPECT_LE(worst, 1.0 + 1024 * kFloatRounding) << "a pixel's mean square exceeded 1";
+  // Every single sample, not only a pixel's mean square (which one large sample among many hides).
+  EXPECT_LE(r.totals().largestSample, 1.0 + 1024 * kFloatRounding) << "a sample's weight exceeded 1";
   ImageMean m = imageMean(r);
   EXPECT_LE(m.mean, 1.0 + 4.0 * m.standardError);
   EXPECT_GT(m.mean, 0.5);  // most paths escape before max_depth
