@@ -20,6 +20,7 @@ add_executable(ember_unit_tests
   unit/frame_pattern_test.cpp
   unit/grid_names_test.cpp
   unit/path_sequence_test.cpp
+  unit/brick_cache_guard_test.cpp
   unit/velocity_source_test.cpp)
 target_include_directories(ember_unit_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(ember_unit_tests PRIVATE ember_core GTest::gtest_main)

@@ -8,6 +8,10 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
+#include <csignal>
+#include <cstdio>
+#include <mutex>
 #include <cctype>
 #include <cerrno>
 #include <cmath>
@@ -103,6 +107,70 @@ uint64_t alignUp(uint64_t v) { return (v + kHeaderBlock - 1) / kHeaderBlock * kH
 
 }  // namespace
 
+namespace {
+
+// A mapped cache whose file shrinks under the render (truncated, or on NFS
+// evicted by another node) raises SIGBUS on the next read of a lost page. The
+// handler names the cache and exits with EX_TEMPFAIL (75), so a farm requeues
+// the task; anything else is SIGBUS's default. The table is read inside the
+// handler: fixed slots, atomics, no allocation.
+constexpr int kMappedSlots = 32;
+struct MappedSlot {
+  std::atomic<uintptr_t> base{0};
+  std::atomic<uint64_t> size{0};
+  char message[600] = {0};
+};
+MappedSlot gMapped[kMappedSlots];
+struct sigaction gPreviousBus {};
+
+void onSigbus(int sig, siginfo_t* info, void* context) {
+  const uintptr_t a = reinterpret_cast<uintptr_t>(info ? info->si_addr : nullptr);
+  for (MappedSlot& s : gMapped) {
+    const uintptr_t b = s.base.load(std::memory_order_acquire);
+    if (b != 0 && a >= b && a - b < s.size.load(std::memory_order_relaxed)) {
+      ssize_t ignored = ::write(STDERR_FILENO, s.message, std::strlen(s.message));
+      (void)ignored;
+      ::_exit(75);
+    }
+  }
+  ::sigaction(SIGBUS, &gPreviousBus, nullptr);  // not a cache: what SIGBUS would have done
+  (void)sig;
+  (void)context;
+  ::raise(SIGBUS);
+}
+
+// Registers [base, base + size) as the mapping of cache `path`; returns its slot (-1: table full, unguarded).
+int guardMapping(const void* base, uint64_t size, const std::filesystem::path& path) {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    struct sigaction sa {};
+    sa.sa_sigaction = onSigbus;
+    sa.sa_flags = SA_SIGINFO;
+    sigemptyset(&sa.sa_mask);
+    ::sigaction(SIGBUS, &sa, &gPreviousBus);
+  });
+  static std::mutex m;
+  std::lock_guard<std::mutex> lock(m);
+  for (int i = 0; i < kMappedSlots; ++i) {
+    MappedSlot& s = gMapped[i];
+    if (s.base.load() != 0) continue;
+    std::snprintf(s.message, sizeof(s.message),
+                  "ember: error: %s: the brick cache changed while mapped (truncated, or evicted by another "
+                  "process); run again to rebuild it\n",
+                  path.c_str());
+    s.size.store(size);
+    s.base.store(reinterpret_cast<uintptr_t>(base), std::memory_order_release);
+    return i;
+  }
+  return -1;
+}
+
+void unguardMapping(int slot) {
+  if (slot >= 0) gMapped[slot].base.store(0, std::memory_order_release);
+}
+
+}  // namespace
+
 std::filesystem::path defaultBrickCacheDir() {
   if (const char* d = std::getenv("EMBER_CACHE_DIR"); d && *d) return d;
   if (const char* x = std::getenv("XDG_CACHE_HOME"); x && *x) return std::filesystem::path(x) / "ember" / "bricks";
@@ -182,7 +250,11 @@ std::optional<CachedBricks> readBrickCache(const std::filesystem::path& path, co
     whyNot = fmt::format("cannot be mapped ({})", std::strerror(errno));
     return std::nullopt;
   }
-  std::shared_ptr<const void> mapping(base, [size](const void* p) { ::munmap(const_cast<void*>(p), size); });
+  const int slot = guardMapping(base, size, path);
+  std::shared_ptr<const void> mapping(base, [size, slot](const void* p) {
+    unguardMapping(slot);
+    ::munmap(const_cast<void*>(p), size);
+  });
   const char* bytes = static_cast<const char*>(base);
   const std::string facts(bytes + h.factsOffset, h.factsBytes);
   if (headerChecksum(h, facts) != h.checksum) {

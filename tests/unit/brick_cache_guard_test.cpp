@@ -1,0 +1,63 @@
+// A mapped brick cache whose file shrinks under the render (truncated, or on NFS
+// evicted by another node) must not kill the process with a bare SIGBUS: the
+// guard names the cache and exits with EX_TEMPFAIL (75) so a farm requeues the
+// task (issue 31, item 7). Negative control: the same read of an intact cache works.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <vector>
+
+#include "volume/brick_cache.h"
+#include "volume/brick_grid.h"
+#include "volume/procedural.h"
+
+using namespace ember;
+namespace fs = std::filesystem;
+
+namespace {
+
+// A 64^3 varying field through a cache file; returns the file.
+fs::path writeCache(const fs::path& dir) {
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const fs::path path = dir / "guard.bricks";
+  VolumeField field = makeVolumeField(glm::ivec3(64), [](glm::ivec3 v) {
+    return glm::vec4(1.0f + float((v.x * 7 + v.y * 3 + v.z) % 11), 0.0f, 0.0f, 0.0f);
+  });
+  BrickCacheWriter writer(path, "guard-key");
+  BrickGrid built = buildBrickGrid(field, EMBER_STORAGE_FLOAT, 1.0f, writer.sink());
+  writer.commit(built, field, {});
+  return path;
+}
+
+// Sums every word of the mapped pool (touches every page).
+uint64_t touchPool(const CachedBricks& c) {
+  uint64_t sum = 0;
+  for (uint64_t b = 0; b < c.grid.voxels.blocks(); ++b)
+    for (uint32_t w = 0; w < c.grid.voxels.wordsPerBlock(); ++w) sum += c.grid.voxels.word(b, w);
+  return sum;
+}
+
+}  // namespace
+
+TEST(BrickCacheGuard, ATruncatedMappedCacheIsNamedAndRequeued) {
+  const fs::path path = writeCache(fs::temp_directory_path() / "ember_cache_guard");
+  std::string whyNot;
+  {
+    auto intact = readBrickCache(path, "guard-key", whyNot);
+    ASSERT_TRUE(intact) << whyNot;
+    EXPECT_GT(touchPool(*intact), 0u);  // the control: an intact mapping reads
+  }
+  GTEST_FLAG_SET(death_test_style, "threadsafe");
+  EXPECT_EXIT(
+      {
+        std::string why;
+        auto mapped = readBrickCache(path, "guard-key", why);
+        if (!mapped) ::_exit(3);
+        if (::truncate(path.c_str(), 4096) != 0) ::_exit(4);
+        volatile uint64_t sum = touchPool(*mapped);  // volatile: the reads must happen
+        ::_exit(sum == 0 ? 5 : 0);  // not reached: the lost pages raise SIGBUS
+      },
+      ::testing::ExitedWithCode(75), "guard.bricks: the brick cache changed while mapped");
+}
