@@ -17,7 +17,9 @@ void integrate_next_events_path(inout PathState p) {
     // The environment as one more solid-angle technique: a direction from its
     // distribution, shadow transmittance to the bounds, MIS with phase.
     float p_env;
-    vec3 w = environment_sample(path_draw_bits(p, p.depth, EMBER_SLOT_ENVIRONMENT_TEXEL),
+    // The texel words only for a map (a constant environment draws its direction alone).
+    uvec2 texel_bits = environment_is_map() ? path_draw_bits(p, p.depth, EMBER_SLOT_ENVIRONMENT_TEXEL) : uvec2(0u);
+    vec3 w = environment_sample(texel_bits,
                                 path_draw_2d(p, p.depth, EMBER_SLOT_ENVIRONMENT_DIRECTION), p_env);
     if (p_env > 0.0) {
       float rho = hg_eval(dot(p.direction, w), frame.phase_g);

@@ -11,7 +11,6 @@ void scatter_path(inout PathState p) {
   velocity_begin_path(p.time);        // and its field then (lib/velocity.glsl)
   const uint bounce = p.depth;  // this vertex's pairs: the depth before its scattering event counts
   vec2 u_decide = path_draw_2d(p, bounce, EMBER_SLOT_DECISIONS);
-  vec2 u_direction = path_draw_2d(p, bounce, EMBER_SLOT_DIRECTION);
   p.throughput *= frame.albedo;  // collision estimator of in-scattering: sigma_s / sigma_t
   p.depth += 1u;
   if (p.depth >= frame.rr_depth) {
@@ -33,6 +32,7 @@ void scatter_path(inout PathState p) {
     vec3 w_in = p.direction;
     vec3 w;
     if (!has_emission() || u_decide.y < c) {
+      vec2 u_direction = path_draw_2d(p, bounce, EMBER_SLOT_DIRECTION);
       w = direction_around(w_in, hg_sample_cos(frame.phase_g, u_direction.x), u_direction.y);
     } else {
       uint brick;
@@ -56,6 +56,7 @@ void scatter_path(inout PathState p) {
     p.emission_weight = 1.0;
     p.environment_weight = 1.0;
   } else if (p.alive != 0u) {
+    vec2 u_direction = path_draw_2d(p, bounce, EMBER_SLOT_DIRECTION);
     float cos_theta = hg_sample_cos(frame.phase_g, u_direction.x);
     p.direction = direction_around(p.direction, cos_theta, u_direction.y);
     p.emission_weight = 1.0;

@@ -49,8 +49,8 @@ EMBER_INLINE uint sequence_pair(uint bounce, uint slot) { return 2u + bounce * E
 // matrix mod 2: output digit r (r = 0 the most significant) is the XOR of index
 // bits c with C(c, r) odd, i.e. r's bits a subset of c's (Lucas). That superset
 // sum over the 5-bit bit positions takes five shift-mask-xor steps instead of a
-// loop over 32 bits (the shuffled index uses all of them); the loop is kept as
-// sobol_2d_reference for the tests.
+// loop over 32 bits (the shuffled index uses all of them); tests/unit/path_sequence_test.cpp
+// checks it against that loop.
 EMBER_INLINE uvec2 sobol_2d(uint i) {
   uint w = i;
   w ^= (w >> 1u) & 0x55555555u;
@@ -60,17 +60,7 @@ EMBER_INLINE uvec2 sobol_2d(uint i) {
   w ^= (w >> 16u) & 0x0000FFFFu;
   return uvec2(bitfieldReverse(i), bitfieldReverse(w));
 }
-EMBER_INLINE uvec2 sobol_2d_reference(uint i) {
-  uint x = 0u, y = 0u, v = 0x80000000u;
-  for (uint j = 0u; j < 32u && (i >> j) != 0u; ++j) {
-    if (((i >> j) & 1u) != 0u) {
-      x ^= 0x80000000u >> j;
-      y ^= v;
-    }
-    v ^= v >> 1u;
-  }
-  return uvec2(x, y);
-}
+
 
 // Owen's nested uniform scrambling of a 32-bit fixed-point value in base 2,
 // by hashing (Burley 2020, after Laine and Karras): on the bit-reversed value,

@@ -14,6 +14,19 @@ using namespace ember::gpu;
 
 namespace {
 
+// The definition: direction numbers v_0 = 2^31, v_j = v_{j-1} ^ (v_{j-1} >> 1) XORed per set index bit.
+glm::uvec2 sobol_2d_reference(uint32_t i) {
+  uint32_t x = 0u, y = 0u, v = 0x80000000u;
+  for (uint32_t j = 0u; j < 32u && (i >> j) != 0u; ++j) {
+    if (((i >> j) & 1u) != 0u) {
+      x ^= 0x80000000u >> j;
+      y ^= v;
+    }
+    v ^= v >> 1u;
+  }
+  return {x, y};
+}
+
 // Whether points [0, 2^m) put exactly one point in every elementary interval
 // of area 2^-m: 2^a x 2^b cells with a + b = m.
 bool isZeroTwoNet(const std::vector<glm::vec2>& pts, int m) {
@@ -106,6 +119,15 @@ TEST(PathSequence, PairsAreIndependent) {
   for (double c : count) chi2 += (c - e) * (c - e) / e;
   // 255 degrees of freedom: mean 255, sd 22.6; P(chi2 > 370) < 1e-5.
   EXPECT_LT(chi2, 370.0);
+  // Negative control: a pair against itself (no independent shuffle) fills only the diagonal cells.
+  std::vector<double> same(cells * cells, 0.0);
+  for (int i = 0; i < perPixel * pixels; ++i) {
+    const float x = sequence_2d(uint32_t(i / perPixel), uint32_t(i % perPixel), 1u, a, EMBER_SAMPLER_SOBOL).x;
+    same[size_t(int(x * cells) * cells + int(x * cells))] += 1;
+  }
+  double chi2Same = 0;
+  for (double c : same) chi2Same += (c - e) * (c - e) / e;
+  EXPECT_GT(chi2Same, 370.0);
   const double cov = sxy / n - (sx / n) * (sy / n);
   const double corr = cov / std::sqrt((sxx / n - (sx / n) * (sx / n)) * (syy / n - (sy / n) * (sy / n)));
   EXPECT_LT(std::abs(corr), 4.0 / std::sqrt(n)) << "correlation of two pairs' first coordinates";
