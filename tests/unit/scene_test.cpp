@@ -3,14 +3,18 @@
 #include <filesystem>
 #include <fstream>
 
+#include <unistd.h>
+
 #include "scene/scene.h"
 
 using namespace ember;
 
 namespace {
 
+// ctest runs each test in its own process, two at a time: a folder per process keeps one
+// test's s.json from being overwritten by another's between writing and reading it.
 std::filesystem::path writeScene(const std::string& name, const std::string& text) {
-  auto dir = std::filesystem::temp_directory_path() / "ember_scene_test";
+  auto dir = std::filesystem::temp_directory_path() / ("ember_scene_test_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   auto p = dir / name;
   std::ofstream(p) << text;
