@@ -100,6 +100,22 @@ float brick_grid_sigma_t(BrickHeader h, ivec3 b, vec3 p) {
   return s;
 }
 
+// Filtered (sigma_t, k_e.rgb) at p read through brick b's block (header h), as
+// brick_grid_sigma_t reads sigma_t: the same voxels tracking reads there.
+vec4 brick_grid_all(BrickHeader h, ivec3 b, vec3 p) {
+  ivec3 lo = EMBER_BRICK_SIZE * b - 1;
+  if (SPEC_FILTER == EMBER_FILTER_NEAREST) {
+    ivec3 v = clamp(ivec3(floor(p + 0.5)), lo, lo + EMBER_BRICK_SIZE + 1);
+    return brick_voxel_all(h, brick_apron_index(apron_position(b, v)));
+  }
+  vec3 c = floor(p);
+  vec3 f = p - c;
+  uint base = brick_apron_index(apron_position(b, clamp(ivec3(c), lo, lo + EMBER_BRICK_SIZE)));
+  vec4 s = vec4(0.0);
+  for (uint k = 0u; k < 8u; ++k) s += trilinear_weight(f, k) * brick_voxel_all(h, base + EMBER_CORNER_OFFSET[k]);
+  return s;
+}
+
 // Filtered sigma_t at local index-space position p.
 float grid_sigma_t(vec3 p) {
   if (SPEC_FILTER == EMBER_FILTER_NEAREST) return voxel_sigma_t(ivec3(floor(p + 0.5)));

@@ -208,7 +208,19 @@ vec3 coarse_radiance(vec4 value, float dist, vec3 beyond) {
 // L~ needs the rest of the ray, so the ray is walked backwards from d: L~ is
 // accumulated exactly by the recurrence over bricks, and the integral terms of
 // pieces before min(t, d) are summed on the way.
-vec3 residual_estimate(vec3 o, vec3 d, float t, bool collided, float d_exit, inout uint steps) {
+//
+// With `points` (integrator.residual_points) each brick's integral of
+// k_e - sigma_t g is estimated instead of computed: it needs only to be
+// unbiased given t, not exact. An antithetic pair of points, uniform on the
+// brick's part before t (rng's stream, drawn after t), reads two lookups where
+// the exact walk fetched every lattice cell (about 12 per brick crossed). The
+// residual is small where the coarse model fits, and after a scattering event
+// the path's own noise dwarfs what the pair adds (docs/performance.md,
+// "Residual integrals from point pairs"). g on such a brick is the coarse L~ at
+// each point (not per piece), and g(t) at a collision in it is the same
+// function of position, so the control variate still cancels in expectation.
+vec3 residual_estimate(vec3 o, vec3 d, float t, bool collided, float d_exit, bool points, inout Rng rng,
+                       inout uint steps) {
   float s_end = collided ? t : d_exit;
   vec3 o_r = o + d_exit * d;  // reverse ray: r = d_exit - s
   vec3 d_r = -d;
@@ -222,7 +234,16 @@ vec3 residual_estimate(vec3 o, vec3 d, float t, bool collided, float d_exit, ino
     vec3 os = walk_origin(b, o_r);
     // Coarse model of this brick: the filtered field at the middle of the ray's span in it.
     vec4 coarse = (h.emission_bound > 0.0 || h.sigma_t_majorant > 0.0) ? grid_all(os + 0.5 * (r_a + r_b) * d_r) : vec4(0.0);
-    if (r_b > r_start && (h.emission_bound > 0.0 || h.sigma_t_majorant > 0.0)) {
+    if (r_b > r_start && points && (h.emission_bound > 0.0 || h.sigma_t_majorant > 0.0)) {
+      float r0 = max(r_a, r_start), len = r_b - r0;
+      float u = rng_next(rng);
+      float r1 = r0 + u * len, r2 = r_b - u * len;
+      vec3 g1 = coarse_radiance(coarse, r1 - r_a, beyond), g2 = coarse_radiance(coarse, r2 - r_a, beyond);
+      steps += 2u;
+      vec4 v1 = walk_all(b, h, os + r1 * d_r), v2 = walk_all(b, h, os + r2 * d_r);
+      sum += (0.5 * len) * (v1.yzw - v1.x * g1 + v2.yzw - v2.x * g2);
+      if (r_start >= r_a) g_end = coarse_radiance(coarse, r_start - r_a, beyond);  // this brick holds s_end
+    } else if (r_b > r_start && (h.emission_bound > 0.0 || h.sigma_t_majorant > 0.0)) {
       float r0 = max(r_a, r_start);
       Dda v = walk_cell_dda_begin(b, os, d_r, r0);
       while (v.t < r_b) {
@@ -244,10 +265,18 @@ vec3 residual_estimate(vec3 o, vec3 d, float t, bool collided, float d_exit, ino
   return sum + (collided ? g_end : vec3(0.0));
 }
 
+// Whether a segment after `depth` scattering events has its residual integrated by point pairs.
+bool residual_points_on_segment(uint depth) {
+  return frame.residual_points == EMBER_RESIDUAL_POINTS_EVERYWHERE ||
+         (frame.residual_points == EMBER_RESIDUAL_POINTS_AFTER_SCATTERING && depth > 0u);
+}
+
 // Emission estimate for the segment [0, t] of a ray that leaves the grid at d_exit;
 // `collided` says t is a real collision (t < d_exit), whose field is the static
 // one at collision_origin + t d (track_delta's origin: o without velocity blur).
-vec3 segment_emission(vec3 o, vec3 d, float t, bool collided, vec3 collision_origin, float d_exit, inout uint steps) {
+// `residual_points`: the residual form estimates each brick from a pair of points (residual_estimate).
+vec3 segment_emission(vec3 o, vec3 d, float t, bool collided, vec3 collision_origin, float d_exit, bool residual_points,
+                      inout Rng rng, inout uint steps) {
   if (SPEC_ESTIMATOR == EMBER_ESTIMATOR_POINT) {
     vec3 E = vec3(0.0);
     if (collided) {
@@ -261,7 +290,7 @@ vec3 segment_emission(vec3 o, vec3 d, float t, bool collided, vec3 collision_ori
     return E;
   }
   if (SPEC_ESTIMATOR == EMBER_ESTIMATOR_COMBINED && SPEC_COMBINED_WEIGHT == EMBER_WEIGHT_RESIDUAL)
-    return residual_estimate(o, d, t, collided, d_exit, steps);
+    return residual_estimate(o, d, t, collided, d_exit, residual_points, rng, steps);
   float depth_total = 0.0;
   if (SPEC_ESTIMATOR == EMBER_ESTIMATOR_COMBINED && SPEC_COMBINED_WEIGHT == EMBER_WEIGHT_MAJORANT)
     depth_total = majorant_optical_depth(o, d, d_exit);

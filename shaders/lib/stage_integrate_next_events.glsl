@@ -61,7 +61,8 @@ void integrate_next_events_path(inout PathState p) {
         vec3 collision_origin;
         float t = track_delta(entry, d, d_exit, path_draw_2d(p, p.depth, EMBER_SLOT_EMISSION_FLIGHT), rng, steps, collided,
                               collision_origin);
-        vec3 E = segment_emission(entry, d, t, collided, collision_origin, d_exit, steps);
+        vec3 E = segment_emission(entry, d, t, collided, collision_origin, d_exit,
+                                  frame.residual_points != EMBER_RESIDUAL_POINTS_NEVER, rng, steps);
         p.radiance += beta * (rho / (p_e + rho)) * E;  // rho E / p_e times the MIS weight p_e / (p_e + rho)
       }
     }

@@ -33,7 +33,9 @@ void track_segments_path(inout PathState p) {
     uint steps = 0u;
     float t = track_delta(o, d, d_exit, path_draw_2d(p, p.depth, EMBER_SLOT_FREE_FLIGHT), rng, steps, collided, collision_origin);
     if (has_emission())
-      p.radiance += (p.throughput * p.emission_weight) * segment_emission(o, d, t, collided, collision_origin, d_exit, steps);
+      p.radiance += (p.throughput * p.emission_weight) *
+                    segment_emission(o, d, t, collided, collision_origin, d_exit,
+                                     residual_points_on_segment(p.depth), rng, steps);
     p.steps += steps;
     scatters = collided && has_scattering() && p.depth < frame.max_depth;
     if (scatters) p.origin += (span.x + t) * p.direction;  // world space: t and span are world distances

@@ -130,4 +130,10 @@ float walk_sigma_t(BrickWalk w, BrickHeader h, vec3 p) {
   return brick_grid_sigma_t(h, w.dda.cell, p);
 }
 
+// Filtered (sigma_t, k_e.rgb) at the shifted position p of the current piece.
+vec4 walk_all(BrickWalk w, BrickHeader h, vec3 p) {
+  if (has_velocity()) return grid_all(p);
+  return brick_grid_all(h, w.dda.cell, p);
+}
+
 #endif

@@ -57,6 +57,17 @@
 #define EMBER_SAMPLER_SOBOL 0u
 #define EMBER_SAMPLER_INDEPENDENT 1u
 
+// integrator.residual_points (lib/emission.glsl, residual_estimate): on which
+// segments the residual estimator integrates each brick by an antithetic pair of
+// points instead of exactly over every lattice cell. AUTO is resolved on the host
+// (Renderer: EVERYWHERE where the albedo reaches EMBER_RESIDUAL_POINTS_AUTO_ALBEDO
+// in some channel, else AFTER_SCATTERING); the shaders see the other three.
+#define EMBER_RESIDUAL_POINTS_NEVER 0u
+#define EMBER_RESIDUAL_POINTS_AFTER_SCATTERING 1u  // every segment but the camera's (FNEE segments included)
+#define EMBER_RESIDUAL_POINTS_EVERYWHERE 2u
+#define EMBER_RESIDUAL_POINTS_AUTO 3u
+#define EMBER_RESIDUAL_POINTS_AUTO_ALBEDO 0.25
+
 // Techniques at scattering vertices (estimators.md, "Next-event techniques").
 #define EMBER_TECHNIQUE_PT 0       // phase sampling only
 #define EMBER_TECHNIQUE_NEE 1      // + emission sampling, ratio-tracked transmittance, MIS

@@ -118,7 +118,8 @@ struct FrameConstants {
   MotionInfo motion;        // used where EMBER_EFFECT_MOTION or EMBER_EFFECT_VELOCITY is on (shutter)
   VelocityInfo velocity;    // used where EMBER_EFFECT_VELOCITY is on
   uint path_sampler;        // EMBER_SAMPLER_*: where a path's pairs come from (shared/path_sequence.h)
-  uint pad_end0, pad_end1, pad_end2;
+  uint residual_points;     // EMBER_RESIDUAL_POINTS_* (never AUTO): segments whose residual is integrated by point pairs
+  uint pad_end1, pad_end2;
 };
 
 // Push constants of every pass: which part of the film and which samples a

@@ -20,7 +20,7 @@ extern "C" void onSignal(int) { gStop.store(true); }
 
 // The command line: the scene's overrides, the frames, and the job each frame runs.
 struct RenderArgs {
-  std::string scene, estimator, combinedWeight, technique, sampler, exact, frames;
+  std::string scene, estimator, combinedWeight, technique, sampler, residualPoints, exact, frames;
   int64_t spp = -1, width = -1, height = -1, seed = -1;  // -1: not given
   double targetError = NAN;  // NaN: not given (checked, then job.targetError)
   RenderJob job;
@@ -59,6 +59,7 @@ Scene prepareScene(const RenderArgs& a) {
     throw InputError("--estimator exact needs a volume that does not scatter (volume.albedo 0)");
   if (!a.technique.empty()) scene.integrator.technique = parseTechnique("--technique", a.technique);
   if (!a.sampler.empty()) scene.integrator.sampler = parseSampler("--sampler", a.sampler);
+  if (!a.residualPoints.empty()) scene.integrator.residualPoints = parseResidualPoints("--residual-points", a.residualPoints);
   if (!a.combinedWeight.empty()) scene.integrator.combinedWeight = parseCombinedWeight("--combined-weight", a.combinedWeight);
   if (a.seed >= 0) {
     if (a.seed > int64_t(0xFFFFFFFF)) throw InputError(fmt::format("--seed {}: must lie in [0, 2^32)", a.seed));
@@ -132,6 +133,9 @@ void addRenderCommand(CLI::App& app) {
   c->add_option("--technique", a->technique, "pt | nee | nee-rr | fnee | fnee-connected (at scattering vertices)");
   c->add_option("--sampler", a->sampler,
                 "sobol (default: every dimension of a path from a scrambled Sobol pair) | independent (plain Monte Carlo)");
+  c->add_option("--residual-points", a->residualPoints,
+                "auto (default) | everywhere | after_scattering | never: segments whose residual integral is estimated "
+                "from a pair of points per brick instead of exactly over every lattice cell");
   c->add_option("--seed", a->seed, "Random seed");
   c->add_option("--width", a->width, "Film width");
   c->add_option("--height", a->height, "Film height");

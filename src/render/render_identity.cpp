@@ -121,6 +121,7 @@ RenderIdentity renderIdentity(const RenderSettings& rs, const VolumeSpec& v, con
   if (rs.estimator == EMBER_ESTIMATOR_COMBINED) add("integrator.combined_weight", combinedWeightName(rs.combinedWeight));
   add("integrator.seed", value(rs.seed));
   add("integrator.sampler", samplerName(rs.sampler));
+  add("integrator.residual_points", residualPointsName(rs.residualPoints));
   add("integrator.max_steps", value(rs.maxSteps));
   if (rs.scatters()) {
     add("integrator.technique", techniqueName(rs.technique));

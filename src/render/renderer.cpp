@@ -24,6 +24,7 @@ RenderSettings settingsFromScene(const Scene& scene, std::shared_ptr<const Envir
   rs.filter = scene.volume.filter;
   rs.seed = scene.integrator.seed;
   rs.sampler = scene.integrator.sampler;
+  rs.residualPoints = scene.integrator.residualPoints;
   rs.albedo = scene.volume.albedo;
   rs.phaseG = scene.volume.phaseG;
   rs.maxDepth = scene.integrator.maxDepth;
@@ -32,6 +33,14 @@ RenderSettings settingsFromScene(const Scene& scene, std::shared_ptr<const Envir
   rs.environment = std::move(environment);
   if (scene.integrator.exact && !rs.scatters()) rs.estimator = EMBER_ESTIMATOR_EXACT;
   return rs;
+}
+
+uint32_t resolvedResidualPoints(const RenderSettings& s) {
+  if (s.residualPoints != EMBER_RESIDUAL_POINTS_AUTO) return s.residualPoints;
+  // Measured (docs/performance.md, "Residual integrals from point pairs"): sampling the camera segment
+  // too is 1.1-1.7x more efficient at albedo 0.4 and 0.8, and 0.29x without scattering.
+  float a = std::max(s.albedo.x, std::max(s.albedo.y, s.albedo.z));
+  return a >= float(EMBER_RESIDUAL_POINTS_AUTO_ALBEDO) ? EMBER_RESIDUAL_POINTS_EVERYWHERE : EMBER_RESIDUAL_POINTS_AFTER_SCATTERING;
 }
 
 DeviceLimits deviceLimits(const vkx::Context& ctx) {
@@ -125,6 +134,7 @@ Renderer::Renderer(const vkx::Context& ctx, const BrickGrid& grid, const RenderS
   fc.film_extent = glm::uvec2(film.width, film.height);
   fc.seed = settings.seed;
   fc.path_sampler = settings.sampler;
+  fc.residual_points = resolvedResidualPoints(settings);
   fc.max_steps = settings.maxSteps;
   fc.albedo = settings.albedo;
   fc.phase_g = settings.phaseG;

@@ -37,6 +37,7 @@ struct RenderSettings {
   uint32_t filter = EMBER_FILTER_TRILINEAR;
   uint32_t seed = 1;
   uint32_t sampler = EMBER_SAMPLER_SOBOL;  // where a path's pairs come from (shared/path_sequence.h)
+  uint32_t residualPoints = EMBER_RESIDUAL_POINTS_AUTO;  // EMBER_RESIDUAL_POINTS_*: integrator.residual_points
   glm::vec3 albedo{0.0f};        // > 0 in any channel: paths scatter
   float phaseG = 0.0f;
   uint32_t maxDepth = 16;        // scattering events per path; kUnboundedDepth: no limit
@@ -74,6 +75,9 @@ uint32_t frameEffects(const RenderSettings& settings, const BrickGrid& grid);
 RenderSettings settingsFromScene(const Scene& scene, std::shared_ptr<const EnvironmentLight> environment);
 
 // The limits a wave plan must respect on this device.
+// integrator.residual_points with "auto" resolved from the albedo (EMBER_RESIDUAL_POINTS_AUTO_ALBEDO).
+uint32_t resolvedResidualPoints(const RenderSettings& settings);
+
 DeviceLimits deviceLimits(const vkx::Context& ctx);
 // Bytes of scene data a render uploads: brick headers, voxels, emission and environment tables.
 // A voxel pool mapped from a brick cache file and imported in place is not

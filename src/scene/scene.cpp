@@ -175,6 +175,22 @@ uint32_t parseSampler(const std::string& where, const std::string& v) {
 }
 const char* samplerName(uint32_t s) { return s == EMBER_SAMPLER_INDEPENDENT ? "independent" : "sobol"; }
 
+uint32_t parseResidualPoints(const std::string& where, const std::string& v) {
+  if (v == "auto") return EMBER_RESIDUAL_POINTS_AUTO;
+  if (v == "everywhere") return EMBER_RESIDUAL_POINTS_EVERYWHERE;
+  if (v == "after_scattering") return EMBER_RESIDUAL_POINTS_AFTER_SCATTERING;
+  if (v == "never") return EMBER_RESIDUAL_POINTS_NEVER;
+  throw InputError(fmt::format("{} = \"{}\", must be one of auto, everywhere, after_scattering, never", where, v));
+}
+const char* residualPointsName(uint32_t r) {
+  switch (r) {
+    case EMBER_RESIDUAL_POINTS_EVERYWHERE: return "everywhere";
+    case EMBER_RESIDUAL_POINTS_AFTER_SCATTERING: return "after_scattering";
+    case EMBER_RESIDUAL_POINTS_NEVER: return "never";
+    default: return "auto";
+  }
+}
+
 uint32_t parseFilter(const std::string& where, const std::string& v) {
   if (v == "trilinear") return EMBER_FILTER_TRILINEAR;
   if (v == "nearest") return EMBER_FILTER_NEAREST;
@@ -412,6 +428,11 @@ const char* conventionName(VolumeConvention c) {
 //                            keeps the stochastic estimator
 // integrator.combined_weight string "majorant" | "local" | "residual" (default): u(s) of the combined
 //                            estimator, or its residual (control-variate) form with g = L~ (estimators.md)
+// integrator.residual_points string "auto" (default) | "everywhere" | "after_scattering" | "never": segments on
+//                            which the residual form integrates each brick's k_e - sigma_t g by an antithetic pair
+//                            of points (unbiased, two lookups) instead of exactly over every lattice cell; after_
+//                            scattering keeps the camera segment exact; auto: everywhere where some albedo channel
+//                            is >= 0.25, else after_scattering (docs/performance.md)
 // integrator.technique string "pt" (default: phase sampling only) | "nee" (+ emission sampling, ratio-tracked
 //                            transmittance, MIS) | "nee-rr" (same, delta-tracked 0/1 transmittance) | "fnee"
 //                            (forward NEE: direction from the emission distribution, emission integrated along a
@@ -666,6 +687,7 @@ Scene loadScene(const std::filesystem::path& path) {
     in.exact = g.boolean("exact", in.exact);
     in.technique = g.enumeration("technique", in.technique, parseTechnique);
     in.sampler = g.enumeration("sampler", in.sampler, parseSampler);
+    in.residualPoints = g.enumeration("residual_points", in.residualPoints, parseResidualPoints);
     int64_t depth = g.integer("max_depth", in.maxDepth);
     if (depth != -1 && (depth < 1 || depth >= int64_t(kUnboundedDepth)))
       g.fail(fmt::format("integrator.max_depth = {}, must be -1 (unbounded) or lie in [1, 2^32 - 1)", depth));

@@ -142,6 +142,7 @@ struct IntegratorSpec {
   uint32_t spp = 64;
   uint32_t seed = 1;
   uint32_t sampler = EMBER_SAMPLER_SOBOL;  // integrator.sampler: sobol (QMC over the whole path) | independent
+  uint32_t residualPoints = EMBER_RESIDUAL_POINTS_AUTO;  // integrator.residual_points
   bool exact = true;                // a non-scattering volume is integrated exactly (no random walk)
 };
 
@@ -175,6 +176,8 @@ uint32_t parseCombinedWeight(const std::string& where, const std::string& value)
 uint32_t parseTechnique(const std::string& where, const std::string& value);
 uint32_t parseSampler(const std::string& where, const std::string& value);
 const char* samplerName(uint32_t sampler);
+uint32_t parseResidualPoints(const std::string& where, const std::string& value);
+const char* residualPointsName(uint32_t residualPoints);
 uint32_t parseFilter(const std::string& where, const std::string& value);
 uint32_t parseStorage(const std::string& where, const std::string& value);
 const char* techniqueName(uint32_t technique);

@@ -5,6 +5,7 @@
 // spread) of the exact value. A float term covers float32 evaluation (below).
 #include <cmath>
 #include <functional>
+#include <iterator>
 #include <numeric>
 #include <vector>
 
@@ -80,7 +81,8 @@ double exactTrilinear(const Profile& p) {
   return L;
 }
 
-RenderSettings orthoSettings(uint32_t estimator, uint32_t filter, uint32_t weight, uint32_t seed) {
+RenderSettings orthoSettings(uint32_t estimator, uint32_t filter, uint32_t weight, uint32_t seed,
+                             uint32_t residualPoints = EMBER_RESIDUAL_POINTS_AUTO) {
   RenderSettings s;
   s.width = s.height = 16;
   double c = (kN - 1) * 0.5 * kH;  // centre of the box in world space
@@ -92,15 +94,17 @@ RenderSettings orthoSettings(uint32_t estimator, uint32_t filter, uint32_t weigh
   s.filter = filter;
   s.combinedWeight = weight;
   s.seed = seed;
+  s.residualPoints = residualPoints;
   return s;
 }
 
 using RunStats = test::MeanAndError;
 
-RunStats runMany(const BrickGrid& grid, uint32_t estimator, uint32_t filter, uint32_t weight) {
+RunStats runMany(const BrickGrid& grid, uint32_t estimator, uint32_t filter, uint32_t weight,
+                 uint32_t residualPoints = EMBER_RESIDUAL_POINTS_AUTO) {
   std::vector<double> means;
   for (int r = 0; r < kRuns; ++r) {
-    Renderer ren(test::gpuContext(), grid, orthoSettings(estimator, filter, weight, 1000u + uint32_t(r)));
+    Renderer ren(test::gpuContext(), grid, orthoSettings(estimator, filter, weight, 1000u + uint32_t(r), residualPoints));
     ren.renderSamples(0, kSpp);
     EXPECT_EQ(ren.totals().nonFinite, 0u);
     means.push_back(test::filmMean(ren));
@@ -124,12 +128,14 @@ Profile decodedProfile(const BrickGrid& g, const Profile& p) {
 }
 
 void expectUnbiased(const Profile& p, uint32_t filter, const std::function<double(const Profile&)>& exactOf,
-                    const std::vector<uint32_t>& storages = {EMBER_STORAGE_FLOAT}) {
+                    const std::vector<uint32_t>& storages = {EMBER_STORAGE_FLOAT},
+                    const std::vector<Config>& configs = {std::begin(kConfigs), std::end(kConfigs)},
+                    uint32_t residualPoints = EMBER_RESIDUAL_POINTS_AUTO) {
   for (uint32_t storage : storages) {
     BrickGrid grid = buildBrickGrid(profileField(p), storage);
     double exact = exactOf(decodedProfile(grid, p));
-    for (const Config& c : kConfigs) {
-      RunStats s = runMany(grid, c.estimator, filter, c.weight);
+    for (const Config& c : configs) {
+      RunStats s = runMany(grid, c.estimator, filter, c.weight, residualPoints);
       double tol = 4.0 * s.standardError + floatTolerance(exact);
       EXPECT_NEAR(s.mean, exact, tol) << c.name << ", storage " << storage << ": standard error " << s.standardError;
     }
@@ -140,6 +146,12 @@ const Profile kHomogeneous{[](int) { return 2.0; }, [](int) { return 1.0; }};
 const Profile kDenseHomogeneous{[](int) { return 40.0; }, [](int) { return 3.0; }};
 const Profile kOneAxis{[](int k) { return 0.5 + 3.0 * (1.0 + std::sin(0.7 * k)); },
                        [](int k) { return k % 4 == 0 ? 4.0 : 0.5 + 0.1 * k; }};
+
+// Smoke before fire: the two bricks nearest the camera (voxels 16-31, and for
+// trilinear their aprons) hold a varying sigma_t and no emission, so the residual
+// estimator estimates its control term there from point pairs (emission.glsl).
+const Profile kSmokeBeforeFire{[](int k) { return 1.0 + 4.0 * (1.0 + std::sin(0.9 * k)); },
+                               [](int k) { return k >= 12 ? 0.0 : 2.0 + 0.2 * k; }};
 
 // Emission beyond density: an emitting vacuum half (nearest the camera), then sigma_t = 8.
 const Profile kEmittingVacuum{[](int k) { return k >= kN / 2 ? 0.0 : 8.0; }, [](int k) { return 1.0 + 0.05 * k; }};
@@ -224,6 +236,21 @@ TEST_F(GpuTest, OneAxisVolumeNearestMatchesPerVoxelSum) {
 
 TEST_F(GpuTest, OneAxisVolumeTrilinearMatchesQuadrature) {
   expectUnbiased(kOneAxis, EMBER_FILTER_TRILINEAR, exactTrilinear, {EMBER_STORAGE_FLOAT, EMBER_STORAGE_U8});
+}
+
+// The residual form with every brick integrated from a pair of points
+// (integrator.residual_points "everywhere"; the camera segment is exact under
+// "auto" without scattering): bricks without emission in front of emitting
+// ones, and the varying one-axis profile. The other estimators have no such branch.
+TEST_F(GpuTest, ResidualFromPointPairsMatchesExactValues) {
+  const std::vector<Config> residual = {kConfigs[4]};
+  ASSERT_EQ(residual[0].weight, uint32_t(EMBER_WEIGHT_RESIDUAL));
+  const uint32_t points = EMBER_RESIDUAL_POINTS_EVERYWHERE;
+  expectUnbiased(kSmokeBeforeFire, EMBER_FILTER_NEAREST, exactNearest, {EMBER_STORAGE_FLOAT}, residual, points);
+  expectUnbiased(kSmokeBeforeFire, EMBER_FILTER_TRILINEAR, exactTrilinear, {EMBER_STORAGE_FLOAT, EMBER_STORAGE_U8}, residual,
+                 points);
+  expectUnbiased(kOneAxis, EMBER_FILTER_NEAREST, exactNearest, {EMBER_STORAGE_U16}, residual, points);
+  expectUnbiased(kOneAxis, EMBER_FILTER_TRILINEAR, exactTrilinear, {EMBER_STORAGE_FLOAT}, residual, points);
 }
 
 // Negative control: a majorant below sigma_t biases delta tracking, and the

@@ -79,6 +79,21 @@ TEST(Scene, ParsesEmissionConventions) {
   EXPECT_EQ(loadScene(dir / "d.json").volume.emission.weighting, EmissionWeighting::None);  // the default stays
 }
 
+TEST(Scene, ResidualPointsKeyAndItsError) {
+  EXPECT_EQ(loadScene(writeScene("rp.json", R"({"volume": {"file": "v.vdb"}})")).integrator.residualPoints,
+            uint32_t(EMBER_RESIDUAL_POINTS_AUTO));
+  for (auto [name, mode] : {std::pair{"never", EMBER_RESIDUAL_POINTS_NEVER}, {"everywhere", EMBER_RESIDUAL_POINTS_EVERYWHERE},
+                            {"after_scattering", EMBER_RESIDUAL_POINTS_AFTER_SCATTERING}}) {
+    Scene s = loadScene(writeScene("rp.json", std::string(R"({"volume": {"file": "v.vdb"}, "integrator": {"residual_points": ")") +
+                                                  name + "\"}}"));
+    EXPECT_EQ(s.integrator.residualPoints, mode) << name;
+    EXPECT_EQ(residualPointsName(mode), std::string(name));
+  }
+  EXPECT_NE(errorOf(R"({"volume": {"file": "v.vdb"}, "integrator": {"residual_points": "some"}})")
+                .find("integrator.residual_points = \"some\", must be one of auto, everywhere, after_scattering, never"),
+            std::string::npos);
+}
+
 TEST(Scene, MaxDepthMinusOneIsUnbounded) {
   EXPECT_EQ(loadScene(writeScene("deep.json", R"({"volume": {"file": "v.vdb"}, "integrator": {"max_depth": -1}})"))
                 .integrator.maxDepth,
