@@ -59,6 +59,12 @@ uint64_t nodeCount(glm::uvec3 brickDims) {
   return uint64_t(n.x) * n.y * n.z;
 }
 
+// Whether offset + count x element <= end, with no step wrapping around 2^64.
+bool sectionFits(uint64_t offset, uint64_t count, uint64_t element, uint64_t end) {
+  uint64_t bytes = 0, last = 0;
+  return !__builtin_mul_overflow(count, element, &bytes) && !__builtin_add_overflow(offset, bytes, &last) && last <= end;
+}
+
 uint64_t headerChecksum(FileHeader h, const std::string& facts) {
   h.checksum = 0;
   Hasher c;
@@ -232,13 +238,16 @@ std::optional<CachedBricks> readBrickCache(const std::filesystem::path& path, co
   }
   const uint64_t size = uint64_t(sb.st_size);
   const uint64_t blockBytes = uint64_t(gpu::brick_block_words(h.storage)) * 4;
+  // Every section [offset, offset + count x element) must end by the next one's offset and the file's
+  // end, computed without wrapping: a crafted offset near 2^64 must not pass by overflow.
   const bool consistent =
       h.fileBytes == size && h.wordsPerBlock * 4 == blockBytes && h.poolBlocks > 0 &&
-      h.poolBytes >= h.poolBlocks * blockBytes && kHeaderBlock + h.poolBytes <= h.headersOffset &&
+      sectionFits(0, h.poolBlocks, blockBytes, h.poolBytes) && sectionFits(kHeaderBlock, h.poolBytes, 1, h.headersOffset) &&
       h.headerCount % EMBER_BRICK_NODE_BRICKS == 0 && h.headerCount > 0 &&
-      h.headersOffset + h.headerCount * sizeof(gpu::BrickHeader) <= h.nodesOffset &&
-      h.nodeCount == nodeCount(h.info.brick_dims) && h.nodesOffset + h.nodeCount * sizeof(uint32_t) <= h.emissionOffset &&
-      h.emissionOffset + h.emissionCount * sizeof(gpu::AliasSlot) <= h.factsOffset && h.factsOffset + h.factsBytes <= size;
+      sectionFits(h.headersOffset, h.headerCount, sizeof(gpu::BrickHeader), h.nodesOffset) &&
+      h.nodeCount == nodeCount(h.info.brick_dims) && sectionFits(h.nodesOffset, h.nodeCount, sizeof(uint32_t), h.emissionOffset) &&
+      sectionFits(h.emissionOffset, h.emissionCount, sizeof(gpu::AliasSlot), h.factsOffset) &&
+      sectionFits(h.factsOffset, h.factsBytes, 1, size) && h.nodesOffset <= size && h.emissionOffset <= size;
   if (!consistent) {
     ::close(fd);
     whyNot = fmt::format("truncated or corrupt ({} bytes; its header says {})", size, h.fileBytes);

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <cstdio>
 #include <filesystem>
 #include <vector>
 
@@ -60,4 +61,30 @@ TEST(BrickCacheGuard, ATruncatedMappedCacheIsNamedAndRequeued) {
         ::_exit(sum == 0 ? 5 : 0);  // not reached: the lost pages raise SIGBUS
       },
       ::testing::ExitedWithCode(75), "guard.bricks: the brick cache changed while mapped");
+}
+
+// A crafted header whose facts offset lies near 2^64 (offset + length wraps to a
+// small number) is refused by the bounds check, before any section is read; it
+// used to pass and crash reading the facts (issue 31, item 2).
+TEST(BrickCacheGuard, AWrappingSectionOffsetIsRefused) {
+  const fs::path path = writeCache(fs::temp_directory_path() / "ember_cache_wrap");
+  std::string whyNot;
+  ASSERT_TRUE(readBrickCache(path, "guard-key", whyNot)) << whyNot;  // the control
+  // FileHeader (brick_cache.cpp): magic 8, format 4, storage 4, key 24, then 11 uint64 up to
+  // factsOffset (byte 120) and factsBytes (byte 128).
+  constexpr long kFactsOffsetAt = 120, kFactsBytesAt = 128;
+  FILE* f = std::fopen(path.c_str(), "r+b");
+  ASSERT_NE(f, nullptr);
+  uint64_t factsOffset = 0, factsBytes = 0;
+  std::fseek(f, kFactsOffsetAt, SEEK_SET);
+  ASSERT_EQ(std::fread(&factsOffset, 8, 1, f), 1u);
+  std::fseek(f, kFactsBytesAt, SEEK_SET);
+  ASSERT_EQ(std::fread(&factsBytes, 8, 1, f), 1u);
+  ASSERT_EQ(factsOffset + factsBytes, fs::file_size(path)) << "the facts end the file: the layout above still holds";
+  const uint64_t wrapped = ~uint64_t(0) - 15;  // wrapped + factsBytes = factsBytes - 16 <= the file's size
+  std::fseek(f, kFactsOffsetAt, SEEK_SET);
+  ASSERT_EQ(std::fwrite(&wrapped, 8, 1, f), 1u);
+  std::fclose(f);
+  EXPECT_FALSE(readBrickCache(path, "guard-key", whyNot));
+  EXPECT_NE(whyNot.find("truncated or corrupt"), std::string::npos) << whyNot;
 }
