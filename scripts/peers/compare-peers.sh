@@ -75,8 +75,8 @@ for cand in ${PEERS_PYTHON:-python3 /usr/bin/python3}; do
   if command -v "$cand" >/dev/null 2>&1 && "$cand" -c "import numpy, pyopenvdb, OpenImageIO" >/dev/null 2>&1; then PY=$cand; break; fi
 done
 if [ -z "$PY" ]; then
-  say "compare-peers: needs a Python 3 with numpy and OpenVDB's module (pyopenvdb) to build the scenes."
-  say "  Debian: apt-get install python3-openvdb python3-numpy   (then /usr/bin/python3 has both), or set PEERS_PYTHON"
+  say "compare-peers: needs a Python 3 with numpy, OpenVDB's module (pyopenvdb) and OpenImageIO's to build the scenes."
+  say "  Debian: apt-get install python3-openvdb python3-numpy python3-openimageio   (then /usr/bin/python3 has them), or set PEERS_PYTHON"
   exit 0
 fi
 
