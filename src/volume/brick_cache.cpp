@@ -294,8 +294,21 @@ std::optional<CachedBricks> readBrickCache(const std::filesystem::path& path, co
       whyNot = "corrupt (a brick node points past the headers)";
       return std::nullopt;
     }
+  // Every index the device follows, checked against what it indexes before anything trusts the hash
+  // (the hashes are unkeyed: a crafted file can carry matching ones).
+  for (const gpu::BrickHeader& bh : g.table.headers)
+    if (bh.voxel_block != EMBER_BRICK_NO_VOXELS && uint64_t(bh.voxel_block) >= h.poolBlocks) {
+      whyNot = fmt::format("corrupt (a brick header points at block {} of a {}-block pool)", bh.voxel_block, h.poolBlocks);
+      return std::nullopt;
+    }
   g.emission.resize(h.emissionCount);
   std::memcpy(g.emission.data(), bytes + h.emissionOffset, h.emissionCount * sizeof(gpu::AliasSlot));
+  const uint64_t denseBricks = uint64_t(h.info.brick_dims.x) * h.info.brick_dims.y * h.info.brick_dims.z;
+  for (const gpu::AliasSlot& a : g.emission)
+    if (a.own >= denseBricks || a.alias >= denseBricks) {
+      whyNot = fmt::format("corrupt (an emission alias slot names brick {} of {})", std::max(a.own, a.alias), denseBricks);
+      return std::nullopt;
+    }
   g.voxels = BlockPool::view(uint32_t(h.wordsPerBlock), h.poolBlocks, reinterpret_cast<const uint32_t*>(bytes + kHeaderBlock),
                              mapping);
   // Every byte the device reads, checked: the pool is read once here (from the

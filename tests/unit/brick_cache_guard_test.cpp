@@ -88,3 +88,37 @@ TEST(BrickCacheGuard, AWrappingSectionOffsetIsRefused) {
   EXPECT_FALSE(readBrickCache(path, "guard-key", whyNot));
   EXPECT_NE(whyNot.find("truncated or corrupt"), std::string::npos) << whyNot;
 }
+
+// A brick header pointing past the pool is refused before the content hash is
+// trusted: the hashes are unkeyed, so a crafted file can carry matching ones
+// (issue 31, item 3).
+TEST(BrickCacheGuard, AHeaderPointingPastThePoolIsRefused) {
+  const fs::path path = writeCache(fs::temp_directory_path() / "ember_cache_header");
+  std::string whyNot;
+  ASSERT_TRUE(readBrickCache(path, "guard-key", whyNot)) << whyNot;  // the control
+  // FileHeader (brick_cache.cpp): poolBlocks at byte 48, headersOffset at 72, headerCount at 80;
+  // a BrickHeader starts with voxel_block.
+  FILE* f = std::fopen(path.c_str(), "r+b");
+  ASSERT_NE(f, nullptr);
+  uint64_t poolBlocks = 0, headersOffset = 0, headerCount = 0;
+  std::fseek(f, 48, SEEK_SET);
+  ASSERT_EQ(std::fread(&poolBlocks, 8, 1, f), 1u);
+  std::fseek(f, 72, SEEK_SET);
+  ASSERT_EQ(std::fread(&headersOffset, 8, 1, f), 1u);
+  ASSERT_EQ(std::fread(&headerCount, 8, 1, f), 1u);
+  ASSERT_GT(headerCount, 0u);
+  long at = -1;  // the first header that stores a block (the table's first slots may be empty ones)
+  for (uint64_t i = 0; i < headerCount && at < 0; ++i) {
+    uint32_t block = 0;
+    std::fseek(f, long(headersOffset + i * sizeof(gpu::BrickHeader)), SEEK_SET);
+    ASSERT_EQ(std::fread(&block, 4, 1, f), 1u);
+    if (block < poolBlocks) at = long(headersOffset + i * sizeof(gpu::BrickHeader));
+  }
+  ASSERT_GE(at, 0) << "the layout above still holds: some brick stores a block";
+  const uint32_t past = uint32_t(poolBlocks) + 1000000u;
+  std::fseek(f, at, SEEK_SET);
+  ASSERT_EQ(std::fwrite(&past, 4, 1, f), 1u);
+  std::fclose(f);
+  EXPECT_FALSE(readBrickCache(path, "guard-key", whyNot));
+  EXPECT_NE(whyNot.find("a brick header points at block"), std::string::npos) << whyNot;
+}
