@@ -70,13 +70,6 @@ float voxel_sigma_t(ivec3 v) {
   return brick_sigma_t(brick_at(b), brick_apron_index(apron_position(b, v)));
 }
 
-// All channels of one voxel: (sigma_t, k_e.rgb), through the brick that owns it.
-vec4 voxel_all(ivec3 v) {
-  ivec3 b = v >> 3;
-  if (!brick_inside(b)) return vec4(0.0);
-  return brick_voxel_all(brick_at(b), brick_apron_index(apron_position(b, v)));
-}
-
 // Block index of the low corner of the trilinear cell at p in its region's brick b,
 // and the offsets of the other seven corners.
 const uint EMBER_CORNER_OFFSET[8] = uint[8](0u, 1u, 10u, 11u, 100u, 101u, 110u, 111u);
@@ -124,18 +117,12 @@ float grid_sigma_t(vec3 p) {
   return brick_grid_sigma_t(brick_at(b), b, p);
 }
 
-// Filtered (sigma_t, k_e.rgb) at local index-space position p.
+// Filtered (sigma_t, k_e.rgb) at local index-space position p, through the
+// brick whose region holds it (for nearest also the brick that owns voxel round(p)).
 vec4 grid_all(vec3 p) {
-  if (SPEC_FILTER == EMBER_FILTER_NEAREST) return voxel_all(ivec3(floor(p + 0.5)));
   ivec3 b = region_brick(p);
   if (!brick_inside(b)) return vec4(0.0);
-  BrickHeader h = brick_at(b);
-  vec3 c = floor(p);
-  vec3 f = p - c;
-  uint base = brick_apron_index(apron_position(b, ivec3(c)));
-  vec4 s = vec4(0.0);
-  for (uint k = 0u; k < 8u; ++k) s += trilinear_weight(f, k) * brick_voxel_all(h, base + EMBER_CORNER_OFFSET[k]);
-  return s;
+  return brick_grid_all(brick_at(b), b, p);
 }
 
 // Amanatides-Woo traversal of a lattice of cells of size `cell_size`, shifted so
