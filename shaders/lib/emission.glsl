@@ -232,9 +232,10 @@ vec3 residual_estimate(vec3 o, vec3 d, float t, bool collided, float d_exit, boo
     float r_a = walk_start(b), r_b = min(walk_end(b), d_exit);
     BrickHeader h = walk_header(b);
     vec3 os = walk_origin(b, o_r);
+    bool occupied = h.emission_bound > 0.0 || h.sigma_t_majorant > 0.0;
     // Coarse model of this brick: the filtered field at the middle of the ray's span in it.
-    vec4 coarse = (h.emission_bound > 0.0 || h.sigma_t_majorant > 0.0) ? grid_all(os + 0.5 * (r_a + r_b) * d_r) : vec4(0.0);
-    if (r_b > r_start && points && (h.emission_bound > 0.0 || h.sigma_t_majorant > 0.0)) {
+    vec4 coarse = occupied ? grid_all(os + 0.5 * (r_a + r_b) * d_r) : vec4(0.0);
+    if (r_b > r_start && occupied && points) {
       float r0 = max(r_a, r_start), len = r_b - r0;
       float u = rng_next(rng);
       float r1 = r0 + u * len, r2 = r_b - u * len;
@@ -243,7 +244,7 @@ vec3 residual_estimate(vec3 o, vec3 d, float t, bool collided, float d_exit, boo
       vec4 v1 = walk_all(b, h, os + r1 * d_r), v2 = walk_all(b, h, os + r2 * d_r);
       sum += (0.5 * len) * (v1.yzw - v1.x * g1 + v2.yzw - v2.x * g2);
       if (r_start >= r_a) g_end = coarse_radiance(coarse, r_start - r_a, beyond);  // this brick holds s_end
-    } else if (r_b > r_start && (h.emission_bound > 0.0 || h.sigma_t_majorant > 0.0)) {
+    } else if (r_b > r_start && occupied) {
       float r0 = max(r_a, r_start);
       Dda v = walk_cell_dda_begin(b, os, d_r, r0);
       while (v.t < r_b) {

@@ -74,10 +74,10 @@ uint32_t frameEffects(const RenderSettings& settings, const BrickGrid& grid);
 // environment); the caller may override fields after.
 RenderSettings settingsFromScene(const Scene& scene, std::shared_ptr<const EnvironmentLight> environment);
 
-// The limits a wave plan must respect on this device.
 // integrator.residual_points with "auto" resolved from the albedo (EMBER_RESIDUAL_POINTS_AUTO_ALBEDO).
 uint32_t resolvedResidualPoints(const RenderSettings& settings);
 
+// The limits a wave plan must respect on this device.
 DeviceLimits deviceLimits(const vkx::Context& ctx);
 // Bytes of scene data a render uploads: brick headers, voxels, emission and environment tables.
 // A voxel pool mapped from a brick cache file and imported in place is not
