@@ -103,7 +103,9 @@ float shadow_transmittance(vec3 o, vec3 d, float r, vec2 first, inout Rng rng, i
       u_flight = rng_next(rng);
       if (ta >= tb) break;
       ++steps;
-      T *= max(0.0, 1.0 - walk_sigma_t(s, h, os + ta * d) / m);
+      float sigma_t = walk_sigma_t(s, h, os + ta * d);
+      tracking_check_majorant(sigma_t, m);
+      T *= max(0.0, 1.0 - sigma_t / m);
       if (T < EMBER_SHADOW_ROULETTE_T && T > 0.0) {
         // Roulette on a faint shadow ray: it goes on at weight EMBER_SHADOW_ROULETTE_T
         // with probability T / EMBER_SHADOW_ROULETTE_T (unbiased), else it is dark.

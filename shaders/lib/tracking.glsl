@@ -28,6 +28,17 @@ vec2 walk_active_span(BrickWalk w, BrickHeader h, vec3 o, vec3 d, float ta, floa
 // counted, so the render reports it (only extreme majorant-to-density contrasts get there).
 void tracking_count_cut() { atomicAdd(counters[EMBER_COUNTER_CUT_SEGMENTS], 1u); }
 
+// A static walk reads each lookup through the brick it tracks (clamped to its
+// apron), so sigma_t never exceeds that brick's majorant. A velocity-blurred
+// walk reads the static field at the shifted position through whichever brick
+// holds it; the cell's majorant bounds its swept box (padded 1e-3 voxels), which a
+// position rounded across the cell's face far from the origin could leave.
+// Tracking is biased where sigma_t exceeds the majorant, so such lookups are
+// counted, as cut walks are (the render reports them; tests require none).
+void tracking_check_majorant(float sigma_t, float m) {
+  if (has_velocity() && sigma_t > m) atomicAdd(counters[EMBER_COUNTER_ABOVE_MAJORANT], 1u);
+}
+
 // Samples the first real collision on [0, t_end]; returns t_end without
 // collision. `origin` receives the origin of the ray whose static field the
 // collision's lookups read: o, or with velocity blur o shifted by the cell it
@@ -65,6 +76,7 @@ float track_delta(vec3 o, vec3 d, float t_end, vec2 first, inout Rng rng, inout 
       ta += dt;
       ++steps;
       float sigma_t = walk_sigma_t(s, h, os + ta * d);
+      tracking_check_majorant(sigma_t, m);
       if (u_accept * m < sigma_t) {
         collided = true;
         origin = os;

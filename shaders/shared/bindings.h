@@ -22,6 +22,7 @@
 #define EMBER_COUNTER_NON_FINITE 0     // samples skipped because they were NaN or infinite
 #define EMBER_COUNTER_CUT_SEGMENTS 1   // tracking walks (segments, shadow rays) stopped by max_steps: biased
 #define EMBER_COUNTER_MAX_SAMPLE 2     // float bits of the largest |sample| in any channel (heavy tails show here)
+#define EMBER_COUNTER_ABOVE_MAJORANT 3 // velocity-blurred lookups whose sigma_t exceeded their cell's majorant: biased
 #define EMBER_COUNTER_COUNT 4
 
 // Specialisation constants, the one definition both sides derive from:

@@ -133,7 +133,7 @@ void addRenderCommand(CLI::App& app) {
   c->add_flag("--adaptive", a->job.adaptive,
               "With --target-error: after a pilot, spend samples on the tiles where they lower the error most per second "
               "(docs/design.md \"Adaptive sampling\")");
-  c->add_option("--adaptive-tile", a->job.tileSize, "Adaptive sampling's tiles: N x N pixels (default 16; 4 to 256)");
+  c->add_option("--adaptive-tile", a->job.tileSize, "Adaptive sampling's tiles: N x N pixels (default 8; 4 to 256)");
   c->add_option("--estimator", a->estimator, "point | line | combined (stochastic; implies --exact off) | exact");
   c->add_option("--exact", a->exact, "on (default: integrate a non-scattering volume exactly) | off (stochastic estimator)");
   c->add_option("--combined-weight", a->combinedWeight, "majorant | local | residual");

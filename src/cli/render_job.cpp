@@ -368,7 +368,7 @@ bool runRenderJob(const RenderJob& a, const Scene& frameScene) {
     std::cerr << fmt::format("\r[{:<30}] {:.1f} of {:.1f} spp planned (mean){}  error {} (target {:.3g})  ETA {}   ",
                              std::string(size_t(std::min(1.0, frac) * 30), '#'), double(p.samplesDone) / rs.filmRect().width / rs.filmRect().height,
                              double(p.samplesPlanned) / rs.filmRect().width / rs.filmRect().height,
-                             p.refinements ? fmt::format(", re-planned {}x", p.refinements) : "",
+                             p.refinements ? fmt::format(", stage {}", p.refinements + 1) : "",
                              std::isnan(p.estimatedError) ? std::string("?") : fmt::format("{:.3g}", p.estimatedError),
                              a.targetError, formatDuration(eta))
               << std::flush;
@@ -417,7 +417,7 @@ bool runRenderJob(const RenderJob& a, const Scene& frameScene) {
     const std::string estimate = fmt::format(
         "estimated error {:.3g} +- {:.2g}, bound {:.3g} (its worst {}-pixel tile {:.3g}); pilot {:.2f} s{}{}", ar.estimate.error,
         ar.estimate.standardError, ar.estimate.upper, a.tileSize, ar.worstTileError, ar.pilotSeconds,
-        ar.refinements ? fmt::format(", re-planned {}x", ar.refinements) : "",
+        fmt::format(", {} stage{}", ar.refinements + 1, ar.refinements ? "s" : ""),
         ar.uniform ? fmt::format("; rendered uniformly: the plan with its pilot would have taken {:.2f}x a uniform render's time",
                                  1.0 / ar.planSpeedup)
                    : "");
@@ -449,6 +449,10 @@ bool runRenderJob(const RenderJob& a, const Scene& frameScene) {
     std::cerr << fmt::format("ember: warning: {} tracking walks reached the step limit ({} tentative collisions) and were cut "
                              "short, biasing their samples (an extreme majorant? see docs/design.md)\n",
                              t.cutWalks, rs.maxSteps);
+  if (t.aboveMajorant)
+    std::cerr << fmt::format("ember: warning: {} velocity-blurred lookups read a density above their cell's majorant, "
+                             "biasing their samples (docs/design.md \"Velocity blur\")\n",
+                             t.aboveMajorant);
   const nlohmann::json passSeconds = renderer.profiler() ? reportProfile(*renderer.profiler(), r.seconds) : nlohmann::json();
   if (!a.statsJson.empty()) {
     nlohmann::json j = {{"spp", r.spp - range.first},
@@ -459,6 +463,7 @@ bool runRenderJob(const RenderJob& a, const Scene& frameScene) {
                         {"steps_per_sample", t.samples ? t.steps / double(t.samples) : 0.0},
                         {"non_finite_samples", t.nonFinite},
                         {"cut_walks", t.cutWalks},
+                        {"above_majorant", t.aboveMajorant},
                         {"largest_sample", t.largestSample},
                         {"width", rs.width},
                         {"height", rs.height},

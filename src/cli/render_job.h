@@ -25,7 +25,7 @@ struct RenderJob {
   double time = 0.0, writeEvery = 10.0, exposure = 0.0;
   double targetError = 0.0;         // > 0: stop at this estimated relative error (analysis/image_error.h)
   bool adaptive = false;            // with targetError: adaptive sampling (render/adaptive_sampling.h)
-  uint32_t tileSize = 16;           // its tiles
+  uint32_t tileSize = 8;           // its tiles
   bool progressLines = false;  // --progress-lines: "progress DONE TARGET SECONDS" on stdout (integrations)
   bool quiet = false, noPreview = false, withError = false, allowOldDriver = false, generalKernel = false, profile = false;
   const std::atomic<bool>* stop = nullptr;  // set: stop, write what is there

@@ -4,6 +4,7 @@
 
 #include <cstring>
 #include <fstream>
+#include <stdexcept>
 
 #include "io/atomic_file.h"
 #include "render/render_identity.h"
@@ -25,8 +26,9 @@ static_assert(sizeof(Header) == 32);
 // The adaptive state's section, after the pixels.
 constexpr char kAdaptiveMagic[8] = {'E', 'M', 'B', 'A', 'D', 'A', 'P', 'T'};
 struct AdaptiveHeader {
-  uint32_t tileSize, refinements, tiles, pad;
+  uint32_t tileSize, refinements, tiles, sections;  // sections: kPlanShape if the plan's noise and cost follow the counts
 };
+constexpr uint32_t kPlanShape = 1u;
 static_assert(sizeof(AdaptiveHeader) == 16);
 }  // namespace
 
@@ -45,10 +47,15 @@ void writeFilmState(const std::filesystem::path& path, const FilmState& s) {
                                       bytes(s.ranges.data(), s.ranges.size() * sizeof(SampleRange)), s.settings,
                                       bytes(s.pixels.data(), s.pixels.size() * sizeof(gpu::FilmPixel))};
   const AdaptiveFilm& a = s.adaptive;
-  const AdaptiveHeader ah{a.tileSize, a.refinements, uint32_t(a.planned.size()), 0u};
+  const bool shape = !a.planNoise.empty();
+  if (shape && (a.planNoise.size() != a.planned.size() || a.planCost.size() != a.planned.size()))
+    throw std::logic_error("writeFilmState: the adaptive plan's shape is of another film");
+  const AdaptiveHeader ah{a.tileSize, a.refinements, uint32_t(a.planned.size()), shape ? kPlanShape : 0u};
   if (!a.empty()) {
     parts.insert(parts.end(), {std::string_view(kAdaptiveMagic, sizeof(kAdaptiveMagic)), bytes(&ah, sizeof(ah)),
                                bytes(a.planned.data(), a.planned.size() * 4)});
+    if (shape)
+      parts.insert(parts.end(), {bytes(a.planNoise.data(), a.planNoise.size() * 4), bytes(a.planCost.data(), a.planCost.size() * 4)});
   }
   writeFileAtomically(path, parts);
 }
@@ -103,7 +110,17 @@ FilmState readFilmState(const std::filesystem::path& path) {
     a.refinements = ah.refinements;
     a.planned.resize(ah.tiles);
     f.read(reinterpret_cast<char*>(a.planned.data()), std::streamsize(a.planned.size() * 4));
+    if (ah.sections & ~kPlanShape) throw InputError(path.string() + ": corrupt film state (adaptive sections)");
+    if (ah.sections & kPlanShape) {
+      a.planNoise.resize(ah.tiles);
+      a.planCost.resize(ah.tiles);
+      f.read(reinterpret_cast<char*>(a.planNoise.data()), std::streamsize(a.planNoise.size() * 4));
+      f.read(reinterpret_cast<char*>(a.planCost.data()), std::streamsize(a.planCost.size() * 4));
+    }
     if (!f) throw InputError(path.string() + ": truncated film state (adaptive section)");
+    for (size_t t = 0; t < a.planNoise.size(); ++t)
+      if (!(a.planNoise[t] >= 0.0f && a.planNoise[t] < 1e30f) || !(a.planCost[t] > 0.0f && a.planCost[t] < 1e30f))
+        throw InputError(path.string() + ": corrupt film state (the adaptive plan's noise)");
     // Every pixel of a tile holds one count, and no count reaches past the sample indices a render uses.
     std::vector<double> tileCount(ah.tiles, -1.0);
     for (uint32_t y = 0; y < s.height; ++y)

@@ -28,6 +28,11 @@ struct AdaptiveFilm {
   uint32_t tileSize = 0;              // 0: not an adaptive render
   uint32_t refinements = 0;           // re-plans so far
   std::vector<uint32_t> planned;      // per tile (row-major, tileSize^2 pixels): samples of the current plan
+  // Per tile, the pilot's noise v_t and cost c_t the plan's shape comes from
+  // (render/adaptive_sampling.h; even over the tiles when it renders
+  // uniformly). Every stage scales that one shape, so it is kept for a
+  // resumed render; empty in films written before it was kept.
+  std::vector<float> planNoise, planCost;
   bool empty() const { return tileSize == 0; }
 };
 

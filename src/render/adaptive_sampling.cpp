@@ -20,37 +20,57 @@ uint32_t roundUpToSampleGrid(uint64_t n) {
   return uint32_t(std::min<uint64_t>((n + step - 1) / step * step, uint64_t(1) << 31));
 }
 
-std::vector<uint32_t> planTileSamples(const std::vector<TileNoise>& tiles, double target, uint32_t most) {
+namespace {
+
+double lowerCount(const TileNoise& t, uint32_t most) { return std::max<double>(1.0, std::min<double>(t.least, most)); }
+
+double countAt(const TileNoise& t, double lambda, uint32_t most) {
+  const double lo = lowerCount(t, most);
+  if (!(t.v > 0)) return lo;
+  return std::clamp(lambda * std::sqrt(t.v / std::max(t.cost, 1e-30)), lo, double(most));
+}
+
+}  // namespace
+
+std::vector<uint32_t> countsAtScale(const std::vector<TileNoise>& tiles, double lambda, uint32_t most) {
+  std::vector<uint32_t> n(tiles.size());
+  for (size_t i = 0; i < tiles.size(); ++i) {
+    const double c = std::ceil(countAt(tiles[i], lambda, most) - 1e-9);
+    n[i] = std::min(most, std::max<uint32_t>(roundUpToSampleGrid(uint64_t(c)), std::min(tiles[i].least, most)));
+  }
+  return n;
+}
+
+double scaleForTarget(const std::vector<TileNoise>& tiles, double target, uint32_t most) {
   double pixels = 0;
   for (const TileNoise& t : tiles) pixels += t.pixels;
   const double budget = pixels * target * target;
-  auto countAt = [&](const TileNoise& t, double lambda) {
-    const double lo = std::max<double>(1.0, std::min<double>(t.least, most));
-    if (!(t.v > 0)) return lo;
-    return std::clamp(lambda * std::sqrt(t.v / std::max(t.cost, 1e-30)), lo, double(most));
-  };
   auto errorAt = [&](double lambda) {
     double e = 0;
-    for (const TileNoise& t : tiles) e += t.pixels * t.v / countAt(t, lambda);
+    for (const TileNoise& t : tiles) e += t.pixels * t.v / countAt(t, lambda, most);
     return e;
   };
   // The error falls as lambda grows; the smallest lambda meeting the budget (by bisection in log lambda).
   double lo = 1e-30, hi = 1e30;
-  if (errorAt(hi) > budget) {
-    lo = hi;
-  } else {
-    for (int i = 0; i < 200; ++i) {
-      const double mid = std::sqrt(lo * hi);
-      (errorAt(mid) <= budget ? hi : lo) = mid;
-    }
-    lo = hi;
+  if (errorAt(hi) > budget) return hi;
+  for (int i = 0; i < 200; ++i) {
+    const double mid = std::sqrt(lo * hi);
+    (errorAt(mid) <= budget ? hi : lo) = mid;
   }
-  std::vector<uint32_t> n(tiles.size());
+  return hi;
+}
+
+std::vector<uint32_t> planTileSamples(const std::vector<TileNoise>& tiles, double target, uint32_t most) {
+  return countsAtScale(tiles, scaleForTarget(tiles, target, most), most);
+}
+
+double predictedError(const std::vector<TileNoise>& tiles, const std::vector<uint32_t>& n) {
+  double e = 0, pixels = 0;
   for (size_t i = 0; i < tiles.size(); ++i) {
-    const double c = std::ceil(countAt(tiles[i], lo) - 1e-9);
-    n[i] = std::min(most, std::max<uint32_t>(roundUpToSampleGrid(uint64_t(c)), std::min(tiles[i].least, most)));
+    pixels += tiles[i].pixels;
+    if (tiles[i].v > 0) e += tiles[i].pixels * tiles[i].v / std::max<double>(n[i], 1.0);
   }
-  return n;
+  return pixels > 0 ? std::sqrt(e / pixels) : 0.0;
 }
 
 namespace {
@@ -126,6 +146,30 @@ std::vector<TileNoise> noiseOf(const Tiles& tiles, const TileEstimate& e, const 
   return noise;
 }
 
+// The pilot's noise, each tile's raised to kNeighbourFloor of its 3x3
+// neighbourhood's mean. A 16-spp pilot misses rare paths: a tile at a
+// silhouette whose pilot saw none reads v = 0 and would keep its floor count
+// however far the stages scale (measured: one such 4x4 tile held half the
+// image's error after 8 stages). The neighbours' noise is the pilot's own, so
+// the shape still depends on no sample of the image.
+constexpr double kNeighbourFloor = 0.5;
+std::vector<TileNoise> flooredByNeighbours(const Tiles& tiles, std::vector<TileNoise> noise) {
+  const uint32_t across = tiles.across, down = tiles.count / tiles.across;
+  std::vector<double> floor(tiles.count, 0.0);
+  for (uint32_t ty = 0; ty < down; ++ty)
+    for (uint32_t tx = 0; tx < across; ++tx) {
+      double sum = 0, pixels = 0;
+      for (uint32_t y = ty ? ty - 1 : 0; y <= std::min(ty + 1, down - 1); ++y)
+        for (uint32_t x = tx ? tx - 1 : 0; x <= std::min(tx + 1, across - 1); ++x) {
+          const TileNoise& n = noise[y * across + x];
+          sum += n.pixels * n.v, pixels += n.pixels;
+        }
+      floor[ty * across + tx] = kNeighbourFloor * sum / pixels;
+    }
+  for (uint32_t t = 0; t < tiles.count; ++t) noise[t].v = std::max(noise[t].v, floor[t]);
+  return noise;
+}
+
 }  // namespace
 
 AdaptiveResult renderAdaptive(Renderer& renderer, const AdaptiveOptions& o, AdaptiveFilm& state, uint32_t uniformSpp,
@@ -139,72 +183,112 @@ AdaptiveResult renderAdaptive(Renderer& renderer, const AdaptiveOptions& o, Adap
   auto elapsed = [&] { return std::chrono::duration<double>(clock::now() - start).count(); };
   AdaptiveResult r;
   AdaptiveProgress progress;
-  std::vector<uint32_t> least(tiles.count, std::max(o.minSpp, 1u));
   const double pixelsTotal = double(rect.width) * rect.height;
   auto count = [&](const std::vector<uint32_t>& perTile) {
     uint64_t s = 0;
     for (uint32_t t = 0; t < tiles.count; ++t) s += uint64_t(tiles.pixels[t]) * perTile[t];
     return s;
   };
+  // The counts at scale lambda, or at the largest scale whose counts hold at most `samples` pixel samples.
+  auto within = [&](const std::vector<TileNoise>& noise, double lambda, uint64_t samples) {
+    std::vector<uint32_t> n = countsAtScale(noise, lambda, o.maxSpp);
+    if (count(n) <= samples) return n;
+    double lo = 0.0, hi = lambda;
+    for (int i = 0; i < 100; ++i) {
+      const double mid = 0.5 * (lo + hi);
+      (count(countsAtScale(noise, mid, o.maxSpp)) > samples ? hi : lo) = mid;
+    }
+    return countsAtScale(noise, lo, o.maxSpp);
+  };
+  std::vector<uint32_t> held = estimateTiles(tiles, renderer.film()).held;
+  std::vector<uint32_t> least(tiles.count);
+  for (uint32_t t = 0; t < tiles.count; ++t) least[t] = std::max(std::max(o.minSpp, 1u), held[t]);
 
   if (state.empty()) {
     state.tileSize = o.tileSize;
     state.refinements = 0;
-    std::vector<TileNoise> noise;
-    if (uniformSpp == 0) {
-      // The pilot, from samples no render uses; thrown away after the plan.
-      // A sample of every pixel per submit, so a stop request is heard on large films.
-      renderer.clearFilm();
-      for (uint32_t k = 0; k < kPilotSpp; ++k) {
-        if (o.stop && o.stop->load()) {
-          renderer.clearFilm();
-          state = AdaptiveFilm{};
-          r.stopped = true;
-          return r;
-        }
-        renderer.setSeed(renderer.settings().seed ^ kPilotSeedKey);
-        renderer.renderSamples(k, 1);
-        renderer.setSeed(renderer.settings().seed);
+    // The pilot, from samples no render uses; thrown away after the plan (a
+    // resumed uniform film is put back). Submits of about targetSubmitSeconds
+    // (the first of one sample a pixel), so a stop request is heard on large
+    // films and a small film's pilot is not a string of nearly empty submits.
+    std::vector<gpu::FilmPixel> kept;
+    if (uniformSpp > 0) kept = renderer.film();
+    renderer.clearFilm();
+    const uint32_t seed = renderer.settings().seed;
+    double perSample = 0.0;
+    for (uint32_t k = 0; k < kPilotSpp;) {
+      if (o.stop && o.stop->load()) {
+        if (uniformSpp > 0) renderer.loadFilm(kept);
+        else renderer.clearFilm();
+        state = AdaptiveFilm{};
+        r.stopped = true;
+        return r;
       }
-      const TileEstimate pilot = estimateTiles(tiles, renderer.film());
-      renderer.clearFilm();
-      noise = noiseOf(tiles, pilot, least);
-      r.pilotSeconds = elapsed();
-    } else {
-      // A uniform render resumed adaptively: its tiles hold uniformSpp, measured by their replicates.
-      const TileEstimate now = estimateTiles(tiles, renderer.film());
-      for (uint32_t t = 0; t < tiles.count; ++t) least[t] = std::max(least[t], now.held[t]);
-      noise = noiseOf(tiles, now, least);
+      const uint32_t n = perSample > 0 ? uint32_t(std::clamp(o.targetSubmitSeconds / perSample, 1.0, double(kPilotSpp - k))) : 1u;
+      const auto t0 = clock::now();
+      renderer.setSeed(seed ^ kPilotSeedKey);
+      renderer.renderSamples(k, n);
+      renderer.setSeed(seed);
+      perSample = std::chrono::duration<double>(clock::now() - t0).count() / n;
+      k += n;
     }
+    const TileEstimate pilot = estimateTiles(tiles, renderer.film());
+    if (uniformSpp > 0) renderer.loadFilm(kept);
+    else renderer.clearFilm();
+    std::vector<TileNoise> noise = flooredByNeighbours(tiles, noiseOf(tiles, pilot, least));
+    r.pilotSeconds = elapsed();
     const double target = o.targetError / o.planMargin;
-    state.planned = planTileSamples(noise, target, o.maxSpp);
-    // The pilot is charged to the plan: where the plan and its pilot take longer
-    // than one count for every tile (the same pilot's estimate of what a uniform
-    // render needs), every tile gets that count.
-    std::vector<uint32_t> uniform(tiles.count, 0);
-    {
-      std::vector<TileNoise> even = noise;
-      double v = 0, c = 0;
-      for (const TileNoise& t : noise) v += t.pixels * t.v, c += t.pixels * t.cost;
-      for (TileNoise& t : even) t.v = v / pixelsTotal, t.cost = c / pixelsTotal;
-      const uint32_t n = planTileSamples(even, target, o.maxSpp).front();
-      for (uint32_t t = 0; t < tiles.count; ++t) uniform[t] = std::max(n, std::min(least[t], o.maxSpp));
-    }
+    std::vector<uint32_t> planned = planTileSamples(noise, target, o.maxSpp);
+    // The pilot is charged to the shape: where its first stage and the pilot
+    // take longer than one count for every tile (the same pilot's estimate of
+    // what a uniform render needs), the shape is even.
+    std::vector<TileNoise> even = noise;
+    double v = 0, c = 0;
+    for (const TileNoise& t : noise) v += t.pixels * t.v, c += t.pixels * t.cost;
+    for (TileNoise& t : even) t.v = v / pixelsTotal, t.cost = c / pixelsTotal;
+    const std::vector<uint32_t> uniform = planTileSamples(even, target, o.maxSpp);
     double planCost = 0, uniformCost = 0, pilotCost = 0;
     for (uint32_t t = 0; t < tiles.count; ++t) {
-      planCost += noise[t].pixels * noise[t].cost * state.planned[t];
+      planCost += noise[t].pixels * noise[t].cost * planned[t];
       uniformCost += noise[t].pixels * noise[t].cost * uniform[t];
-      pilotCost += uniformSpp == 0 ? noise[t].pixels * noise[t].cost * kPilotSpp : 0.0;
+      pilotCost += noise[t].pixels * noise[t].cost * kPilotSpp;
     }
     r.planSpeedup = planCost + pilotCost > 0 ? uniformCost / (planCost + pilotCost) : 1.0;
     if (r.planSpeedup < 1.0) {
-      state.planned = uniform;
+      noise = even;
+      planned = uniform;
       r.uniform = true;
     }
+    // The first stage takes a share of what the pilot predicts: the pilot
+    // overstates the error of QMC at many samples (its error falls faster
+    // than 1 / n) and of the floored tiles, so the film's own estimate, at the
+    // share, says where the last stage lies.
+    // It holds at most kFirstStageSpp samples a pixel (mean): a 16-spp
+    // estimate of a film of mostly zero samples (the point estimator) can
+    // overstate its error 6x, and the stages after it double at most.
+    state.planned = within(noise, o.firstStage * scaleForTarget(noise, target, o.maxSpp), uint64_t(kFirstStageSpp * pixelsTotal));
+    state.planNoise.resize(tiles.count);
+    state.planCost.resize(tiles.count);
+    for (uint32_t t = 0; t < tiles.count; ++t) state.planNoise[t] = float(noise[t].v), state.planCost[t] = float(noise[t].cost);
+  } else if (state.planNoise.empty()) {
+    // A film from before the shape was kept: the shape from its own tiles.
+    const TileEstimate now = estimateTiles(tiles, renderer.film());
+    const std::vector<TileNoise> noise = noiseOf(tiles, now, least);
+    state.planNoise.resize(tiles.count);
+    state.planCost.resize(tiles.count);
+    for (uint32_t t = 0; t < tiles.count; ++t) state.planNoise[t] = float(noise[t].v), state.planCost[t] = float(noise[t].cost);
   }
-  if (state.planned.size() != tiles.count) throw std::logic_error("renderAdaptive: the film's adaptive state is of another film");
+  if (state.planned.size() != tiles.count || state.planNoise.size() != tiles.count || state.planCost.size() != tiles.count)
+    throw std::logic_error("renderAdaptive: the film's adaptive state is of another film");
+  r.uniform = r.uniform || std::all_of(state.planNoise.begin(), state.planNoise.end(), [&](float x) { return x == state.planNoise.front(); });
+  // The shape every stage scales, bounded below by what each tile holds.
+  auto shape = [&] {
+    std::vector<TileNoise> noise(tiles.count);
+    for (uint32_t t = 0; t < tiles.count; ++t)
+      noise[t] = TileNoise{tiles.pixels[t], double(state.planNoise[t]), double(state.planCost[t]), std::max(least[t], held[t])};
+    return noise;
+  };
 
-  std::vector<uint32_t> held = estimateTiles(tiles, renderer.film()).held;
   // A resumed plan stays under this run's cap (--spp may have been lowered).
   for (uint32_t t = 0; t < tiles.count; ++t) state.planned[t] = std::min(state.planned[t], std::max(held[t], o.maxSpp));
   const uint64_t samplesAtStart = count(held);
@@ -275,15 +359,20 @@ AdaptiveResult renderAdaptive(Renderer& renderer, const AdaptiveOptions& o, Adap
       r.met = true;
       break;
     }
-    // Missed (the pilot underestimated some tile): re-plan from the film's own estimates.
+    // Missed: the next stage scales the same shape. The pilot's prediction at
+    // the counts held, scaled by what the film measured against it (its
+    // bound, so that the bound meets the target), says where.
     bool room = false;
     for (uint32_t t = 0; t < tiles.count; ++t) room = room || held[t] < o.maxSpp;
-    if (state.refinements - refinementsBefore >= o.maxRefinements || !room) break;
-    std::vector<uint32_t> lo(tiles.count);
-    for (uint32_t t = 0; t < tiles.count; ++t) lo[t] = std::max(least[t], held[t]);
-    // Aimed so that the bound, not only the estimate, meets the target.
-    const double aim = o.targetError / o.replanMargin * (e.image.upper > 0 ? e.image.error / e.image.upper : 1.0);
-    std::vector<uint32_t> next = planTileSamples(noiseOf(tiles, e, lo), aim, o.maxSpp);
+    if (state.refinements - refinementsBefore >= o.maxRefinements || !room || !e.image.valid()) break;
+    const std::vector<TileNoise> noise = shape();
+    const double predicted = predictedError(noise, held);
+    const double measured = e.image.upper > 0 ? e.image.upper : e.image.error;
+    const double aim = predicted > 0 && measured > 0 ? o.targetError / o.replanMargin * predicted / measured : o.targetError;
+    std::vector<uint32_t> next;
+    // At most twice the samples a stage: one estimate moves the plan no further.
+    const uint64_t have = count(held);
+    next = within(noise, scaleForTarget(noise, aim, o.maxSpp), 2 * have);
     if (next == held) break;  // nothing more to render: the target is out of reach under the cap
     state.planned = std::move(next);
     ++state.refinements;

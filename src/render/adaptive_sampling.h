@@ -7,22 +7,28 @@
 //    stream (another seed, kPilotSeedKey), then thrown away. Per tile it
 //    measures the error e_t(n)^2 = v_t / n (its pixels' replicates, pooled over
 //    the tile) and the cost of a sample c_t (steps).
-// 2. A plan: n_t samples per tile minimising the time sum_t P_t c_t n_t under
-//    the error target sum_t P_t v_t / n_t <= P E^2 (n_t ~ sqrt(v_t / c_t), by
-//    Lagrange), at least minSpp, at most maxSpp, rounded up to the sample
-//    grid (m * 2^k, m in 8..15: even counts, both replicates equal). The pilot
-//    is charged to it: where the plan and its pilot cost more than one count
-//    for every tile (what a uniform render needs, by the same pilot), every
-//    tile gets that count (AdaptiveResult::uniform says so).
-// 3. The film renders samples [0, n_t) of each tile's pixels, in rounds
-//    between the plan's counts. The plan depends on the pilot only, so this
-//    image is unbiased: each pixel is the mean of a number of samples chosen
-//    independently of them.
-// 4. The estimate: per tile and for the image, from the replicates. Met (the
-//    image's upper bound): done. Not met (the pilot underestimated a tile):
-//    re-plan from the film's own estimates and go on. This refinement depends
-//    on the samples, so it may bias; tests/cli/adaptive_test.cpp measures the
-//    bias at the stop.
+// 2. The plan's shape: n_t(lambda) = lambda sqrt(v_t / c_t), the least time
+//    sum_t P_t c_t n_t for the error sum_t P_t v_t / n_t (Lagrange), at least
+//    minSpp, at most maxSpp, rounded up to the sample grid (m * 2^k, m in
+//    8..15: even counts, both replicates equal). Each tile's v_t is raised to
+//    half its 3x3 neighbourhood's mean (a tile whose pilot saw no rare path
+//    would otherwise keep its floor count for ever). The pilot is charged to
+//    it: where the shape and its pilot cost more than one count for every
+//    tile (what a uniform render needs, by the same pilot), the shape is even
+//    (AdaptiveResult::uniform says so).
+// 3. Stages: the first renders firstStage of the lambda the pilot predicts to
+//    meet E (the pilot overstates QMC's error at many samples), at most
+//    kFirstStageSpp a pixel on average (it can overstate a film of mostly
+//    zero samples 6x), samples
+//    [0, n_t) of each tile's pixels, in rounds between the counts. Then the
+//    image's bound: met, done; missed, the next lambda is the one the pilot's
+//    prediction, scaled by what the film measured against it, says meets E
+//    (at most twice the samples), and so on.
+// 4. What depends on the samples: only lambda, one number for the whole film,
+//    chosen by the image's estimate, as a uniform `--target-error` render
+//    chooses its count. The shape comes from the independent pilot, so no tile
+//    gets more or fewer samples for what its own samples showed (the bias of
+//    a per-tile re-plan); tests/cli/adaptive_test.cpp measures the bias at the stop.
 //
 // Every pixel holds a prefix [0, n) of its sample stream, the one a uniform
 // render gives it, so an adaptive film resumes, and a plan of equal counts is
@@ -44,6 +50,8 @@ namespace ember {
 // so its random numbers and pixel positions are independent of the render's.
 inline constexpr uint32_t kPilotSeedKey = 0x9E3779B9u;
 inline constexpr uint32_t kPilotSpp = 16;
+// The first stage's most samples a pixel (mean over the film): 4 pilots.
+inline constexpr uint32_t kFirstStageSpp = 4 * kPilotSpp;
 // A path's fixed cost in steps (ray generation, the walk to the volume,
 // accumulation), added to its measured steps to weigh a tile's sample cost.
 inline constexpr double kPathOverheadSteps = 8.0;
@@ -59,20 +67,33 @@ struct TileNoise {
   uint32_t least = 0; // it holds this many already (or must get this many)
 };
 
+// The counts of the shape at scale lambda: clamp(lambda sqrt(v_t / c_t),
+// least_t, most) rounded up to the sample grid (but never above `most`).
+std::vector<uint32_t> countsAtScale(const std::vector<TileNoise>& tiles, double lambda, uint32_t most);
+
+// The least lambda whose counts meet sum_t P_t v_t / n_t <= P target^2 (before
+// the grid's rounding; the largest lambda of the search when even `most`
+// everywhere misses it).
+double scaleForTarget(const std::vector<TileNoise>& tiles, double target, uint32_t most);
+
 // n_t for each tile: the least time sum_t P_t c_t n_t with sum_t P_t v_t / n_t
 // <= P target^2, least_t <= n_t <= most, rounded up to the sample grid (but
 // never above `most`). Where even `most` everywhere misses the target, every
 // tile with v_t > 0 gets `most`.
 std::vector<uint32_t> planTileSamples(const std::vector<TileNoise>& tiles, double target, uint32_t most);
 
+// sqrt(sum_t P_t v_t / n_t / P): the relative error the tiles' noise predicts at counts n.
+double predictedError(const std::vector<TileNoise>& tiles, const std::vector<uint32_t>& n);
+
 struct AdaptiveOptions {
   double targetError = 0.01;
-  uint32_t tileSize = 16;          // tiles of tileSize^2 pixels (smaller at the film's right and bottom edges)
+  uint32_t tileSize = 8;          // tiles of tileSize^2 pixels (smaller at the film's right and bottom edges)
   uint32_t minSpp = 16;            // every tile gets at least this many
   uint32_t maxSpp = 1u << 20;      // and at most this many (--spp)
-  double planMargin = 1.1;         // the pilot's plan aims at targetError / planMargin (16 spp estimate tiles roughly)
-  double replanMargin = 1.02;      // a re-plan's, from the film's own estimates (many more samples)
-  uint32_t maxRefinements = 6;     // re-plans after the first plan misses, in one run
+  double planMargin = 1.06;        // the pilot's plan aims at targetError / planMargin (the bound lies ~4% above the estimate)
+  double firstStage = 0.75;        // the first stage renders this share of the pilot's plan (its lambda)
+  double replanMargin = 1.02;      // a later stage's, from the film's own estimate (many more samples)
+  uint32_t maxRefinements = 32;    // stages after the first, in one run (each at least adds samples)
   double timeLimit = 0.0;          // seconds of this run, the pilot's included (checked between submits); 0: none
   double writeEvery = 10.0;        // seconds between checkpoints
   double targetSubmitSeconds = 0.25;
@@ -93,9 +114,9 @@ struct AdaptiveResult {
   double seconds = 0.0, pilotSeconds = 0.0;
   ErrorEstimate estimate;          // of the image, at the end
   double worstTileError = NAN;     // the largest tile's estimate
-  double planSpeedup = 1.0;        // the first plan's: uniform time / (plan + pilot) time, by the pilot's estimates
-  bool uniform = false;            // the plan could not beat one count for every tile: it is that count
-  uint32_t refinements = 0;        // re-plans after the first
+  double planSpeedup = 1.0;        // the first stage's: uniform time / (plan + pilot) time, by the pilot's estimates
+  bool uniform = false;            // the shape could not beat one count for every tile: it is even
+  uint32_t refinements = 0;        // stages after the first (each scales the same shape)
   uint32_t minSpp = 0, maxSpp = 0;
   double meanSpp = 0.0;
   uint64_t samples = 0;            // pixel samples in the film

@@ -444,6 +444,7 @@ FilmTotals Renderer::totals() const {
   const uint32_t* c = counters_.as<uint32_t>();
   t.nonFinite = c[EMBER_COUNTER_NON_FINITE];
   t.cutWalks = c[EMBER_COUNTER_CUT_SEGMENTS];
+  t.aboveMajorant = c[EMBER_COUNTER_ABOVE_MAJORANT];
   std::memcpy(&t.largestSample, &c[EMBER_COUNTER_MAX_SAMPLE], sizeof(float));
   return t;
 }

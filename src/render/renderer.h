@@ -98,6 +98,7 @@ struct FilmTotals {
   double steps = 0;            // voxel + tracking steps over all samples
   uint32_t nonFinite = 0;      // samples skipped because they were NaN or infinite
   uint32_t cutWalks = 0;       // tracking walks stopped by max_steps (each biases its sample)
+  uint32_t aboveMajorant = 0;  // velocity-blurred lookups above their cell's majorant (each biases its sample)
   float largestSample = 0.0f;  // largest |sample| in any channel: far above the mean says heavy tails
 };
 

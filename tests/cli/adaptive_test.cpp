@@ -61,7 +61,7 @@ Stop renderAdaptively(const fs::path& dir, const std::string& sceneFile, const s
 }
 
 void expectHonest(const Stop& s, double target, const std::string& what) {
-  std::cerr << fmt::format("{}: {:.1f} spp (mean; {} to {}), re-planned {}x, plan speed-up {:.2f}{}, estimated {:.4g}, "
+  std::cerr << fmt::format("{}: {:.1f} spp (mean; {} to {}), {} stages after the first, plan speed-up {:.2f}{}, estimated {:.4g}, "
                            "true {:.4g} (ratio {:.2f})\n",
                            what, s.meanSpp, s.minSpp, s.maxSpp, s.refinements, s.planSpeedup, s.uniform ? " (uniform)" : "",
                            s.estimated, s.trueError, s.estimated / s.trueError);
@@ -121,8 +121,9 @@ TEST(Adaptive, EstimateIsHonestForEstimatorsAndTechniques) {
 // against the exact image (or a long render's). Unbiased, its error is the
 // single renders' over sqrt(K); what is left above that is bias, and it must
 // be under the target. The same check on a render with 20% too much emission
-// fails (it can fail). The scattering case re-plans (asserted), so the
-// re-plans' dependence on the samples is inside what is measured.
+// fails (it can fail). The scattering case takes several stages (asserted),
+// so what depends on the samples (each stage's scale, one number for the
+// film, as a uniform stop's count) is inside what is measured.
 TEST(Adaptive, BiasAtTheStopIsBelowTheTarget) {
   const fs::path dir = freshWorkDir("ember_adaptive", "bias");
   writeText(dir / "s.json", scene(32, 0.0, 0.006));
@@ -160,9 +161,9 @@ TEST(Adaptive, BiasAtTheStopIsBelowTheTarget) {
     return std::pair{ofMean, bias};
   };
   const std::string point = "--exact off --estimator point --adaptive-tile 8";
-  // The point estimator's pilot overstates its noisiest tiles (a 16-spp pixel
-  // of mostly zero samples has no good denominator), so these renders take
-  // more samples than the target needs: 6 of them, 2 biased.
+  // The point estimator's 16-spp pilot overstates its error (a pixel of mostly
+  // zero samples has no good denominator); the first stage's cap and the
+  // stages after it bring its renders back near the target: 6 of them, 2 biased.
   const auto [error, bias] = biasOf("s.json", point, exact, 6, "unbiased");
   EXPECT_LT(error, target);
   EXPECT_LT(bias, target / 2);
@@ -171,7 +172,7 @@ TEST(Adaptive, BiasAtTheStopIsBelowTheTarget) {
   EXPECT_GT(biasedBias, target);
   replans = 0;
   const auto [scatterError, scatterBias] = biasOf("scatter.json", "--technique fnee --adaptive-tile 4", scatterReference, 8, "scatter");
-  EXPECT_GE(replans, 4u) << "the scattering renders should re-plan (the pilot underestimates their heavy tiles)";
+  EXPECT_GE(replans, 4u) << "the scattering renders should take several stages";
   EXPECT_LT(scatterError, target);
   EXPECT_LT(scatterBias, target / 2);
 }

@@ -74,6 +74,7 @@ test::MeanAndError runMany(const BrickGrid& grid, uint32_t estimator, uint32_t w
     Renderer ren(test::gpuContext(), grid, s);
     ren.renderSamples(0, kSpp);
     EXPECT_EQ(ren.totals().nonFinite, 0u);
+    EXPECT_EQ(ren.totals().aboveMajorant, 0u) << "a velocity-blurred lookup above its cell's majorant";
     means.push_back(test::filmMean(ren));
   }
   return test::meanOfRuns(means);
@@ -268,6 +269,24 @@ TEST_F(GpuTest, VelocityBlurTestDetectsAnUngrownMargin) {
   test::MeanAndError cut = runMany(grid, EMBER_ESTIMATOR_LINE, 0, glm::vec2(0.0f, 1.0f), {},
                                    velocityCells(grid, glm::vec2(0.0f, 1.0f), v, false), filmX);
   EXPECT_GT(std::fabs(cut.mean - exact), 4.0 * cut.standardError + 1e-3 * exact) << cut.mean << " against " << exact;
+}
+
+// Negative control of the majorant check (lib/tracking.glsl): cells whose
+// majorants are halved let lookups read above them, and the render counts
+// them (the check the velocity tests above require to stay at zero can fail).
+TEST_F(GpuTest, VelocityLookupsAboveTheCellMajorantAreCounted) {
+  const BrickGrid grid = unitBox();
+  auto cells = std::make_shared<VelocityCells>(*velocityCells(grid, glm::vec2(0.0f, 1.0f), [](glm::dvec3) { return glm::dvec3(0.5, 0.0, 0.0); }));
+  for (gpu::VelocityCell& c : cells->cells) {
+    c.sigma_t_majorant *= 0.5f;
+    c.slice_majorant *= 0.5f;
+  }
+  RenderSettings s = orthoSettings(EMBER_ESTIMATOR_POINT, 0, 2000u);  // tracking ends every segment
+  s.camera.shutter = glm::vec2(0.0f, 1.0f);
+  s.velocity = cells;
+  Renderer ren(test::gpuContext(), grid, s);
+  ren.renderSamples(0, 4);
+  EXPECT_GT(ren.totals().aboveMajorant, 0u);
 }
 
 // Zero velocity, or a shutter at frame time 0, renders the static image bit for
