@@ -418,9 +418,13 @@ bool runRenderJob(const RenderJob& a, const Scene& frameScene) {
         "estimated error {:.3g} +- {:.2g}, bound {:.3g} (its worst {}-pixel tile {:.3g}); pilot {:.2f} s{}{}", ar.estimate.error,
         ar.estimate.standardError, ar.estimate.upper, a.tileSize, ar.worstTileError, ar.pilotSeconds,
         fmt::format(", {} stage{}", ar.refinements + 1, ar.refinements ? "s" : ""),
-        ar.uniform ? fmt::format("; rendered uniformly: the plan with its pilot would have taken {:.2f}x a uniform render's time",
-                                 1.0 / ar.planSpeedup)
-                   : "");
+        ar.pilotSkipped ? fmt::format("; rendered uniformly: its first check ({:.0f} spp) predicted too few samples for a pilot "
+                                      "to pay", ar.firstCheckSpp)
+        : ar.uniform && ar.pilotSeconds > 0
+            ? fmt::format("; rendered uniformly: the plan with its pilot would have taken {:.2f}x a uniform render's time",
+                          1.0 / ar.planSpeedup)
+        : ar.uniform ? "; met at its uniform first check"
+                     : "");
     if (r.converged) {
       if (summary) std::cerr << fmt::format("ember: target error {:.3g} reached: {}\n", a.targetError, estimate);
     } else if (!r.stopped) {
@@ -491,9 +495,10 @@ bool runRenderJob(const RenderJob& a, const Scene& frameScene) {
     if (a.adaptive) {
       j["adaptive"] = {{"tile_size", a.tileSize},      {"mean_spp", ar.meanSpp},
                        {"min_spp", ar.minSpp},          {"max_spp", ar.maxSpp},
-                       {"pilot_spp", kPilotSpp},        {"pilot_seconds", ar.pilotSeconds},
+                       {"pilot_spp", ar.pilotSeconds > 0 ? kPilotSpp : 0u},        {"pilot_seconds", ar.pilotSeconds},
                        {"refinements", ar.refinements}, {"worst_tile_error", ar.worstTileError},
-                       {"plan_speedup", ar.planSpeedup}, {"uniform", ar.uniform}};
+                       {"plan_speedup", ar.planSpeedup}, {"uniform", ar.uniform},
+                       {"pilot_skipped", ar.pilotSkipped}, {"first_check_spp", ar.firstCheckSpp}};
       j["spp"] = ar.meanSpp;
       j["samples"] = ar.samples;
       auto number = [](double x) { return std::isnan(x) ? nlohmann::json() : nlohmann::json(x); };

@@ -1,6 +1,7 @@
 #include "render/adaptive_sampling.h"
 
 #include <algorithm>
+#include <bit>
 #include <chrono>
 #include <cmath>
 #include <set>
@@ -190,83 +191,138 @@ AdaptiveResult renderAdaptive(Renderer& renderer, const AdaptiveOptions& o, Adap
     return s;
   };
   // The counts at scale lambda, or at the largest scale whose counts hold at most `samples` pixel samples.
-  auto within = [&](const std::vector<TileNoise>& noise, double lambda, uint64_t samples) {
+  // Where QMC gains (the last estimate's error well under the samples' own
+  // spread), an even shape's counts are powers of two, as a uniform render's
+  // checks are: between them a (0,2)-sequence's error is no better than at
+  // the one below.
+  bool nets = false;
+  auto counts = [&](const std::vector<TileNoise>& noise, double lambda) {
     std::vector<uint32_t> n = countsAtScale(noise, lambda, o.maxSpp);
+    if (r.uniform && nets)
+      for (size_t t = 0; t < n.size(); ++t) n[t] = std::max(n[t], std::min(o.maxSpp, uint32_t(std::bit_ceil(uint64_t(n[t])))));
+    return n;
+  };
+  // The counts at scale lambda, or at the largest scale whose counts hold at most `samples` pixel samples.
+  auto within = [&](const std::vector<TileNoise>& noise, double lambda, uint64_t samples) {
+    std::vector<uint32_t> n = counts(noise, lambda);
     if (count(n) <= samples) return n;
     double lo = 0.0, hi = lambda;
     for (int i = 0; i < 100; ++i) {
       const double mid = 0.5 * (lo + hi);
-      (count(countsAtScale(noise, mid, o.maxSpp)) > samples ? hi : lo) = mid;
+      (count(counts(noise, mid)) > samples ? hi : lo) = mid;
     }
-    return countsAtScale(noise, lo, o.maxSpp);
+    return counts(noise, lo);
   };
   std::vector<uint32_t> held = estimateTiles(tiles, renderer.film()).held;
+  const uint64_t samplesAtStart = count(held);  // what the film held when this run began (the first check is this run's)
   std::vector<uint32_t> least(tiles.count);
   for (uint32_t t = 0; t < tiles.count; ++t) least[t] = std::max(std::max(o.minSpp, 1u), held[t]);
 
+  // Samples [first, first + count) of every pixel with `seed`, in submits of
+  // about targetSubmitSeconds (the first of one sample a pixel), so a stop
+  // request is heard on large films and a small film's is not a string of
+  // nearly empty submits. False when stopped.
+  auto renderEvery = [&](uint32_t seed, uint32_t first, uint32_t count) {
+    const uint32_t own = renderer.settings().seed;
+    double perSample = 0.0;
+    for (uint32_t k = 0; k < count;) {
+      if (o.stop && o.stop->load()) return false;
+      const uint32_t n = perSample > 0 ? uint32_t(std::clamp(o.targetSubmitSeconds / perSample, 1.0, double(count - k))) : 1u;
+      const auto t0 = clock::now();
+      renderer.setSeed(seed);
+      renderer.renderSamples(first + k, n);
+      renderer.setSeed(own);
+      perSample = std::chrono::duration<double>(clock::now() - t0).count() / n;
+      k += n;
+    }
+    return true;
+  };
+  bool done = false;  // the uniform first check met the target
   if (state.empty()) {
     state.tileSize = o.tileSize;
     state.refinements = 0;
-    // The pilot, from samples no render uses; thrown away after the plan (a
-    // resumed uniform film is put back). Submits of about targetSubmitSeconds
-    // (the first of one sample a pixel), so a stop request is heard on large
-    // films and a small film's pilot is not a string of nearly empty submits.
-    std::vector<gpu::FilmPixel> kept;
-    if (uniformSpp > 0) kept = renderer.film();
-    renderer.clearFilm();
-    const uint32_t seed = renderer.settings().seed;
-    double perSample = 0.0;
-    for (uint32_t k = 0; k < kPilotSpp;) {
-      if (o.stop && o.stop->load()) {
-        if (uniformSpp > 0) renderer.loadFilm(kept);
-        else renderer.clearFilm();
+    // First what every tile gets anyway, uniformly: minSpp samples of every
+    // pixel (a resumed uniform film already holds them). Its estimate decides,
+    // as a uniform render's first check would: met, the render is that; short
+    // of kPilotWorthSpp, no plan can earn its pilot back and the shape is even.
+    const uint32_t floorSpp = std::max(o.minSpp, 1u);
+    if (uniformSpp < floorSpp) {
+      if (uniformSpp > 0) renderer.clearFilm();  // fewer than the floor: start over (one stream, no gaps)
+      if (!renderEvery(renderer.settings().seed, 0, std::min(floorSpp, o.maxSpp))) {
+        renderer.clearFilm();
         state = AdaptiveFilm{};
         r.stopped = true;
         return r;
       }
-      const uint32_t n = perSample > 0 ? uint32_t(std::clamp(o.targetSubmitSeconds / perSample, 1.0, double(kPilotSpp - k))) : 1u;
-      const auto t0 = clock::now();
-      renderer.setSeed(seed ^ kPilotSeedKey);
-      renderer.renderSamples(k, n);
-      renderer.setSeed(seed);
-      perSample = std::chrono::duration<double>(clock::now() - t0).count() / n;
-      k += n;
+      held = estimateTiles(tiles, renderer.film()).held;
+      for (uint32_t t = 0; t < tiles.count; ++t) least[t] = std::max(least[t], held[t]);
     }
-    const TileEstimate pilot = estimateTiles(tiles, renderer.film());
-    if (uniformSpp > 0) renderer.loadFilm(kept);
-    else renderer.clearFilm();
-    std::vector<TileNoise> noise = flooredByNeighbours(tiles, noiseOf(tiles, pilot, least));
-    r.pilotSeconds = elapsed();
+    const TileEstimate firstCheck = estimateTiles(tiles, renderer.film());
+    const ErrorEstimate& fe = firstCheck.image;
+    nets = fe.valid() && fe.error < 0.7 * fe.independent;
+    const double uniformNeed = fe.valid() && fe.upper > 0 ? count(held) / pixelsTotal * std::pow(fe.upper / o.targetError, 2.0) : 0.0;
+    r.firstCheckSpp = count(held) / pixelsTotal;
+    std::vector<TileNoise> noise;
+    if (fe.valid() && fe.upper <= o.targetError) {
+      done = true;
+      noise = noiseOf(tiles, firstCheck, least);
+    } else if (uniformNeed < kPilotWorthSpp) {
+      noise = noiseOf(tiles, firstCheck, least);
+      r.pilotSkipped = true;
+    } else {
+      // The pilot, from samples no render uses; thrown away after the plan
+      // (the film of the first check is put back).
+      const std::vector<gpu::FilmPixel> kept = renderer.film();
+      renderer.clearFilm();
+      if (!renderEvery(renderer.settings().seed ^ kPilotSeedKey, 0, kPilotSpp)) {
+        renderer.loadFilm(kept);
+        state = AdaptiveFilm{};
+        r.stopped = true;
+        return r;
+      }
+      const TileEstimate pilot = estimateTiles(tiles, renderer.film());
+      renderer.loadFilm(kept);
+      noise = flooredByNeighbours(tiles, noiseOf(tiles, pilot, std::vector<uint32_t>(tiles.count, kPilotSpp)));
+      for (uint32_t t = 0; t < tiles.count; ++t) noise[t].least = least[t];
+      r.pilotSeconds = elapsed();
+    }
     const double target = o.targetError / o.planMargin;
-    std::vector<uint32_t> planned = planTileSamples(noise, target, o.maxSpp);
-    // The pilot is charged to the shape: where its first stage and the pilot
-    // take longer than one count for every tile (the same pilot's estimate of
-    // what a uniform render needs), the shape is even.
+    // One count for every tile: the shape of a uniform render.
     std::vector<TileNoise> even = noise;
     double v = 0, c = 0;
     for (const TileNoise& t : noise) v += t.pixels * t.v, c += t.pixels * t.cost;
     for (TileNoise& t : even) t.v = v / pixelsTotal, t.cost = c / pixelsTotal;
-    const std::vector<uint32_t> uniform = planTileSamples(even, target, o.maxSpp);
-    double planCost = 0, uniformCost = 0, pilotCost = 0;
-    for (uint32_t t = 0; t < tiles.count; ++t) {
-      planCost += noise[t].pixels * noise[t].cost * planned[t];
-      uniformCost += noise[t].pixels * noise[t].cost * uniform[t];
-      pilotCost += noise[t].pixels * noise[t].cost * kPilotSpp;
-    }
-    r.planSpeedup = planCost + pilotCost > 0 ? uniformCost / (planCost + pilotCost) : 1.0;
-    if (r.planSpeedup < 1.0) {
+    if (done || r.pilotSkipped) {
+      // No pilot: the shape is even (the film's tiles must not shape their own counts).
       noise = even;
-      planned = uniform;
       r.uniform = true;
+    } else {
+      // The pilot is charged to the shape: where its plan and the pilot take
+      // longer than one count for every tile (the same pilot's estimate of
+      // what a uniform render needs), the shape is even.
+      const std::vector<uint32_t> planned = planTileSamples(noise, target, o.maxSpp);
+      const std::vector<uint32_t> uniform = planTileSamples(even, target, o.maxSpp);
+      double planCost = 0, uniformCost = 0, pilotCost = 0;
+      for (uint32_t t = 0; t < tiles.count; ++t) {
+        planCost += noise[t].pixels * noise[t].cost * planned[t];
+        uniformCost += noise[t].pixels * noise[t].cost * uniform[t];
+        pilotCost += noise[t].pixels * noise[t].cost * kPilotSpp;
+      }
+      r.planSpeedup = planCost + pilotCost > 0 ? uniformCost / (planCost + pilotCost) : 1.0;
+      if (r.planSpeedup < 1.0) {
+        noise = even;
+        r.uniform = true;
+      }
     }
-    // The first stage takes a share of what the pilot predicts: the pilot
+    // The first stage takes a share of what the estimate predicts: the pilot
     // overstates the error of QMC at many samples (its error falls faster
     // than 1 / n) and of the floored tiles, so the film's own estimate, at the
-    // share, says where the last stage lies.
-    // It holds at most kFirstStageSpp samples a pixel (mean): a 16-spp
-    // estimate of a film of mostly zero samples (the point estimator) can
-    // overstate its error 6x, and the stages after it double at most.
-    state.planned = within(noise, o.firstStage * scaleForTarget(noise, target, o.maxSpp), uint64_t(kFirstStageSpp * pixelsTotal));
+    // share, says where the last stage lies. It holds at most kFirstStageSpp
+    // samples a pixel (mean): a 16-spp estimate of a film of mostly zero
+    // samples (the point estimator) can overstate its error 6x, and the
+    // stages after it double at most.
+    state.planned = done ? held : within(noise, o.firstStage * scaleForTarget(noise, target, o.maxSpp),
+                                         std::max<uint64_t>(count(held), uint64_t(kFirstStageSpp * pixelsTotal)));
     state.planNoise.resize(tiles.count);
     state.planCost.resize(tiles.count);
     for (uint32_t t = 0; t < tiles.count; ++t) state.planNoise[t] = float(noise[t].v), state.planCost[t] = float(noise[t].cost);
@@ -291,7 +347,6 @@ AdaptiveResult renderAdaptive(Renderer& renderer, const AdaptiveOptions& o, Adap
 
   // A resumed plan stays under this run's cap (--spp may have been lowered).
   for (uint32_t t = 0; t < tiles.count; ++t) state.planned[t] = std::min(state.planned[t], std::max(held[t], o.maxSpp));
-  const uint64_t samplesAtStart = count(held);
   double lastCheckpoint = 0.0;
   auto report = [&] {
     progress.samplesDone = count(held);
@@ -348,6 +403,7 @@ AdaptiveResult renderAdaptive(Renderer& renderer, const AdaptiveOptions& o, Adap
   for (;;) {
     const bool whole = renderPlan();
     const TileEstimate e = estimateTiles(tiles, renderer.film());
+    nets = e.image.valid() && e.image.error < 0.7 * e.image.independent;
     progress.estimatedError = e.image.upper;
     r.estimate = e.image;
     r.worstTileError = e.worstTile;

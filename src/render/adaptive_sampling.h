@@ -3,6 +3,9 @@
 // the upper bound of the estimated error (analysis/replicate_error.h) is at or
 // below E. docs/design.md "Adaptive sampling" has the reasoning; in short:
 //
+// 0. A uniform first check: minSpp samples of every pixel (what every tile
+//    gets anyway). Met, done; a uniform render predicted to need fewer than
+//    kPilotWorthSpp: no pilot can pay, the shape is even (step 3 on).
 // 1. A pilot: kPilotSpp samples of every pixel from an independent sample
 //    stream (another seed, kPilotSeedKey), then thrown away. Per tile it
 //    measures the error e_t(n)^2 = v_t / n (its pixels' replicates, pooled over
@@ -52,6 +55,8 @@ inline constexpr uint32_t kPilotSeedKey = 0x9E3779B9u;
 inline constexpr uint32_t kPilotSpp = 16;
 // The first stage's most samples a pixel (mean over the film): 4 pilots.
 inline constexpr uint32_t kFirstStageSpp = 4 * kPilotSpp;
+// Below this uniform count (predicted by the first check) no plan earns its pilot back.
+inline constexpr uint32_t kPilotWorthSpp = 4 * kPilotSpp;
 // A path's fixed cost in steps (ray generation, the walk to the volume,
 // accumulation), added to its measured steps to weigh a tile's sample cost.
 inline constexpr double kPathOverheadSteps = 8.0;
@@ -116,6 +121,8 @@ struct AdaptiveResult {
   double worstTileError = NAN;     // the largest tile's estimate
   double planSpeedup = 1.0;        // the first stage's: uniform time / (plan + pilot) time, by the pilot's estimates
   bool uniform = false;            // the shape could not beat one count for every tile: it is even
+  bool pilotSkipped = false;       // the first check predicted fewer than kPilotWorthSpp uniformly: no pilot
+  double firstCheckSpp = 0.0;      // what the uniform first check held (mean a pixel)
   uint32_t refinements = 0;        // stages after the first (each scales the same shape)
   uint32_t minSpp = 0, maxSpp = 0;
   double meanSpp = 0.0;

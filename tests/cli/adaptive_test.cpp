@@ -33,7 +33,7 @@ std::string scene(uint32_t size, double albedo, double emissionScale) { return a
 struct Stop {
   double estimated = 0, bound = 0, trueError = 0, meanSpp = 0, seconds = 0, planSpeedup = 0;
   uint32_t minSpp = 0, maxSpp = 0, refinements = 0;
-  bool met = false, uniform = false;
+  bool met = false, uniform = false, pilotSkipped = false;
   Image image;
 };
 
@@ -49,6 +49,7 @@ Stop renderAdaptively(const fs::path& dir, const std::string& sceneFile, const s
   s.estimated = j["estimated_error"].get<double>();
   s.bound = j["estimated_error_bound"].get<double>();
   s.uniform = j["adaptive"]["uniform"].get<bool>();
+  s.pilotSkipped = j["adaptive"]["pilot_skipped"].get<bool>() || j["adaptive"]["pilot_spp"].get<uint32_t>() == 0;
   s.planSpeedup = j["adaptive"]["plan_speedup"].get<double>();
   s.meanSpp = j["adaptive"]["mean_spp"].get<double>();
   s.minSpp = j["adaptive"]["min_spp"].get<uint32_t>();
@@ -61,9 +62,9 @@ Stop renderAdaptively(const fs::path& dir, const std::string& sceneFile, const s
 }
 
 void expectHonest(const Stop& s, double target, const std::string& what) {
-  std::cerr << fmt::format("{}: {:.1f} spp (mean; {} to {}), {} stages after the first, plan speed-up {:.2f}{}, estimated {:.4g}, "
+  std::cerr << fmt::format("{}: {:.1f} spp (mean; {} to {}), {} stages after the first, plan speed-up {:.2f}{}{}, estimated {:.4g}, "
                            "true {:.4g} (ratio {:.2f})\n",
-                           what, s.meanSpp, s.minSpp, s.maxSpp, s.refinements, s.planSpeedup, s.uniform ? " (uniform)" : "",
+                           what, s.meanSpp, s.minSpp, s.maxSpp, s.refinements, s.planSpeedup, s.uniform ? " (uniform)" : "", s.pilotSkipped ? " (no pilot)" : "",
                            s.estimated, s.trueError, s.estimated / s.trueError);
   EXPECT_TRUE(s.met) << what;
   EXPECT_LE(s.estimated, s.bound) << what;
@@ -71,7 +72,7 @@ void expectHonest(const Stop& s, double target, const std::string& what) {
   EXPECT_GE(s.minSpp, 16u) << what;
   // The noise is uneven, so should the samples be, unless the plan with its pilot would not beat one count for all.
   if (s.uniform) {
-    EXPECT_LT(s.planSpeedup, 1.0) << what;
+    if (!s.pilotSkipped) EXPECT_LT(s.planSpeedup, 1.0) << what;
     EXPECT_EQ(s.maxSpp, s.minSpp) << what;
   } else {
     EXPECT_GT(s.maxSpp, s.minSpp) << what;
