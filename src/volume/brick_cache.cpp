@@ -215,8 +215,85 @@ std::filesystem::path brickCachePath(const std::filesystem::path& dir, const Vol
   return dir / (volume.file.stem().string() + "-" + key + ".bricks");
 }
 
+namespace {
+
+std::filesystem::path lockPathOf(const std::filesystem::path& cache) { return cache.string() + ".lock"; }
+
+// The lock files this process holds a lock on (fcntl locks are per process:
+// a second descriptor of one, once closed, would drop them all).
+std::mutex heldLocksMutex;
+std::vector<std::string> heldLocks;
+bool holdsLock(const std::string& p) {
+  std::lock_guard<std::mutex> g(heldLocksMutex);
+  return std::find(heldLocks.begin(), heldLocks.end(), p) != heldLocks.end();
+}
+void registerLock(const std::string& p, bool held) {
+  std::lock_guard<std::mutex> g(heldLocksMutex);
+  auto it = std::find(heldLocks.begin(), heldLocks.end(), p);
+  if (held && it == heldLocks.end()) heldLocks.push_back(p);
+  if (!held && it != heldLocks.end()) heldLocks.erase(it);
+}
+
+}  // namespace
+
+namespace {
+constexpr off_t kBuildByte = 0, kUseByte = 1;
+
+// F_SETLK / F_SETLKW of one byte; false (errno set) when not taken.
+bool lockByte(int fd, off_t byte, short type, bool wait) {
+  struct flock l {};
+  l.l_type = type;
+  l.l_whence = SEEK_SET;
+  l.l_start = byte;
+  l.l_len = 1;
+  for (;;) {
+    if (::fcntl(fd, wait ? F_SETLKW : F_SETLK, &l) == 0) return true;
+    if (errno != EINTR) return false;
+  }
+}
+}  // namespace
+
+BrickCacheLock::BrickCacheLock(const std::filesystem::path& cache) : path_(lockPathOf(cache).string()) {
+  if (holdsLock(path_)) return;  // this process has it open already: a second descriptor would drop its locks
+  std::error_code ec;
+  std::filesystem::create_directories(cache.parent_path(), ec);  // the first render of an empty folder locks too
+  fd_ = ::open(path_.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (fd_ >= 0) registerLock(path_, true);
+}
+
+BrickCacheLock::~BrickCacheLock() {
+  if (fd_ >= 0) {
+    ::close(fd_);  // releases every lock it holds
+    registerLock(path_, false);
+  }
+}
+
+void BrickCacheLock::shareUse() {
+  if (fd_ >= 0) lockByte(fd_, kUseByte, F_RDLCK, true);
+}
+
+void BrickCacheLock::beginBuild(const std::function<void(long)>& onWait) {
+  if (fd_ < 0 || lockByte(fd_, kBuildByte, F_WRLCK, false)) return;
+  if (onWait) {
+    struct flock l {};
+    l.l_type = F_WRLCK;
+    l.l_whence = SEEK_SET;
+    l.l_start = kBuildByte;
+    l.l_len = 1;
+    ::fcntl(fd_, F_GETLK, &l);
+    onWait(l.l_type == F_UNLCK ? 0L : long(l.l_pid));
+  }
+  lockByte(fd_, kBuildByte, F_WRLCK, true);
+}
+
+void BrickCacheLock::endBuild() {
+  if (fd_ >= 0) lockByte(fd_, kBuildByte, F_UNLCK, false);
+}
+
+bool BrickCacheLock::tryEvict() { return fd_ >= 0 && lockByte(fd_, kUseByte, F_WRLCK, false); }
+
 std::optional<CachedBricks> readBrickCache(const std::filesystem::path& path, const std::string& key, std::string& whyNot,
-                                           bool verifyContent) {
+                                           bool verifyContent, std::shared_ptr<BrickCacheLock> lock) {
   const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
   if (fd < 0) {
     whyNot = errno == ENOENT ? "none" : fmt::format("unreadable ({})", std::strerror(errno));
@@ -260,9 +337,10 @@ std::optional<CachedBricks> readBrickCache(const std::filesystem::path& path, co
     return std::nullopt;
   }
   const int slot = guardMapping(base, size, path);
-  std::shared_ptr<const void> mapping(base, [size, slot](const void* p) {
+  std::shared_ptr<const void> mapping(base, [size, slot, lock](const void* p) {
     unguardMapping(slot);
     ::munmap(const_cast<void*>(p), size);
+    (void)lock;  // released with the mapping's last user
   });
   const char* bytes = static_cast<const char*>(base);
   const std::string facts(bytes + h.factsOffset, h.factsBytes);
@@ -377,6 +455,10 @@ std::pair<uint64_t, uint64_t> evictBrickCaches(const std::filesystem::path& dir,
     if (total <= capBytes) break;
     std::error_code ec;
     if (std::filesystem::equivalent(p, keep, ec)) continue;
+    // Another process maps it (or builds it): not this one to delete. Held
+    // while deleting, so no process maps it in between.
+    BrickCacheLock lock(p);
+    if (!lock.tryEvict()) continue;
     const uint64_t size = std::filesystem::file_size(p, ec);
     if (!ec && std::filesystem::remove(p, ec)) total -= size, freed += size, ++count;
   }
@@ -462,8 +544,11 @@ void BrickCacheWriter::commit(const BrickGrid& g, const VolumeField& facts, cons
   h.stats = g.stats;
   h.contentHash = g.contentHashWithPool(poolHash_.digest());
   h.checksum = headerChecksum(h, factsText);
-  if (::pwrite(fd_, &h, sizeof(h), 0) != ssize_t(sizeof(h)) || ::fsync(fd_) != 0)
+  struct stat sb {};
+  if (::pwrite(fd_, &h, sizeof(h), 0) != ssize_t(sizeof(h)) || ::fsync(fd_) != 0 || ::fstat(fd_, &sb) != 0)
     throw OutputError(fmt::format("{}: cannot be written ({})", tmp_.string(), std::strerror(errno)));
+  device_ = uint64_t(sb.st_dev);
+  inode_ = uint64_t(sb.st_ino);
   ::close(fd_);
   fd_ = -1;
   replaceWith(tmp_, path_);

@@ -13,6 +13,7 @@
 // file: a truncated, corrupt or stale cache is reported and rebuilt, never used.
 #pragma once
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -47,12 +48,45 @@ struct CachedBricks {
   std::vector<std::string> warnings;  // what loading the VDB warned about, said again
 };
 
+// The locks of one cache: fcntl record locks (which NFS honours) on two bytes
+// of "<cache>.lock" next to it. The build byte, exclusive while one process
+// builds the cache: the others wait, then map what it wrote (one build, not
+// N). The use byte, shared while a process maps the cache: eviction takes it
+// exclusively without waiting and skips a cache it cannot take. One object
+// per cache and process (a process's fcntl locks on a file all go at the
+// first close of any descriptor of it, so the file is opened once). Where no
+// lock file can be made (a read-only folder) it holds nothing and caches work
+// as before, unshared.
+class BrickCacheLock {
+ public:
+  explicit BrickCacheLock(const std::filesystem::path& cache);
+  ~BrickCacheLock();
+  BrickCacheLock(const BrickCacheLock&) = delete;
+  BrickCacheLock& operator=(const BrickCacheLock&) = delete;
+
+  bool held() const { return fd_ >= 0; }
+  // Shared use: waits while an eviction deletes the cache.
+  void shareUse();
+  // The build byte, exclusively; `onWait` is called (with the holder's pid,
+  // as its host sees it) when another process builds.
+  void beginBuild(const std::function<void(long)>& onWait = {});
+  void endBuild();
+  // The use byte exclusively, without waiting: false when any process maps the
+  // cache (this one included). Released with the object.
+  bool tryEvict();
+
+ private:
+  int fd_ = -1;
+  std::string path_;
+};
+
 // The cache at `path` if it exists, is whole and holds `key`; otherwise
 // nullopt and, in `whyNot`, why ("none", or what is wrong with it).
 // `verifyContent` false skips recomputing the content hash (a file this
-// process has just written and computed it for).
+// process has just written and computed it for). `lock`, if given, is held
+// as long as the mapping (the pool's pages) lives.
 std::optional<CachedBricks> readBrickCache(const std::filesystem::path& path, const std::string& key, std::string& whyNot,
-                                           bool verifyContent = true);
+                                           bool verifyContent = true, std::shared_ptr<BrickCacheLock> lock = nullptr);
 
 // How much the cache folder may hold: EMBER_CACHE_MAX_GIB, else half of its
 // disk's free space plus what its caches hold now (a sequence of frames must
@@ -63,8 +97,9 @@ uint64_t brickCacheCapBytes(const std::filesystem::path& dir);
 uint64_t parseCacheMaxGib(const char* text);
 
 // Deletes the least recently used caches in `dir` (by modification time, which
-// a use renews) other than `keep` until the caches hold at most `capBytes`;
-// returns how many and their bytes.
+// a use renews) other than `keep` and other than those another process maps
+// (BrickCacheLock) until the caches hold at most `capBytes`; returns how many
+// and their bytes.
 std::pair<uint64_t, uint64_t> evictBrickCaches(const std::filesystem::path& dir, const std::filesystem::path& keep,
                                                uint64_t capBytes);
 
@@ -90,6 +125,13 @@ class BrickCacheWriter {
 
  private:
   void write(const void* data, uint64_t bytes);
+ public:
+  // The written file's device and inode (after commit): what a reader of `path` must find there.
+  uint64_t device() const { return device_; }
+  uint64_t inode() const { return inode_; }
+
+ private:
+  uint64_t device_ = 0, inode_ = 0;
   std::filesystem::path path_, tmp_;
   std::string key_;
   int fd_ = -1;

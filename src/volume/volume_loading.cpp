@@ -1,5 +1,7 @@
 #include "volume/volume_loading.h"
 
+#include <sys/stat.h>
+
 #include <fmt/format.h>
 
 #include <sys/statvfs.h>
@@ -119,16 +121,25 @@ static LoadedVolume loadBricks(const VolumeSpec& volume, const VolumeLoadOptions
   const std::filesystem::path path = brickCachePath(dir, volume, key);
   std::string whyNot;
   t = std::chrono::steady_clock::now();
-  if (auto cached = readBrickCache(path, key, whyNot)) {
+  // Every process that maps a cache holds its use lock shared while the pages
+  // live, and a builder holds its build lock: N renders of one frame build it
+  // once (the others wait, then map it), and eviction skips what is in use.
+  auto waitFor = [&](long pid) {
+    warn(fmt::format("brick cache {}: another process (pid {}) is building it; waiting", path.string(), pid));
+  };
+  auto lock = std::make_shared<BrickCacheLock>(path);
+  lock->shareUse();  // held while the pool's pages live (readBrickCache ties it to the mapping)
+  auto fromCache = [&](CachedBricks cached) {
     out.buildSeconds = since(t);
-    for (auto& w : cached->warnings) warn(w);
-    out.grid = std::move(cached->grid);
-    out.field = std::move(cached->facts);
+    for (auto& w : cached.warnings) warn(w);
+    out.grid = std::move(cached.grid);
+    out.field = std::move(cached.facts);
     out.fromCache = true;
     out.cache = fmt::format("used {}", path.string());
     touchBrickCache(path);
-    return out;
-  }
+    return std::move(out);
+  };
+  if (auto cached = readBrickCache(path, key, whyNot, true, lock)) return fromCache(std::move(*cached));
 
   // Build through the cache file: the pool goes to disk as it is built and is
   // then mapped, so a pool larger than memory is built and rendered out of core.
@@ -139,11 +150,23 @@ static LoadedVolume loadBricks(const VolumeSpec& volume, const VolumeLoadOptions
   };
   const uint64_t cap = brickCacheCapBytes(dir);  // before any work: a bad EMBER_CACHE_MAX_GIB is refused here
   try {
+    lock->beginBuild(waitFor);
+    // Another process may have built it while this one waited.
+    std::string whyNow;
+    if (auto cached = readBrickCache(path, key, whyNow, true, lock)) {
+      lock->endBuild();
+      return fromCache(std::move(*cached));
+    }
     BrickCacheWriter writer(path, key);
     BrickGrid built = build(keep, writer.sink());
     writer.commit(built, out.field, warnings);
+    lock->endBuild();
+    // The file at `path` is the one just written unless a process that takes no
+    // lock replaced it: then it is read as any other cache, verified.
+    struct stat sb {};
+    const bool ours = ::stat(path.c_str(), &sb) == 0 && uint64_t(sb.st_dev) == writer.device() && uint64_t(sb.st_ino) == writer.inode();
     std::string whyNotAgain;
-    auto mapped = readBrickCache(path, key, whyNotAgain, /*verifyContent=*/false);
+    auto mapped = readBrickCache(path, key, whyNotAgain, /*verifyContent=*/!ours, lock);
     if (!mapped) throw OutputError(fmt::format("{}: written but not readable back ({})", path.string(), whyNotAgain));
     out.grid = std::move(mapped->grid);
     out.cache = whyNot == "none" ? fmt::format("written {}", path.string())

@@ -13,6 +13,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <regex>
 
 #include "io/exr.h"
@@ -35,6 +36,7 @@ fs::path onlyCache(const fs::path& dir, size_t* files = nullptr) {
   size_t n = 0, caches = 0;
   if (fs::exists(dir))
     for (auto& e : fs::directory_iterator(dir)) {
+      if (e.path().extension() == ".lock") continue;  // a cache's lock file (BrickCacheLock), not data
       ++n;
       if (e.path().extension() == ".bricks") found = e.path(), ++caches;
     }
@@ -175,6 +177,45 @@ TEST(BrickCache, TruncatedCorruptOrStaleIsRebuilt) {
 // memory, and leaves neither a cache nor a temporary file. A real full disk: a
 // 1 MiB tmpfs (root with mount rights; skipped otherwise). A file-size limit
 // (ulimit -f) is no stand-in: lavapipe's memfd-backed allocations obey it too.
+// Renders of one frame started at once on an empty cache folder: one builds
+// the cache, the others wait on its lock and map it, and every image is the
+// `--cache off` one bit for bit. Again with every process's pid 1 (each in its
+// own pid namespace, as containers are): temporaries and locks must not
+// depend on the pid being unique.
+TEST(BrickCache, ConcurrentRendersBuildOnceEvenWithEqualPids) {
+  const fs::path dir = freshWorkDir("ember_brick_cache", "concurrent");
+  Rendered ref = render(dir, "ref.exr", "--cache off");
+  ASSERT_EQ(ref.r.exitCode, 0) << ref.r.err;
+  const bool pidNamespaces = std::system("unshare --pid --fork true 2>/dev/null") == 0;
+  for (const bool equalPids : {false, true}) {
+    if (equalPids && !pidNamespaces) {
+      std::cerr << "no rights to make pid namespaces (needs root): the equal-pid half is skipped\n";
+      continue;
+    }
+    const std::string folder = equalPids ? "cache-pid1" : "cache";
+    constexpr int kRenders = 4;
+    std::string cmd = fmt::format("cd '{}' && for i in $(seq {}); do {} '{}' render {} -o c{}$i.exr --width 24 --height 24 --spp 2 "
+                                  "--no-preview --quiet --stats-json c{}$i.json --cache on --cache-dir {} 2>c{}$i.err & done; wait",
+                                  dir.string(), kRenders, equalPids ? "unshare --pid --fork" : "", EMBER_BINARY, scene(), folder,
+                                  folder, folder, folder);
+    ASSERT_EQ(std::system(cmd.c_str()), 0);
+    int written = 0, used = 0;
+    for (int i = 1; i <= kRenders; ++i) {
+      const std::string name = fmt::format("c{}{}", folder, i);
+      const auto j = nlohmann::json::parse(slurp(dir / (name + ".json")));
+      const std::string cache = j.at("brick_cache").get<std::string>();
+      written += cache.rfind("written", 0) == 0;
+      used += cache.rfind("used", 0) == 0;
+      expectSameImage(dir / "ref.exr", dir / (name + ".exr"));
+    }
+    EXPECT_EQ(written, 1) << folder << ": one build";
+    EXPECT_EQ(used, kRenders - 1) << folder << ": the others map it";
+    size_t files = 0;
+    EXPECT_FALSE(onlyCache(dir / folder, &files).empty()) << folder;
+    EXPECT_EQ(files, 1u) << folder << ": one cache, no temporaries left";
+  }
+}
+
 TEST(BrickCache, FullDiskLeavesNoPartialCache) {
   fs::path dir = freshWorkDir("ember_brick_cache", "full");
   Rendered ref = render(dir, "ref.exr", "--cache off");
