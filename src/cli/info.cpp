@@ -186,7 +186,7 @@ void addInfoCommand(CLI::App& app) {
   CLI::App* c = app.add_subcommand("info", "Describe a scene: device, grids, bricks, memory, effects");
   c->add_option("scene", a->scene, "Scene file (JSON)")->required();
   c->add_option("--device", a->device, "Vulkan device index or name");
-  c->add_option("--cache", a->cache, "Brick cache: auto (default: for VDBs of 64 MiB or more) | on | off");
+  c->add_option("--cache", a->cache, "Brick cache: auto (default: for VDBs of 64 MiB or more) | on | off | verify (on, with every check in full)");
   c->add_option("--cache-dir", a->cacheDir, "Brick cache folder (default: $EMBER_CACHE_DIR, else ~/.cache/ember/bricks)");
   c->add_option("--width", a->width, "Film width to state the render memory for (default: the scene's)");
   c->add_option("--height", a->height, "Film height to state the render memory for");

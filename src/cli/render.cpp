@@ -154,7 +154,7 @@ void addRenderCommand(CLI::App& app) {
   c->add_option("--exposure", a->job.exposure, "Preview exposure in stops");
   c->add_option("--stats-json", a->job.statsJson, "Write figures (spp, seconds, samples/s, device) as JSON");
   c->add_option("--device", a->job.device, "Vulkan device index or name (default: lavapipe)");
-  c->add_option("--cache", a->job.cache, "Brick cache: auto (default: for VDBs of 64 MiB or more) | on | off");
+  c->add_option("--cache", a->job.cache, "Brick cache: auto (default: for VDBs of 64 MiB or more) | on | off | verify (on, with every check in full)");
   c->add_option("--cache-dir", a->job.cacheDir, "Brick cache folder (default: $EMBER_CACHE_DIR, else ~/.cache/ember/bricks)");
   c->add_flag("--quiet", a->job.quiet, "No progress bar");
   c->add_flag("--progress-lines", a->job.progressLines,

@@ -11,12 +11,14 @@
 #include <atomic>
 #include <csignal>
 #include <cstdio>
+#include <fstream>
 #include <mutex>
 #include <cctype>
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
+#include <ctime>
 #include <stdexcept>
 #include <nlohmann/json.hpp>
 
@@ -184,6 +186,65 @@ std::filesystem::path defaultBrickCacheDir() {
   return std::filesystem::temp_directory_path() / "ember-bricks";
 }
 
+namespace {
+
+// What a record of a check holds about the file it checked: device, inode,
+// size and modification time (ns). A file is recorded only when its mtime lies
+// kSettledSeconds in the past, so a change in place later, even within the
+// file system's timestamp tick of its writing, moves the mtime off the record.
+constexpr double kSettledSeconds = 2.0;
+std::string fileIdentity(const struct stat& sb) {
+  return fmt::format("{} {} {} {}", uint64_t(sb.st_dev), uint64_t(sb.st_ino), uint64_t(sb.st_size),
+                     int64_t(sb.st_mtim.tv_sec) * 1000000000 + int64_t(sb.st_mtim.tv_nsec));
+}
+bool settled(const struct stat& sb) {
+  struct timespec now {};
+  ::clock_gettime(CLOCK_REALTIME, &now);
+  return double(now.tv_sec - sb.st_mtim.tv_sec) + 1e-9 * double(now.tv_nsec - sb.st_mtim.tv_nsec) >= kSettledSeconds;
+}
+// The value recorded for `sb`'s file in `record`, or "" when there is none or it is of another file (or version).
+std::string recorded(const std::filesystem::path& record, const struct stat& sb) {
+  std::ifstream f(record);
+  std::string identity, value;
+  if (!std::getline(f, identity) || !std::getline(f, value) || identity != fileIdentity(sb)) return "";
+  return value;
+}
+void record(const std::filesystem::path& record, const struct stat& sb, const std::string& value) {
+  if (!settled(sb)) return;
+  try {
+    writeFileAtomically(record, fileIdentity(sb) + "\n" + value + "\n");
+  } catch (const std::exception&) {
+    // A read-only folder: checks are not recorded, and are made again next time.
+  }
+}
+
+}  // namespace
+
+std::filesystem::path verifiedRecordPath(const std::filesystem::path& cache) { return cache.string() + ".verified"; }
+
+std::string recordedFileContentHash(const std::filesystem::path& file, const std::filesystem::path& cacheDir, bool& fromRecord) {
+  fromRecord = false;
+  struct stat sb {};
+  std::error_code ec;
+  const std::filesystem::path absolute = std::filesystem::absolute(file, ec);
+  const std::string name = absolute.string();
+  const std::filesystem::path rec = cacheDir / "vdb-keys" / (contentHash(name.data(), name.size()) + ".key");
+  if (::stat(file.c_str(), &sb) == 0) {
+    const std::string v = recorded(rec, sb);
+    if (!v.empty()) {
+      fromRecord = true;
+      return v;
+    }
+  }
+  const std::string h = fileContentHash(file);
+  struct stat after {};
+  if (::stat(file.c_str(), &after) == 0 && fileIdentity(after) == fileIdentity(sb)) {  // not changed while hashed
+    std::filesystem::create_directories(rec.parent_path(), ec);
+    record(rec, after, h);
+  }
+  return h;
+}
+
 std::string fileContentHash(const std::filesystem::path& file) {
   const int fd = ::open(file.c_str(), O_RDONLY | O_CLOEXEC);
   if (fd < 0) throw InputError(fmt::format("{}: cannot be read ({})", file.string(), std::strerror(errno)));
@@ -293,7 +354,7 @@ void BrickCacheLock::endBuild() {
 bool BrickCacheLock::tryEvict() { return fd_ >= 0 && lockByte(fd_, kUseByte, F_WRLCK, false); }
 
 std::optional<CachedBricks> readBrickCache(const std::filesystem::path& path, const std::string& key, std::string& whyNot,
-                                           bool verifyContent, std::shared_ptr<BrickCacheLock> lock) {
+                                           ContentCheck check, std::shared_ptr<BrickCacheLock> lock) {
   const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
   if (fd < 0) {
     whyNot = errno == ENOENT ? "none" : fmt::format("unreadable ({})", std::strerror(errno));
@@ -392,33 +453,38 @@ std::optional<CachedBricks> readBrickCache(const std::filesystem::path& path, co
   // Every byte the device reads, checked: the pool is read once here (from the
   // page cache when the file was just used; out of core, from disk).
   uint64_t content = h.contentHash;
-  if (verifyContent) {
+  const std::string hashText = fmt::format("{:016x}", h.contentHash);
+  const bool recordedOk = check == ContentCheck::Recorded && recorded(verifiedRecordPath(path), sb) == hashText;
+  c.verifiedFromRecord = recordedOk;
+  if (check == ContentCheck::Full || (check == ContentCheck::Recorded && !recordedOk)) {
     ::madvise(base, size, MADV_SEQUENTIAL);
     content = g.contentHashWithPool(poolHash(g.voxels));
     ::madvise(base, size, MADV_NORMAL);
   }
   if (content != h.contentHash) {
     whyNot = "corrupt (content hash differs)";
+    std::error_code ec;
+    std::filesystem::remove(verifiedRecordPath(path), ec);
     return std::nullopt;
   }
+  if (!recordedOk) record(verifiedRecordPath(path), sb, hashText);
   g.knownContentHash = content;
   return c;
 }
 
 namespace {
-std::vector<std::pair<std::filesystem::file_time_type, std::filesystem::path>> cachesIn(const std::filesystem::path& dir,
-                                                                                         uint64_t& total) {
-  std::vector<std::pair<std::filesystem::file_time_type, std::filesystem::path>> out;
+// The caches in `dir`, least recently used (access time, which a use renews) first.
+std::vector<std::pair<int64_t, std::filesystem::path>> cachesIn(const std::filesystem::path& dir, uint64_t& total) {
+  std::vector<std::pair<int64_t, std::filesystem::path>> out;
   total = 0;
   std::error_code ec;
   for (auto it = std::filesystem::directory_iterator(dir, ec); !ec && it != std::filesystem::directory_iterator(); it.increment(ec)) {
     const auto& p = it->path();
     if (p.extension() != ".bricks" || p.filename().string().front() == '.') continue;  // not temporaries being written
-    std::error_code e2;
-    const uint64_t size = std::filesystem::file_size(p, e2);
-    if (e2) continue;
-    total += size;
-    out.emplace_back(std::filesystem::last_write_time(p, e2), p);
+    struct stat sb {};
+    if (::stat(p.c_str(), &sb) != 0) continue;
+    total += uint64_t(sb.st_size);
+    out.emplace_back(int64_t(sb.st_atim.tv_sec) * 1000000000 + int64_t(sb.st_atim.tv_nsec), p);
   }
   std::sort(out.begin(), out.end());
   return out;
@@ -460,12 +526,19 @@ std::pair<uint64_t, uint64_t> evictBrickCaches(const std::filesystem::path& dir,
     BrickCacheLock lock(p);
     if (!lock.tryEvict()) continue;
     const uint64_t size = std::filesystem::file_size(p, ec);
-    if (!ec && std::filesystem::remove(p, ec)) total -= size, freed += size, ++count;
+    if (!ec && std::filesystem::remove(p, ec)) {
+      total -= size, freed += size, ++count;
+      std::filesystem::remove(verifiedRecordPath(p), ec);
+    }
   }
   return {count, freed};
 }
 
-void touchBrickCache(const std::filesystem::path& path) { ::utimensat(AT_FDCWD, path.c_str(), nullptr, 0); }
+void touchBrickCache(const std::filesystem::path& path) {
+  // The access time only: the modification time is part of the record of its check (verifiedRecordPath).
+  const struct timespec times[2] = {{0, UTIME_NOW}, {0, UTIME_OMIT}};
+  ::utimensat(AT_FDCWD, path.c_str(), times, 0);
+}
 
 BrickCacheWriter::BrickCacheWriter(const std::filesystem::path& path, std::string key) : path_(path), key_(std::move(key)) {
   std::error_code ec;

@@ -46,6 +46,7 @@ struct CachedBricks {
   BrickGrid grid;            // pool mapped from the file; knownContentHash verified
   VolumeField facts;         // grid names, bounds, temperature range (no bricks)
   std::vector<std::string> warnings;  // what loading the VDB warned about, said again
+  bool verifiedFromRecord = false;    // the pool's hash was taken from the record of a full check
 };
 
 // The locks of one cache: fcntl record locks (which NFS honours) on two bytes
@@ -80,13 +81,28 @@ class BrickCacheLock {
   std::string path_;
 };
 
+// How readBrickCache checks the pool's content hash. Full: always (the pool
+// read once more; `--cache verify`). Recorded: unless "<cache>.verified" says
+// this very file (device, inode, size, modification time) passed a full check
+// (then its header, indices and checksum are checked, not the pool's bytes).
+// Skip: a file this process has just written and hashed.
+enum class ContentCheck { Full, Recorded, Skip };
+
+// Where a cache's record of its last full check lives.
+std::filesystem::path verifiedRecordPath(const std::filesystem::path& cache);
+
+// fileContentHash(file), from a record in `cacheDir`/vdb-keys when it names
+// this very file (device, inode, size, modification time); the hash is
+// recorded there after computing it. `fromRecord` says which.
+std::string recordedFileContentHash(const std::filesystem::path& file, const std::filesystem::path& cacheDir, bool& fromRecord);
+
 // The cache at `path` if it exists, is whole and holds `key`; otherwise
-// nullopt and, in `whyNot`, why ("none", or what is wrong with it).
-// `verifyContent` false skips recomputing the content hash (a file this
-// process has just written and computed it for). `lock`, if given, is held
-// as long as the mapping (the pool's pages) lives.
+// nullopt and, in `whyNot`, why ("none", or what is wrong with it). A full
+// check that passes is recorded (ContentCheck). `lock`, if given, is held as
+// long as the mapping (the pool's pages) lives.
 std::optional<CachedBricks> readBrickCache(const std::filesystem::path& path, const std::string& key, std::string& whyNot,
-                                           bool verifyContent = true, std::shared_ptr<BrickCacheLock> lock = nullptr);
+                                           ContentCheck check = ContentCheck::Recorded,
+                                           std::shared_ptr<BrickCacheLock> lock = nullptr);
 
 // How much the cache folder may hold: EMBER_CACHE_MAX_GIB, else half of its
 // disk's free space plus what its caches hold now (a sequence of frames must
@@ -96,14 +112,14 @@ std::optional<CachedBricks> readBrickCache(const std::filesystem::path& path, co
 uint64_t brickCacheCapBytes(const std::filesystem::path& dir);
 uint64_t parseCacheMaxGib(const char* text);
 
-// Deletes the least recently used caches in `dir` (by modification time, which
+// Deletes the least recently used caches in `dir` (by access time, which
 // a use renews) other than `keep` and other than those another process maps
 // (BrickCacheLock) until the caches hold at most `capBytes`; returns how many
 // and their bytes.
 std::pair<uint64_t, uint64_t> evictBrickCaches(const std::filesystem::path& dir, const std::filesystem::path& keep,
                                                uint64_t capBytes);
 
-// Marks a cache as just used (its modification time), for evictBrickCaches.
+// Marks a cache as just used (its access time), for evictBrickCaches.
 void touchBrickCache(const std::filesystem::path& path);
 
 // Writes a cache while the grid is built: the pool goes to the file segment by

@@ -63,7 +63,8 @@ BrickCacheMode parseBrickCacheMode(const std::string& text, const std::string& w
   if (text == "auto") return BrickCacheMode::Auto;
   if (text == "on") return BrickCacheMode::On;
   if (text == "off") return BrickCacheMode::Off;
-  throw InputError(fmt::format("{} {}: must be auto, on or off", what, text));
+  if (text == "verify") return BrickCacheMode::Verify;
+  throw InputError(fmt::format("{} {}: must be auto, on, off or verify", what, text));
 }
 
 // The bricks, from the brick cache or built (through it when that pays).
@@ -72,7 +73,8 @@ static LoadedVolume loadBricks(const VolumeSpec& volume, const VolumeLoadOptions
   LoadedVolume out;
   std::error_code ec;
   const uint64_t vdbBytes = std::filesystem::file_size(volume.file, ec);
-  const bool useCache = options.cache == BrickCacheMode::On ||
+  const bool verify = options.cache == BrickCacheMode::Verify;
+  const bool useCache = options.cache == BrickCacheMode::On || verify ||
                         (options.cache == BrickCacheMode::Auto && !ec && vdbBytes >= kAutoCacheVdbBytes);
   const std::filesystem::path dir = options.cacheDir.empty() ? defaultBrickCacheDir() : options.cacheDir;
   // Before any brick is built: a pool that fits neither memory nor (cached)
@@ -116,7 +118,12 @@ static LoadedVolume loadBricks(const VolumeSpec& volume, const VolumeLoadOptions
   }
 
   auto t = std::chrono::steady_clock::now();
-  const std::string key = brickCacheKey(volume, fileContentHash(volume.file));
+  // The VDB's hash from the record of its last hashing when that names this
+  // very file (a farm's frames and shards reuse it); `--cache verify` hashes it again.
+  bool keyFromRecord = false;
+  const std::string key = brickCacheKey(volume, verify ? fileContentHash(volume.file)
+                                                       : recordedFileContentHash(volume.file, dir, keyFromRecord));
+  const ContentCheck check = verify ? ContentCheck::Full : ContentCheck::Recorded;
   out.hashSeconds = since(t);
   const std::filesystem::path path = brickCachePath(dir, volume, key);
   std::string whyNot;
@@ -135,11 +142,14 @@ static LoadedVolume loadBricks(const VolumeSpec& volume, const VolumeLoadOptions
     out.grid = std::move(cached.grid);
     out.field = std::move(cached.facts);
     out.fromCache = true;
-    out.cache = fmt::format("used {}", path.string());
+    out.cache = fmt::format("used {}{}", path.string(),
+                            cached.verifiedFromRecord ? " (its pool's check from the record of its last full check)"
+                            : verify                  ? " (verified in full)"
+                                                      : " (verified in full, recorded)");
     touchBrickCache(path);
     return std::move(out);
   };
-  if (auto cached = readBrickCache(path, key, whyNot, true, lock)) return fromCache(std::move(*cached));
+  if (auto cached = readBrickCache(path, key, whyNot, check, lock)) return fromCache(std::move(*cached));
 
   // Build through the cache file: the pool goes to disk as it is built and is
   // then mapped, so a pool larger than memory is built and rendered out of core.
@@ -153,7 +163,7 @@ static LoadedVolume loadBricks(const VolumeSpec& volume, const VolumeLoadOptions
     lock->beginBuild(waitFor);
     // Another process may have built it while this one waited.
     std::string whyNow;
-    if (auto cached = readBrickCache(path, key, whyNow, true, lock)) {
+    if (auto cached = readBrickCache(path, key, whyNow, check, lock)) {
       lock->endBuild();
       return fromCache(std::move(*cached));
     }
@@ -166,7 +176,7 @@ static LoadedVolume loadBricks(const VolumeSpec& volume, const VolumeLoadOptions
     struct stat sb {};
     const bool ours = ::stat(path.c_str(), &sb) == 0 && uint64_t(sb.st_dev) == writer.device() && uint64_t(sb.st_ino) == writer.inode();
     std::string whyNotAgain;
-    auto mapped = readBrickCache(path, key, whyNotAgain, /*verifyContent=*/!ours, lock);
+    auto mapped = readBrickCache(path, key, whyNotAgain, ours ? ContentCheck::Skip : ContentCheck::Full, lock);
     if (!mapped) throw OutputError(fmt::format("{}: written but not readable back ({})", path.string(), whyNotAgain));
     out.grid = std::move(mapped->grid);
     out.cache = whyNot == "none" ? fmt::format("written {}", path.string())

@@ -18,9 +18,9 @@ namespace ember {
 // auto: cache volumes whose VDB is at least kAutoCacheVdbBytes (building
 // smaller ones takes well under a second, less than hashing and mapping
 // them would save); on: always; off: never read or write a cache.
-enum class BrickCacheMode { Auto, On, Off };
+enum class BrickCacheMode { Auto, On, Off, Verify };  // Verify: On, every check in full (no records)
 inline constexpr uint64_t kAutoCacheVdbBytes = uint64_t(64) << 20;
-// "auto", "on" or "off"; throws InputError naming `what` otherwise.
+// "auto", "on", "off" or "verify"; throws InputError naming `what` otherwise.
 BrickCacheMode parseBrickCacheMode(const std::string& text, const std::string& what);
 
 struct VolumeLoadOptions {

@@ -6,6 +6,7 @@
 // where /sys/fs/cgroup/memory is not writable).
 #include <gtest/gtest.h>
 #include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <fmt/format.h>
@@ -36,7 +37,8 @@ fs::path onlyCache(const fs::path& dir, size_t* files = nullptr) {
   size_t n = 0, caches = 0;
   if (fs::exists(dir))
     for (auto& e : fs::directory_iterator(dir)) {
-      if (e.path().extension() == ".lock") continue;  // a cache's lock file (BrickCacheLock), not data
+      if (e.path().extension() == ".lock" || e.path().extension() == ".verified") continue;  // a cache's lock and check record
+      if (e.path().filename() == "vdb-keys") continue;                                        // the VDBs' hash records
       ++n;
       if (e.path().extension() == ".bricks") found = e.path(), ++caches;
     }
@@ -214,6 +216,68 @@ TEST(BrickCache, ConcurrentRendersBuildOnceEvenWithEqualPids) {
     EXPECT_FALSE(onlyCache(dir / folder, &files).empty()) << folder;
     EXPECT_EQ(files, 1u) << folder << ": one cache, no temporaries left";
   }
+}
+
+// Sets a file's modification time `seconds` into the past (what a cache or VDB
+// written earlier looks like: only settled files get check records).
+void ageFile(const fs::path& file, int seconds) {
+  struct stat sb {};
+  ASSERT_EQ(::stat(file.c_str(), &sb), 0) << file;
+  const struct timespec times[2] = {sb.st_atim, {sb.st_mtim.tv_sec - seconds, sb.st_mtim.tv_nsec}};
+  ASSERT_EQ(::utimensat(AT_FDCWD, file.c_str(), times, 0), 0) << file;
+}
+
+// Reuse is cheap: after one full check a cache (and the VDB's hash) is
+// recorded against its device, inode, size and modification time, and a
+// reuse checks its header and indices but not the pool's bytes. A change in
+// place moves the mtime and is caught (rebuilt); damage that keeps the mtime
+// is what `--cache verify` is for (every check in full).
+TEST(BrickCache, ReuseChecksByRecordAndVerifyChecksInFull) {
+  const fs::path dir = freshWorkDir("ember_brick_cache", "records");
+  fs::copy_file(kScenes / "explosion.vdb", dir / "explosion.vdb");
+  fs::copy_file(kScenes / "explosion.json", dir / "explosion.json");
+  ageFile(dir / "explosion.vdb", 10);
+  auto run = [&](const std::string& out, const std::string& extra) {
+    return runEmber(fmt::format("render explosion.json -o {} --width 24 --height 24 --spp 2 --no-preview --cache-dir cache {}", out,
+                                extra),
+                    dir);
+  };
+  CliResult off = run("off.exr", "--cache off");
+  ASSERT_EQ(off.exitCode, 0) << off.err;
+  CliResult first = run("first.exr", "--cache on");
+  ASSERT_EQ(first.exitCode, 0) << first.err;
+  EXPECT_NE(first.err.find("brick cache: written"), std::string::npos) << first.err;
+  const fs::path cache = onlyCache(dir / "cache");
+  ASSERT_FALSE(cache.empty());
+  ageFile(cache, 10);
+  CliResult second = run("second.exr", "--cache on");
+  EXPECT_NE(second.err.find("(verified in full, recorded)"), std::string::npos) << second.err;
+  EXPECT_TRUE(fs::exists(verifiedRecordPath(cache)));
+  CliResult third = run("third.exr", "--cache on");
+  EXPECT_NE(third.err.find("from the record of its last full check"), std::string::npos) << third.err;
+  for (const char* img : {"first.exr", "second.exr", "third.exr"}) expectSameImage(dir / "off.exr", dir / img);
+
+  // Damage in place: its mtime moves off the record, so the full check runs and rebuilds.
+  const uint64_t poolByte = 4096 + 100;  // inside the pool, past the header block
+  overwrite(cache, poolByte, 0x5a);
+  CliResult damaged = run("damaged.exr", "--cache on");
+  EXPECT_NE(damaged.err.find("brick cache: rebuilt"), std::string::npos) << damaged.err;
+  EXPECT_NE(damaged.err.find("content hash differs"), std::string::npos) << damaged.err;
+  expectSameImage(dir / "off.exr", dir / "damaged.exr");
+
+  // Damage that keeps the mtime (bit rot) passes a recorded reuse; --cache verify catches it.
+  ageFile(cache, 10);
+  ASSERT_EQ(run("fourth.exr", "--cache on").exitCode, 0);  // records the rebuilt cache
+  struct stat before {};
+  ASSERT_EQ(::stat(cache.c_str(), &before), 0);
+  overwrite(cache, poolByte, 0x5a);
+  const struct timespec keep[2] = {before.st_atim, before.st_mtim};
+  ASSERT_EQ(::utimensat(AT_FDCWD, cache.c_str(), keep, 0), 0);
+  CliResult trusted = run("trusted.exr", "--cache on");
+  EXPECT_NE(trusted.err.find("from the record"), std::string::npos) << trusted.err;
+  CliResult verified = run("verified.exr", "--cache verify");
+  EXPECT_NE(verified.err.find("brick cache: rebuilt"), std::string::npos) << verified.err;
+  expectSameImage(dir / "off.exr", dir / "verified.exr");
 }
 
 TEST(BrickCache, FullDiskLeavesNoPartialCache) {
