@@ -38,6 +38,24 @@ add_library(ember_core STATIC
   analysis/convergence.cpp
   analysis/study_1d.cpp)
 target_include_directories(ember_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+
+# The brick builder's own hash, part of every brick cache's key (cmake/brick_builder_hash.cmake).
+set(brick_builder_sources
+  volume/brick_grid.cpp volume/brick_grid.h volume/block_pool.cpp volume/block_pool.h
+  volume/brick_table.cpp volume/brick_table.h volume/vdb_loader.cpp volume/vdb_loader.h
+  volume/grid_resampling.cpp volume/grid_resampling.h volume/volume_field.cpp volume/volume_field.h
+  volume/grid_names.cpp volume/blackbody.cpp volume/cie_1931.cpp sampling/alias_table.cpp)
+list(TRANSFORM brick_builder_sources PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/)
+list(APPEND brick_builder_sources ${CMAKE_SOURCE_DIR}/shaders/shared/brick_layout.h ${CMAKE_SOURCE_DIR}/shaders/shared/gpu_types.h)
+string(REPLACE ";" "|" brick_builder_list "${brick_builder_sources}")
+set(brick_builder_header ${CMAKE_CURRENT_BINARY_DIR}/generated/brick_builder_hash.h)
+add_custom_command(OUTPUT ${brick_builder_header}
+  COMMAND ${CMAKE_COMMAND} -DOUT=${brick_builder_header} -DROOT=${CMAKE_SOURCE_DIR} -DFILES=${brick_builder_list}
+          -P ${CMAKE_SOURCE_DIR}/cmake/brick_builder_hash.cmake
+  DEPENDS ${brick_builder_sources} ${CMAKE_SOURCE_DIR}/cmake/brick_builder_hash.cmake
+  COMMENT "Hashing the brick builder's sources" VERBATIM)
+target_sources(ember_core PRIVATE ${brick_builder_header})
+target_include_directories(ember_core PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(ember_core PUBLIC
   ember_shaders ember_shared_headers Vulkan::Vulkan OpenVDB::openvdb OpenImageIO::OpenImageIO
   glm::glm nlohmann_json::nlohmann_json fmt::fmt Threads::Threads PkgConfig::XXHASH)

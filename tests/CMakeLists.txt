@@ -24,6 +24,8 @@ add_executable(ember_unit_tests
   unit/velocity_source_test.cpp)
 target_include_directories(ember_unit_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(ember_unit_tests PRIVATE ember_core GTest::gtest_main)
+target_compile_definitions(ember_unit_tests PRIVATE EMBER_CMAKE_COMMAND="${CMAKE_COMMAND}"
+                           EMBER_BUILDER_HASH_SCRIPT="${CMAKE_SOURCE_DIR}/cmake/brick_builder_hash.cmake")
 gtest_discover_tests(ember_unit_tests DISCOVERY_MODE PRE_TEST PROPERTIES LABELS unit TIMEOUT 120)
 
 # Tests on the Vulkan device (lavapipe in CI) with validation on: any

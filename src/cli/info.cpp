@@ -18,6 +18,7 @@
 #include "volume/brick_grid.h"
 #include "volume/grid_names.h"
 #include "volume/vdb_loader.h"
+#include "volume/brick_cache.h"
 #include "volume/volume_loading.h"
 #include "vk/context.h"
 
@@ -149,7 +150,11 @@ void run(const InfoArgs& a) {
     std::cout << fmt::format("  loading: {}VDB read in {:.2f} s, bricks built in {:.2f} s ({} threads); peak memory {:.0f} MiB\n",
                              loaded.hashSeconds > 0 ? fmt::format("VDB hashed in {:.2f} s, ", loaded.hashSeconds) : "",
                              loaded.readSeconds, loaded.buildSeconds, tbb::this_task_arena::max_concurrency(), peakLoadMiB);
-  std::cout << "  brick cache: " << loaded.cache << "\n";
+  std::cout << "  brick cache: " << loaded.cache
+            << (loaded.cache.rfind("off", 0) == 0
+                    ? std::string()
+                    : fmt::format(" (keyed by the VDB's content, the brick-shaping settings and the brick builder {})", kBrickBuilderHash))
+            << "\n";
   if (const VelocityCells* v = loaded.velocity.cells.get())
     std::cout << fmt::format("  velocity cells: {}x{}x{} ({} brick{} of margin), {:.2f} MiB, {} emitting, built in {:.2f} s from {}\n",
                              v->dims.x, v->dims.y, v->dims.z, v->marginBricks, v->marginBricks == 1 ? "" : "s",

@@ -22,6 +22,7 @@
 #include <stdexcept>
 #include <nlohmann/json.hpp>
 
+#include "brick_builder_hash.h"
 #include "io/atomic_file.h"
 #include "io/hasher.h"
 #include "render/render_identity.h"
@@ -34,7 +35,7 @@ constexpr char kMagic[8] = {'E', 'M', 'B', 'R', 'I', 'C', 'K', 'S'};
 constexpr uint64_t kHeaderBlock = 4096;
 
 // The file's first block. Plain data, written and read as bytes by the same
-// build (kBrickCacheFormat changes with it).
+// build (kBrickCacheFormat changes with it; kBrickBuilderHash too, by itself).
 struct FileHeader {
   char magic[8];
   uint32_t format;
@@ -266,8 +267,10 @@ std::string fileContentHash(const std::filesystem::path& file) {
   return h.hex();
 }
 
+const char* const kBrickBuilderHash = EMBER_BRICK_BUILDER_HASH;
+
 std::string brickCacheKey(const VolumeSpec& volume, const std::string& vdbContentHash) {
-  std::string text = fmt::format("format={}\nvdb={}\n", kBrickCacheFormat, vdbContentHash);
+  std::string text = fmt::format("format={}\nbuilder={}\nvdb={}\n", kBrickCacheFormat, kBrickBuilderHash, vdbContentHash);
   for (auto& [k, v] : brickShapingFields(volume)) text += k + "=" + v + "\n";
   return contentHash(text.data(), text.size());
 }

@@ -28,6 +28,10 @@ namespace ember {
 
 // Bumped whenever the bricks a build makes, or this file layout, change.
 inline constexpr uint32_t kBrickCacheFormat = 2;  // 2: the sparse brick table
+// A hash of the sources that build bricks (the build's generated
+// brick_builder_hash.h): part of the key, so a changed builder never maps a
+// cache an older build wrote, whether or not the format number was bumped.
+extern const char* const kBrickBuilderHash;
 
 // EMBER_CACHE_DIR, else $XDG_CACHE_HOME/ember/bricks, else ~/.cache/ember/bricks.
 std::filesystem::path defaultBrickCacheDir();

@@ -6,7 +6,11 @@
 #include <unistd.h>
 
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
 #include <vector>
 
 #include "volume/brick_cache.h"
@@ -121,4 +125,33 @@ TEST(BrickCacheGuard, AHeaderPointingPastThePoolIsRefused) {
   std::fclose(f);
   EXPECT_FALSE(readBrickCache(path, "guard-key", whyNot));
   EXPECT_NE(whyNot.find("a brick header points at block"), std::string::npos) << whyNot;
+}
+
+// The brick builder's hash (cmake/brick_builder_hash.cmake, in every cache key):
+// it follows the builder's sources' content, so a changed builder is another
+// key and never maps an older build's cache, and it does not follow their place.
+TEST(BrickCacheKey, TheBuilderHashFollowsTheBuildersSources) {
+  EXPECT_EQ(std::string(kBrickBuilderHash).size(), 16u);
+  const fs::path dir = fs::temp_directory_path() / "ember_builder_hash";
+  fs::remove_all(dir);
+  fs::create_directories(dir / "a");
+  auto write = [](const fs::path& p, const std::string& text) { std::ofstream(p) << text; };
+  auto hashOf = [&](const fs::path& root) {
+    const fs::path out = root / "hash.h";
+    const std::string cmd = std::string("'") + EMBER_CMAKE_COMMAND + "' -DOUT='" + out.string() + "' -DROOT='" + root.string() +
+                            "' -DFILES='" + (root / "grid.cpp").string() + "|" + (root / "pool.cpp").string() + "' -P '" +
+                            EMBER_BUILDER_HASH_SCRIPT + "'";
+    EXPECT_EQ(std::system(cmd.c_str()), 0) << cmd;
+    std::stringstream s;
+    s << std::ifstream(out).rdbuf();
+    return s.str();
+  };
+  write(dir / "a" / "grid.cpp", "int brick() { return 1; }\n");
+  write(dir / "a" / "pool.cpp", "int pool() { return 2; }\n");
+  const std::string first = hashOf(dir / "a");
+  EXPECT_NE(first.find("#define EMBER_BRICK_BUILDER_HASH \""), std::string::npos) << first;
+  fs::copy(dir / "a", dir / "b");
+  EXPECT_EQ(hashOf(dir / "b"), first) << "another checkout's place, the same sources";
+  write(dir / "a" / "pool.cpp", "int pool() { return 3; }\n");
+  EXPECT_NE(hashOf(dir / "a"), first) << "a changed source is another builder";
 }
