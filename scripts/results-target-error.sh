@@ -1,11 +1,11 @@
 #!/usr/bin/env bash
 # docs/results.md, experiment 6: what an accuracy costs, uniform against
 # adaptive sampling. Renders the default scenes with `render --target-error`
-# (uniform: stops at the first power of two of spp whose estimate meets it)
+# (uniform: stops where the bound of its estimate meets it)
 # and with `--adaptive` (render/adaptive_sampling.h), one after the other for
 # each case, and prints seconds, spp and the estimated error at the stop.
-# A uniform render overshoots its target by up to 2x in samples (powers of
-# two), so it is also given at the exact spp it needed: seconds * (estimate /
+# A uniform render may overshoot its target (the stop lands on the sample
+# grid, or a power of two where QMC gains), so it is also given at the exact spp it needed: seconds * (estimate /
 # target)^2 (error falls as 1/sqrt(spp)); the ratio is against that. Targets
 # out of reach here (1% and 0.1% with scattering) are extrapolated the same way
 # from the target measured (5%).
@@ -57,7 +57,8 @@ for scene, label, base, target in rows:
     nu = needed(u, target)
     ad = a["adaptive"]
     ca = (f"{a['seconds']:.1f} s, {ad['mean_spp']:.0f} spp mean ({ad['min_spp']}..{ad['max_spp']}), est. {ea:.2g}"
-          f"{', re-planned %dx' % ad['refinements'] if ad['refinements'] else ''}{'' if a['target_met'] else ', not met'}")
+          f"{', %d stages' % (ad['refinements'] + 1) if ad['refinements'] else ''}{', uniform' if ad.get('uniform') else ''}"
+          f"{'' if a['target_met'] else ', not met'}")
     ratio = f"{u['seconds'] / a['seconds']:.2f}x as run, {nu / a['seconds']:.2f}x at the spp needed" if nu else "-"
     far = ""
     if target > 0.01:  # extrapolated: time scales as (target / new target)^2
