@@ -40,19 +40,19 @@ add_library(ember_core STATIC
 target_include_directories(ember_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 
 # The brick builder's own hash, part of every brick cache's key (cmake/brick_builder_hash.cmake).
-set(brick_builder_sources
-  volume/brick_grid.cpp volume/brick_grid.h volume/block_pool.cpp volume/block_pool.h
-  volume/brick_table.cpp volume/brick_table.h volume/vdb_loader.cpp volume/vdb_loader.h
-  volume/grid_resampling.cpp volume/grid_resampling.h volume/volume_field.cpp volume/volume_field.h
-  volume/grid_names.cpp volume/blackbody.cpp volume/cie_1931.cpp sampling/alias_table.cpp)
-list(TRANSFORM brick_builder_sources PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/)
-list(APPEND brick_builder_sources ${CMAKE_SOURCE_DIR}/shaders/shared/brick_layout.h ${CMAKE_SOURCE_DIR}/shaders/shared/gpu_types.h)
+# Everything a cache's bytes can depend on: the volume layer (readers, builder,
+# the cache's own format), sampling (the emission table) and the shared layouts.
+file(GLOB brick_builder_sources CONFIGURE_DEPENDS
+  ${CMAKE_CURRENT_SOURCE_DIR}/volume/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/volume/*.h
+  ${CMAKE_CURRENT_SOURCE_DIR}/sampling/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/sampling/*.h
+  ${PROJECT_SOURCE_DIR}/shaders/shared/*.h)
+list(SORT brick_builder_sources)
 string(REPLACE ";" "|" brick_builder_list "${brick_builder_sources}")
 set(brick_builder_header ${CMAKE_CURRENT_BINARY_DIR}/generated/brick_builder_hash.h)
 add_custom_command(OUTPUT ${brick_builder_header}
-  COMMAND ${CMAKE_COMMAND} -DOUT=${brick_builder_header} -DROOT=${CMAKE_SOURCE_DIR} -DFILES=${brick_builder_list}
-          -P ${CMAKE_SOURCE_DIR}/cmake/brick_builder_hash.cmake
-  DEPENDS ${brick_builder_sources} ${CMAKE_SOURCE_DIR}/cmake/brick_builder_hash.cmake
+  COMMAND ${CMAKE_COMMAND} -DOUT=${brick_builder_header} -DROOT=${PROJECT_SOURCE_DIR} -DFILES=${brick_builder_list}
+          -P ${PROJECT_SOURCE_DIR}/cmake/brick_builder_hash.cmake
+  DEPENDS ${brick_builder_sources} ${PROJECT_SOURCE_DIR}/cmake/brick_builder_hash.cmake
   COMMENT "Hashing the brick builder's sources" VERBATIM)
 target_sources(ember_core PRIVATE ${brick_builder_header})
 target_include_directories(ember_core PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)

@@ -35,7 +35,7 @@ constexpr char kMagic[8] = {'E', 'M', 'B', 'R', 'I', 'C', 'K', 'S'};
 constexpr uint64_t kHeaderBlock = 4096;
 
 // The file's first block. Plain data, written and read as bytes by the same
-// build (kBrickCacheFormat changes with it; kBrickBuilderHash too, by itself).
+// build (kBrickCacheFormat changes with it; kBrickBuilderHash, which hashes this file too, by itself).
 struct FileHeader {
   char magic[8];
   uint32_t format;
@@ -321,7 +321,8 @@ BrickCacheLock::BrickCacheLock(const std::filesystem::path& cache) : path_(lockP
   if (holdsLock(path_)) return;  // this process has it open already: a second descriptor would drop its locks
   std::error_code ec;
   std::filesystem::create_directories(cache.parent_path(), ec);  // the first render of an empty folder locks too
-  fd_ = ::open(path_.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  // 0666 (less the umask): other users' renders of a shared folder must open it to lock it.
+  fd_ = ::open(path_.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0666);
   if (fd_ >= 0) registerLock(path_, true);
 }
 
@@ -336,8 +337,13 @@ void BrickCacheLock::shareUse() {
   if (fd_ >= 0) lockByte(fd_, kUseByte, F_RDLCK, true);
 }
 
-void BrickCacheLock::beginBuild(const std::function<void(long)>& onWait) {
-  if (fd_ < 0 || lockByte(fd_, kBuildByte, F_WRLCK, false)) return;
+// Whether a failed F_SETLK means another process holds the lock (not a file
+// system without record locks).
+bool heldElsewhere() { return errno == EAGAIN || errno == EACCES; }
+
+bool BrickCacheLock::beginBuild(const std::function<void(long)>& onWait) {
+  if (fd_ < 0 || lockByte(fd_, kBuildByte, F_WRLCK, false)) return false;
+  if (!heldElsewhere()) return false;  // no record locks here: build unlocked, as before
   if (onWait) {
     struct flock l {};
     l.l_type = F_WRLCK;
@@ -348,13 +354,17 @@ void BrickCacheLock::beginBuild(const std::function<void(long)>& onWait) {
     onWait(l.l_type == F_UNLCK ? 0L : long(l.l_pid));
   }
   lockByte(fd_, kBuildByte, F_WRLCK, true);
+  return true;
 }
 
 void BrickCacheLock::endBuild() {
   if (fd_ >= 0) lockByte(fd_, kBuildByte, F_UNLCK, false);
 }
 
-bool BrickCacheLock::tryEvict() { return fd_ >= 0 && lockByte(fd_, kUseByte, F_WRLCK, false); }
+bool BrickCacheLock::tryEvict() {
+  if (fd_ < 0) return false;  // this process maps it, or no lock file could be made
+  return lockByte(fd_, kUseByte, F_WRLCK, false) || !heldElsewhere();
+}
 
 std::optional<CachedBricks> readBrickCache(const std::filesystem::path& path, const std::string& key, std::string& whyNot,
                                            ContentCheck check, std::shared_ptr<BrickCacheLock> lock) {
@@ -470,7 +480,7 @@ std::optional<CachedBricks> readBrickCache(const std::filesystem::path& path, co
     std::filesystem::remove(verifiedRecordPath(path), ec);
     return std::nullopt;
   }
-  if (!recordedOk) record(verifiedRecordPath(path), sb, hashText);
+  if (check != ContentCheck::Skip && !recordedOk) record(verifiedRecordPath(path), sb, hashText);
   g.knownContentHash = content;
   return c;
 }

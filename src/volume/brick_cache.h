@@ -73,11 +73,13 @@ class BrickCacheLock {
   // Shared use: waits while an eviction deletes the cache.
   void shareUse();
   // The build byte, exclusively; `onWait` is called (with the holder's pid,
-  // as its host sees it) when another process builds.
-  void beginBuild(const std::function<void(long)>& onWait = {});
+  // as its host sees it) when another process builds. True when it waited.
+  bool beginBuild(const std::function<void(long)>& onWait = {});
   void endBuild();
   // The use byte exclusively, without waiting: false when any process maps the
-  // cache (this one included). Released with the object.
+  // cache (this one included). Released with the object. Where the file
+  // system has no record locks (NFS without its lock manager: ENOLCK) it is
+  // true, and eviction works as it did before locks.
   bool tryEvict();
 
  private:

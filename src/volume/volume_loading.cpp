@@ -160,9 +160,14 @@ static LoadedVolume loadBricks(const VolumeSpec& volume, const VolumeLoadOptions
   };
   const uint64_t cap = brickCacheCapBytes(dir);  // before any work: a bad EMBER_CACHE_MAX_GIB is refused here
   try {
-    lock->beginBuild(waitFor);
-    // Another process may have built it while this one waited.
+    // Another process may have built it meanwhile. One that waited reads it
+    // without the build lock, so N waiters do not check a new pool one at a time.
     std::string whyNow;
+    if (lock->beginBuild(waitFor)) {
+      lock->endBuild();
+      if (auto cached = readBrickCache(path, key, whyNow, check, lock)) return fromCache(std::move(*cached));
+      lock->beginBuild(waitFor);
+    }
     if (auto cached = readBrickCache(path, key, whyNow, check, lock)) {
       lock->endBuild();
       return fromCache(std::move(*cached));
@@ -187,6 +192,7 @@ static LoadedVolume loadBricks(const VolumeSpec& volume, const VolumeLoadOptions
                                evicted == 1 ? "" : "s", double(freed) / double(1ull << 30),
                                double(cap) / double(1ull << 30));
   } catch (const OutputError& e) {
+    lock->endBuild();  // the others try (and may fail) on their own, not after this in-memory build
     // A full disk or an unwritable folder: no cache, and the render goes on from memory.
     warn(fmt::format("brick cache not written ({}); building the bricks in memory", e.what()));
     out.grid = build([](const std::string&) {}, {});

@@ -175,10 +175,6 @@ TEST(BrickCache, TruncatedCorruptOrStaleIsRebuilt) {
   }
 }
 
-// No space for the cache: the render says so on one warning line, renders from
-// memory, and leaves neither a cache nor a temporary file. A real full disk: a
-// 1 MiB tmpfs (root with mount rights; skipped otherwise). A file-size limit
-// (ulimit -f) is no stand-in: lavapipe's memfd-backed allocations obey it too.
 // Renders of one frame started at once on an empty cache folder: one builds
 // the cache, the others wait on its lock and map it, and every image is the
 // `--cache off` one bit for bit. Again with every process's pid 1 (each in its
@@ -280,6 +276,10 @@ TEST(BrickCache, ReuseChecksByRecordAndVerifyChecksInFull) {
   expectSameImage(dir / "off.exr", dir / "verified.exr");
 }
 
+// No space for the cache: the render says so on one warning line, renders from
+// memory, and leaves neither a cache nor a temporary file. A real full disk: a
+// 1 MiB tmpfs (root with mount rights; skipped otherwise). A file-size limit
+// (ulimit -f) is no stand-in: lavapipe's memfd-backed allocations obey it too.
 TEST(BrickCache, FullDiskLeavesNoPartialCache) {
   fs::path dir = freshWorkDir("ember_brick_cache", "full");
   Rendered ref = render(dir, "ref.exr", "--cache off");
