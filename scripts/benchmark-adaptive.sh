@@ -20,21 +20,13 @@ ember=${EMBER:-build/ember}
 out=${ADAPTIVE_OUT:-out/bench-adaptive}; mkdir -p "$out"
 refs=${ERROR_OUT:-out/bench-error-estimates}; mkdir -p "$refs"
 bash scripts/make-scenes.sh >/dev/null
-cases=("exact|scenes/explosion.json|0.002|"
-       "combined|scenes/explosion.json|0.01|--exact off"
-       "thin-nee|scenes/explosion-scatter-thin.json|0.05|--technique nee"
-       "thin-fnee|scenes/explosion-scatter-thin.json|0.05|--technique fnee"
-       "sky-nee|scenes/explosion-sky.json|0.05|--technique nee")
-if [ -n "${ADAPTIVE_CASES:-}" ]; then IFS=';' read -r -a cases <<< "$ADAPTIVE_CASES"; fi
-py=${ERROR_PYTHON:-/usr/bin/python3}
-attr() { "$py" -c "import OpenImageIO as o,sys; print(o.ImageInput.open(sys.argv[1]).spec().getattribute(sys.argv[2]))" "$1" "$2"; }
-relerr() { "$ember" compare "$1" "$2" | awk '/^relative error/ {print $3}'; }
+. scripts/error-cases.sh
+error_cases "${ADAPTIVE_CASES:-}"
 rows=$out/rows-$size.txt; : > "$rows"
 for c in "${cases[@]}"; do
   IFS='|' read -r name scene target args <<< "$c"
   ref=$refs/$name-$size-ref.exr
-  # shellcheck disable=SC2086
-  [ -f "$ref" ] || "$ember" render "$scene" $args --width "$size" --height "$size" --spp "$ref_spp" --seed 999 --quiet --no-preview -o "$ref" >/dev/null 2>&1
+  reference "$ref" "$scene" "$args" "$size" "$ref_spp"
   eref=$(attr "$ref" ember:estimated_error)
   for s in $seeds; do
     for mode in uniform $tiles; do

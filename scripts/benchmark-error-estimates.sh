@@ -21,21 +21,13 @@ seeds=${SEEDS:-1 2 3 4 5 6 7 8 9 10}
 ember=${EMBER:-build/ember}
 out=${ERROR_OUT:-out/bench-error-estimates}; mkdir -p "$out"
 bash scripts/make-scenes.sh >/dev/null
-cases=("exact|scenes/explosion.json|0.002|"
-       "combined|scenes/explosion.json|0.01|--exact off"
-       "thin-nee|scenes/explosion-scatter-thin.json|0.05|--technique nee"
-       "thin-fnee|scenes/explosion-scatter-thin.json|0.05|--technique fnee"
-       "sky-nee|scenes/explosion-sky.json|0.05|--technique nee")
-if [ -n "${ERROR_CASES:-}" ]; then IFS=';' read -r -a cases <<< "$ERROR_CASES"; fi
-py=${ERROR_PYTHON:-/usr/bin/python3}  # with OpenImageIO's module (Debian python3-openimageio)
-attr() { "$py" -c "import OpenImageIO as o,sys; print(o.ImageInput.open(sys.argv[1]).spec().getattribute(sys.argv[2]))" "$1" "$2"; }
-relerr() { "$ember" compare "$1" "$2" | awk '/^relative error/ {print $3}'; }
+. scripts/error-cases.sh
+error_cases "${ERROR_CASES:-}"
 printf '| case | size | spp | estimated / true at %s spp: median (least..largest) | at the stop: median (least..largest) | stop spp median (range) | stop spp / ideal: median (largest) | seed 1: stop / ideal found by bisection |\n|---|---|---|---|---|---|---|---|\n' "$spp"
 for c in "${cases[@]}"; do
   IFS='|' read -r name scene target args <<< "$c"
   ref=$out/$name-$size-ref.exr
-  # shellcheck disable=SC2086
-  [ -f "$ref" ] || "$ember" render "$scene" $args --width "$size" --height "$size" --spp "$ref_spp" --seed 999 --quiet --no-preview -o "$ref" >/dev/null 2>&1
+  reference "$ref" "$scene" "$args" "$size" "$ref_spp"
   eref=$(attr "$ref" ember:estimated_error)
   rows=""
   for s in $seeds; do
