@@ -237,6 +237,12 @@ AdaptiveResult renderAdaptive(Renderer& renderer, const AdaptiveOptions& o, Adap
     }
     return true;
   };
+  // The shape every stage scales, kept in the film's state (resumes scale the same one).
+  auto keepShape = [&](const std::vector<TileNoise>& noise) {
+    state.planNoise.resize(tiles.count);
+    state.planCost.resize(tiles.count);
+    for (uint32_t t = 0; t < tiles.count; ++t) state.planNoise[t] = float(noise[t].v), state.planCost[t] = float(noise[t].cost);
+  };
   bool done = false;  // the uniform first check met the target
   if (state.empty()) {
     state.tileSize = o.tileSize;
@@ -323,16 +329,12 @@ AdaptiveResult renderAdaptive(Renderer& renderer, const AdaptiveOptions& o, Adap
     // stages after it double at most.
     state.planned = done ? held : within(noise, o.firstStage * scaleForTarget(noise, target, o.maxSpp),
                                          std::max<uint64_t>(count(held), uint64_t(kFirstStageSpp * pixelsTotal)));
-    state.planNoise.resize(tiles.count);
-    state.planCost.resize(tiles.count);
-    for (uint32_t t = 0; t < tiles.count; ++t) state.planNoise[t] = float(noise[t].v), state.planCost[t] = float(noise[t].cost);
+    keepShape(noise);
   } else if (state.planNoise.empty()) {
     // A film from before the shape was kept: the shape from its own tiles.
     const TileEstimate now = estimateTiles(tiles, renderer.film());
     const std::vector<TileNoise> noise = noiseOf(tiles, now, least);
-    state.planNoise.resize(tiles.count);
-    state.planCost.resize(tiles.count);
-    for (uint32_t t = 0; t < tiles.count; ++t) state.planNoise[t] = float(noise[t].v), state.planCost[t] = float(noise[t].cost);
+    keepShape(noise);
   }
   if (state.planned.size() != tiles.count || state.planNoise.size() != tiles.count || state.planCost.size() != tiles.count)
     throw std::logic_error("renderAdaptive: the film's adaptive state is of another film");
