@@ -203,6 +203,22 @@ vec3 coarse_radiance(vec4 value, float dist, vec3 beyond) {
   return value.yzw / st * (1.0 - T) + T * beyond;
 }
 
+// The residual estimator's coarse model of the walk's current brick: the field
+// at `mid`, the middle of the ray's span in it (any function of the ray alone
+// keeps the estimator unbiased; its fit sets the variance). With point pairs,
+// the voxel nearest `mid`, one load through the brick's own block, where the
+// filtered value costs eight: the same error at 0.7-0.97x the time
+// (docs/performance.md, "The coarse model from one voxel"). The exact walk,
+// whose only error is the model's, and velocity cells (no static block of
+// their own) keep the filtered value.
+vec4 walk_coarse(BrickWalk w, BrickHeader h, vec3 mid, bool points) {
+  if (!points || has_velocity()) return grid_all(mid);
+  ivec3 b = walk_cell(w);
+  ivec3 lo = EMBER_BRICK_SIZE * b - 1;
+  ivec3 v = clamp(ivec3(floor(mid + 0.5)), lo, lo + EMBER_BRICK_SIZE + 1);
+  return brick_voxel_all(h, brick_apron_index(apron_position(b, v)));
+}
+
 // Residual (control-variate) combined estimator:
 //   E = g(t) [t < d] + int_0^{min(t,d)} (k_e - sigma_t g) ds,  g = L~ per piece.
 // L~ needs the rest of the ray, so the ray is walked backwards from d: L~ is
@@ -233,8 +249,7 @@ vec3 residual_estimate(vec3 o, vec3 d, float t, bool collided, float d_exit, boo
     BrickHeader h = walk_header(b);
     vec3 os = walk_origin(b, o_r);
     bool occupied = h.emission_bound > 0.0 || h.sigma_t_majorant > 0.0;
-    // Coarse model of this brick: the filtered field at the middle of the ray's span in it.
-    vec4 coarse = occupied ? grid_all(os + 0.5 * (r_a + r_b) * d_r) : vec4(0.0);
+    vec4 coarse = occupied ? walk_coarse(b, h, os + 0.5 * (r_a + r_b) * d_r, points) : vec4(0.0);
     if (r_b > r_start && occupied && points) {
       float r0 = max(r_a, r_start), len = r_b - r0;
       float u = rng_next(rng);
