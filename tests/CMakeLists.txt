@@ -28,6 +28,28 @@ target_compile_definitions(ember_unit_tests PRIVATE EMBER_CMAKE_COMMAND="${CMAKE
                            EMBER_BUILDER_HASH_SCRIPT="${CMAKE_SOURCE_DIR}/cmake/brick_builder_hash.cmake")
 gtest_discover_tests(ember_unit_tests DISCOVERY_MODE PRE_TEST PROPERTIES LABELS unit TIMEOUT 120)
 
+# The brick cache reader's tests again, with the reader and the builder compiled
+# under AddressSanitizer and UBSan (issue 31): a crafted cache that reads out of
+# bounds fails here even where it happens not to crash. The sanitized objects
+# come before ember_core on the link line, so the archive's own copies of them
+# are never pulled in; the rest of ember_core stays uninstrumented (ASan allows it).
+add_executable(ember_cache_sanitized_tests
+  unit/brick_cache_guard_test.cpp
+  ${PROJECT_SOURCE_DIR}/src/volume/brick_cache.cpp
+  ${PROJECT_SOURCE_DIR}/src/volume/brick_grid.cpp
+  ${PROJECT_SOURCE_DIR}/src/volume/brick_table.cpp
+  ${PROJECT_SOURCE_DIR}/src/volume/block_pool.cpp)
+add_dependencies(ember_cache_sanitized_tests ember_core)  # brick_cache.cpp includes its generated builder hash
+target_include_directories(ember_cache_sanitized_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/src/generated)
+set(ember_sanitizers -fsanitize=address,undefined -fno-sanitize-recover=all)
+target_compile_options(ember_cache_sanitized_tests PRIVATE ${ember_sanitizers} -fno-omit-frame-pointer)
+target_link_options(ember_cache_sanitized_tests PRIVATE ${ember_sanitizers})
+target_link_libraries(ember_cache_sanitized_tests PRIVATE ember_core GTest::gtest_main)
+target_compile_definitions(ember_cache_sanitized_tests PRIVATE EMBER_CMAKE_COMMAND="${CMAKE_COMMAND}"
+                           EMBER_BUILDER_HASH_SCRIPT="${CMAKE_SOURCE_DIR}/cmake/brick_builder_hash.cmake")
+gtest_discover_tests(ember_cache_sanitized_tests DISCOVERY_MODE PRE_TEST TEST_PREFIX "Sanitized."
+                     PROPERTIES LABELS unit TIMEOUT 300)
+
 # Tests on the Vulkan device (lavapipe in CI) with validation on: any
 # validation message fails the test. Environment goes through the emulator
 # because gtest_discover_tests keeps only one ENVIRONMENT entry on CMake 3.25.

@@ -599,7 +599,7 @@ BlockPool::SegmentSink BrickCacheWriter::sink() {
 
 void BrickCacheWriter::commit(const BrickGrid& g, const VolumeField& facts, const std::vector<std::string>& warnings) {
   FileHeader h;
-  std::memset(&h, 0, sizeof(h));  // padding too: the checksum covers the header's bytes
+  std::memset(static_cast<void*>(&h), 0, sizeof(h));  // padding too: the checksum covers the header's bytes
   std::memcpy(h.magic, kMagic, 8);
   h.format = kBrickCacheFormat;
   h.storage = g.storage;
