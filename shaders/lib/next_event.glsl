@@ -10,7 +10,7 @@
 // Dense brick index (x fastest over the table) drawn from the alias table with two 32-bit uniforms; its
 // probability is exactly what BrickHeader.emission_pdf holds (times the volume).
 uint emission_sample_brick(uvec2 bits) {
-  AliasSlot s = emission_bricks[alias_slot(frame.emission_brick_count, bits.x)];
+  AliasSlot s = emission_slot(alias_slot(frame.emission_brick_count, bits.x));
   return alias_choose(s.own, s.alias, s.threshold, bits.y);
 }
 

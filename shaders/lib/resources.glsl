@@ -26,16 +26,19 @@ EMBER_SPEC_CONSTANTS(EMBER_DECLARE_SPEC_CONSTANT)
 
 layout(set = 0, binding = EMBER_BINDING_FRAME, scalar) readonly buffer FrameBuffer { FrameConstants frame; };
 // The brick table, sparse in two levels (volume/brick_table.h), read through
-// device addresses (render/voxel_pages.h): a 2048^3 box's headers can exceed one
-// binding's 128 MiB on lavapipe.
+// device addresses, its headers in pages (render/voxel_pages.h): a dense
+// 2672^3 box's headers exceed one allocation's 2 GiB on lavapipe.
 layout(set = 0, binding = EMBER_BINDING_BRICK_HEADERS, scalar) readonly buffer BrickTable { BrickTableAddresses brick_table; };
+layout(buffer_reference, scalar, buffer_reference_align = 8) readonly buffer PageAddresses { uint64_t a[]; };
 layout(buffer_reference, scalar, buffer_reference_align = 4) readonly buffer BrickHeaderArray { BrickHeader h[]; };
 layout(buffer_reference, scalar, buffer_reference_align = 4) readonly buffer BrickNodeArray { uint n[]; };
 // Header of brick b (inside the table): its node's first header, then b's place in the node.
 BrickHeader brick_at(ivec3 b) {
   uint node = brick_node_index(brick_node_dims(frame.grid.brick_dims), b);
-  uint first = BrickNodeArray(brick_table.nodes).n[node];
-  return BrickHeaderArray(brick_table.headers).h[first + brick_node_slot(b)];
+  uint index = BrickNodeArray(brick_table.nodes).n[node] + brick_node_slot(b);
+  uint shift = brick_table.header_page_shift;
+  uint64_t page = PageAddresses(brick_table.header_pages).a[index >> shift];
+  return BrickHeaderArray(page).h[index & ((1u << shift) - 1u)];
 }
 // The voxel pool in pages (render/voxel_pages.h), each read through its device
 // address, so the pool is not bound by one binding's range (lavapipe: 128 MiB).
@@ -47,7 +50,14 @@ layout(buffer_reference, scalar, buffer_reference_align = 8) readonly buffer Vox
 layout(set = 0, binding = EMBER_BINDING_RAYS, scalar) buffer Paths { PathState paths[]; };
 layout(set = 0, binding = EMBER_BINDING_FILM, scalar) buffer Film { FilmPixel film[]; };
 layout(set = 0, binding = EMBER_BINDING_COUNTERS, scalar) buffer Counters { uint counters[]; };
-layout(set = 0, binding = EMBER_BINDING_EMISSION, scalar) readonly buffer EmissionAlias { AliasSlot emission_bricks[]; };
+// The emission alias table in pages (render/voxel_pages.h): a dense emissive
+// 1768^3 box's slots exceed one binding's 128 MiB on lavapipe.
+layout(set = 0, binding = EMBER_BINDING_EMISSION, scalar) readonly buffer EmissionPages { uint64_t emission_pages[]; };
+layout(buffer_reference, scalar, buffer_reference_align = 4) readonly buffer AliasSlotArray { AliasSlot s[]; };
+AliasSlot emission_slot(uint i) {
+  uint shift = brick_table.emission_page_shift;
+  return AliasSlotArray(emission_pages[i >> shift]).s[i & ((1u << shift) - 1u)];
+}
 layout(set = 0, binding = EMBER_BINDING_ENVIRONMENT_TEXELS, scalar) readonly buffer EnvironmentTexels { EnvironmentTexel environment_texels[]; };
 layout(set = 0, binding = EMBER_BINDING_ENVIRONMENT_ALIAS, scalar) readonly buffer EnvironmentAlias { AliasSlot environment_alias[]; };
 

@@ -12,7 +12,7 @@
 #define EMBER_BINDING_RAYS 3          // PathState[path slots of a wave]
 #define EMBER_BINDING_FILM 4          // FilmPixel[]: one chunk of the film (pixels film_base.. of the wave's push constants)
 #define EMBER_BINDING_COUNTERS 5      // uint[EMBER_COUNTER_COUNT]: what a render reports besides its image
-#define EMBER_BINDING_EMISSION 6      // AliasSlot[emission_brick_count]: alias table of the brick power distribution
+#define EMBER_BINDING_EMISSION 6      // uint64 address per page of AliasSlot[emission_brick_count]: alias table of the brick power distribution
 #define EMBER_BINDING_ENVIRONMENT_TEXELS 7 // EnvironmentTexel[width*height], rows top (y up) to bottom
 #define EMBER_BINDING_ENVIRONMENT_ALIAS 8  // AliasSlot[alias_count]: alias table over texels (weight x solid angle)
 #define EMBER_BINDING_PATH_LIST 9          // PathListHeader, then uint[]: indices of the paths still alive

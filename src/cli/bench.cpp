@@ -83,14 +83,14 @@ void run(const BenchArgs& a) {
   const std::vector<glm::vec4> dense = denseField(grid, ctx.maxStorageBufferBytes());
   std::array<vkx::Buffer, EMBER_BINDING_COUNT> b;
   b[EMBER_BINDING_FRAME] = upload(ctx, &fc, sizeof(fc), "frame");
-  DeviceBrickTable table = uploadBrickTable(ctx, grid.table);
+  DeviceBrickTable table = uploadBrickTable(ctx, grid.table, grid.emission);
   b[EMBER_BINDING_BRICK_HEADERS] = std::move(table.address);
   b[EMBER_BINDING_BRICK_VOXELS] = std::move(pages.table);
   b[EMBER_BINDING_RAYS] = ctx.createStorageBuffer(uint64_t(a.lanes) * sizeof(gpu::PathState), "paths");
   b[EMBER_BINDING_FILM] = ctx.createStorageBuffer(64, "film");
   b[EMBER_BINDING_COUNTERS] = ctx.createStorageBuffer(64, "counters");
   b[EMBER_BINDING_PATH_LIST] = upload(ctx, dense.data(), dense.size() * sizeof(glm::vec4), "dense");
-  b[EMBER_BINDING_EMISSION] = ctx.createStorageBuffer(64, "emission");
+  b[EMBER_BINDING_EMISSION] = std::move(table.emission.table);
   b[EMBER_BINDING_ENVIRONMENT_TEXELS] = ctx.createStorageBuffer(64, "environmentTexels");
   b[EMBER_BINDING_ENVIRONMENT_ALIAS] = ctx.createStorageBuffer(64, "environmentAlias");
   std::array<const vkx::Buffer*, EMBER_BINDING_COUNT> bound{};

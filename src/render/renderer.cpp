@@ -171,7 +171,7 @@ Renderer::Renderer(const vkx::Context& ctx, const BrickGrid& grid, const RenderS
 
   frame_ = ctx.createStorageBuffer(sizeof(fc), "frameConstants");
   std::memcpy(frame_.mapped, &fc, sizeof(fc));
-  headers_ = uploadBrickTable(ctx, grid.table);
+  brickTable_ = uploadBrickTable(ctx, grid.table, emissionSlots, settings.tablePageEntries);
   voxelPages_ = uploadVoxelPages(ctx, grid, fc.voxel_page_shift);
   // The megakernel keeps paths in registers: one-slot placeholders.
   paths_ = ctx.createStorageBuffer(std::max<uint64_t>(plan_.pathBytes, sizeof(gpu::PathState)), "paths");
@@ -181,8 +181,6 @@ Renderer::Renderer(const vkx::Context& ctx, const BrickGrid& grid, const RenderS
     filmChunks_.push_back(ctx.createStorageBuffer(uint64_t(pixels) * sizeof(gpu::FilmPixel), "film"));
   }
   counters_ = ctx.createStorageBuffer(64, "counters");
-  emission_ = ctx.createStorageBuffer(std::max<size_t>(1, emissionSlots.size()) * sizeof(gpu::AliasSlot), "emissionAlias");
-  if (!emissionSlots.empty()) std::memcpy(emission_.mapped, emissionSlots.data(), emissionSlots.size() * sizeof(gpu::AliasSlot));
 
   // A constant or absent environment binds one-entry tables (never read).
   const EnvironmentLight* env = settings.environment && settings.environment->isMap() ? settings.environment.get() : nullptr;
@@ -197,12 +195,12 @@ Renderer::Renderer(const vkx::Context& ctx, const BrickGrid& grid, const RenderS
 
   std::array<const vkx::Buffer*, EMBER_BINDING_COUNT> b{};
   b[EMBER_BINDING_FRAME] = &frame_;
-  b[EMBER_BINDING_BRICK_HEADERS] = &headers_.address;
+  b[EMBER_BINDING_BRICK_HEADERS] = &brickTable_.address;
   b[EMBER_BINDING_BRICK_VOXELS] = &voxelPages_.table;
   b[EMBER_BINDING_RAYS] = &paths_;
   b[EMBER_BINDING_FILM] = &filmChunks_[0];
   b[EMBER_BINDING_COUNTERS] = &counters_;
-  b[EMBER_BINDING_EMISSION] = &emission_;
+  b[EMBER_BINDING_EMISSION] = &brickTable_.emission.table;
   b[EMBER_BINDING_ENVIRONMENT_TEXELS] = &environmentTexels_;
   b[EMBER_BINDING_ENVIRONMENT_ALIAS] = &environmentAlias_;
   b[EMBER_BINDING_PATH_LIST] = &pathList_;

@@ -57,6 +57,7 @@ struct RenderSettings {
   uint32_t wavePaths = 1u << 16;
   uint32_t filmChunkPixels = 0;  // > 0: film chunks hold at most this many pixels (tests; 0: as many as a buffer holds)
   uint64_t voxelPageBlocks = 0;  // > 0: voxel pages hold at most this many blocks (tests; 0: as many as an allocation holds)
+  uint64_t tablePageEntries = 0; // > 0: header and emission alias pages hold at most this many entries (tests)
   // Tentative collisions per tracking walk before it is cut (counted, reported): a
   // safety net against runaway loops; only extreme majorant-to-density contrasts reach it (tests lower it).
   uint32_t maxSteps = 1u << 26;
@@ -129,6 +130,8 @@ class Renderer {
   const WavePlan& plan() const { return plan_; }
   // Device buffers the voxel pool is split into (render/voxel_pages.h).
   size_t voxelPageCount() const { return voxelPages_.pages.size(); }
+  size_t headerPageCount() const { return brickTable_.headers.pages.size(); }
+  size_t emissionPageCount() const { return brickTable_.emission.pages.size(); }
   uint32_t samplesPerWave() const { return plan_.samplesPerWave; }
   // EMBER_EFFECT_* bits of the pipelines in use.
   uint32_t effects() const { return spec_.effects; }
@@ -176,8 +179,8 @@ class Renderer {
   RenderSettings settings_;
   vkx::SpecConstants spec_;
   WavePlan plan_;
-  DeviceBrickTable headers_;
-  vkx::Buffer frame_, paths_, counters_, emission_, environmentTexels_, environmentAlias_, pathList_;
+  DeviceBrickTable brickTable_;  // headers, nodes and the emission alias table, in pages
+  vkx::Buffer frame_, paths_, counters_, environmentTexels_, environmentAlias_, pathList_;
   vkx::Buffer pixelList_;      // addressed: renderPixelSamples' film pixels (grown on demand)
   vkx::Buffer velocityCells_;  // addressed (FrameConstants.velocity.cells); a placeholder without velocity blur
   VoxelPages voxelPages_;

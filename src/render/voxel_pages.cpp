@@ -27,16 +27,45 @@ uint64_t voxelPageCount(const BrickGrid& grid, uint32_t shift) {
   return (blocks + (uint64_t(1) << shift) - 1) >> shift;
 }
 
-DeviceBrickTable uploadBrickTable(const vkx::Context& ctx, const BrickTable& table) {
+uint32_t tablePageShift(const vkx::Context& ctx, uint64_t entryBytes, uint64_t count, uint64_t maxPageEntries) {
+  // At most 2^31 bytes a page, as for voxel pages; no larger than the table needs.
+  uint64_t entries = std::min<uint64_t>(ctx.maxAddressedBufferBytes(), uint64_t(1) << 31) / entryBytes;
+  if (maxPageEntries > 0) entries = std::min(entries, maxPageEntries);
+  if (entries == 0) throw std::runtime_error(ctx.deviceName() + ": one table entry does not fit an allocation");
+  uint32_t shift = 0;
+  while (shift < 31 && (uint64_t(2) << shift) <= entries && (uint64_t(1) << shift) < count) ++shift;
+  return shift;
+}
+
+DevicePages uploadPages(const vkx::Context& ctx, const void* data, uint64_t count, uint64_t entryBytes, uint32_t shift,
+                        const char* name) {
+  DevicePages p;
+  p.shift = shift;
+  const uint64_t perPage = uint64_t(1) << shift;
+  std::vector<uint64_t> addresses;
+  for (uint64_t first = 0; first < std::max<uint64_t>(count, 1); first += perPage) {
+    const uint64_t n = std::min(perPage, count - std::min(count, first));
+    vkx::Buffer page = ctx.createAddressedBuffer(std::max<uint64_t>(n * entryBytes, 4), name);
+    if (n > 0) std::memcpy(page.mapped, static_cast<const char*>(data) + first * entryBytes, n * entryBytes);
+    addresses.push_back(page.address);
+    p.pages.push_back(std::move(page));
+  }
+  p.table = ctx.createAddressedBuffer(addresses.size() * sizeof(uint64_t), name);
+  std::memcpy(p.table.mapped, addresses.data(), addresses.size() * sizeof(uint64_t));
+  return p;
+}
+
+DeviceBrickTable uploadBrickTable(const vkx::Context& ctx, const BrickTable& table, const std::vector<gpu::AliasSlot>& emission,
+                                  uint64_t maxPageEntries) {
   DeviceBrickTable t;
-  auto upload = [&](const void* data, uint64_t bytes, const char* name) {
-    vkx::Buffer b = ctx.createAddressedBuffer(std::max<uint64_t>(bytes, 4), name);
-    if (bytes > 0) std::memcpy(b.mapped, data, bytes);
-    return b;
-  };
-  t.headers = upload(table.headers.data(), table.headers.size() * sizeof(gpu::BrickHeader), "brickHeaders");
-  t.nodes = upload(table.nodes.data(), table.nodes.size() * sizeof(uint32_t), "brickNodes");
-  const gpu::BrickTableAddresses a{t.headers.address, t.nodes.address};
+  const uint64_t headerBytes = sizeof(gpu::BrickHeader), slotBytes = sizeof(gpu::AliasSlot);
+  t.headers = uploadPages(ctx, table.headers.data(), table.headers.size(), headerBytes,
+                          tablePageShift(ctx, headerBytes, table.headers.size(), maxPageEntries), "brickHeaders");
+  t.emission = uploadPages(ctx, emission.data(), emission.size(), slotBytes,
+                           tablePageShift(ctx, slotBytes, emission.size(), maxPageEntries), "emissionAlias");
+  t.nodes = ctx.createAddressedBuffer(std::max<uint64_t>(table.nodes.size() * sizeof(uint32_t), 4), "brickNodes");
+  if (!table.nodes.empty()) std::memcpy(t.nodes.mapped, table.nodes.data(), table.nodes.size() * sizeof(uint32_t));
+  const gpu::BrickTableAddresses a{t.headers.table.address, t.nodes.address, t.headers.shift, t.emission.shift};
   t.address = ctx.createStorageBuffer(sizeof(a), "brickTableAddresses");
   std::memcpy(t.address.mapped, &a, sizeof(a));
   return t;

@@ -35,15 +35,38 @@ uint32_t voxelPageShift(const vkx::Context& ctx, uint32_t storage, uint64_t maxP
 // Pages of 1 << shift blocks that the grid's pool fills.
 uint64_t voxelPageCount(const BrickGrid& grid, uint32_t shift);
 
-// The brick table on the device (volume/brick_table.h): addressed buffers of
-// the headers (up to one allocation, 2 GiB on lavapipe, not one binding's
-// 128 MiB) and of the nodes, and the EMBER_BINDING_BRICK_HEADERS buffer holding
-// their device addresses (gpu::BrickTableAddresses).
+// An array on the device in pages of 1 << shift entries, each an addressed
+// buffer, and `table`, one uint64 device address per page: the shaders read
+// entry i in page i >> shift, so the array is bounded by memory, not by one
+// allocation (lavapipe: 2 GiB) or one binding's range (128 MiB).
+struct DevicePages {
+  std::vector<vkx::Buffer> pages;
+  vkx::Buffer table;
+  uint32_t shift = 0;
+};
+
+// The page shift for `count` entries of `entryBytes`: pages as large as one
+// allocation holds (at most 2^31 bytes: the shaders index a page in 32 bits),
+// no larger than the array, and at most `maxPageEntries` (> 0; rounded down to
+// a power of two: tests spread small tables over many pages).
+uint32_t tablePageShift(const vkx::Context& ctx, uint64_t entryBytes, uint64_t count, uint64_t maxPageEntries = 0);
+
+// `count` entries of `entryBytes` from `data` in pages of 1 << shift entries (one empty page when count is 0).
+DevicePages uploadPages(const vkx::Context& ctx, const void* data, uint64_t count, uint64_t entryBytes, uint32_t shift,
+                        const char* name);
+
+// The brick table on the device (volume/brick_table.h): the headers and the
+// emission alias table (`emission`: over dense bricks, or velocity cells) in
+// pages, the nodes (4 bytes per 64 bricks) in one addressed buffer, and the
+// EMBER_BINDING_BRICK_HEADERS buffer holding their addresses and page shifts
+// (gpu::BrickTableAddresses). The emission pages' table is EMBER_BINDING_EMISSION.
 struct DeviceBrickTable {
-  vkx::Buffer headers, nodes;
+  DevicePages headers, emission;
+  vkx::Buffer nodes;
   vkx::Buffer address;
 };
-DeviceBrickTable uploadBrickTable(const vkx::Context& ctx, const BrickTable& table);
+DeviceBrickTable uploadBrickTable(const vkx::Context& ctx, const BrickTable& table, const std::vector<gpu::AliasSlot>& emission,
+                                  uint64_t maxPageEntries = 0);
 
 // The grid's blocks as pages of 1 << shift blocks: its segments in place when
 // shift is the segment shift and `ctx` imports host memory, else copied.

@@ -65,3 +65,41 @@ TEST_F(GpuTest, ManyVoxelPagesRenderTheSameImageAsOne) {
     }
   }
 }
+
+// The brick headers and the emission alias table in pages too (render/voxel_pages.h,
+// DevicePages): spread over pages of two entries, the same film bit for bit,
+// with FNEE, whose emission sampling reads the alias table and whose walks read
+// the headers of every brick they cross.
+TEST_F(GpuTest, ManyHeaderAndAliasPagesRenderTheSameImageAsOne) {
+  BrickGrid g = blob(EMBER_STORAGE_FLOAT);
+  ASSERT_GT(g.emission.size(), 8u);
+  RenderSettings s;
+  s.width = 20;
+  s.height = 16;
+  s.camera.position = {1.0f, 1.1f, 4.0f};
+  s.camera.lookAt = {1.0f, 1.0f, 1.0f};
+  s.estimator = EMBER_ESTIMATOR_COMBINED;
+  s.albedo = glm::vec3(0.5f);
+  s.technique = EMBER_TECHNIQUE_FNEE;
+  s.maxDepth = 3;
+  auto render = [&](uint64_t entries, size_t& headerPages, size_t& emissionPages) {
+    s.tablePageEntries = entries;
+    Renderer r(test::gpuContext(), g, s);
+    r.renderSamples(0, 4);
+    headerPages = r.headerPageCount();
+    emissionPages = r.emissionPageCount();
+    EXPECT_EQ(r.totals().nonFinite, 0u);
+    return r.film();
+  };
+  size_t h1 = 0, e1 = 0, hn = 0, en = 0;
+  auto a = render(0, h1, e1), b = render(3, hn, en);  // 3: pages of 2 entries
+  EXPECT_EQ(h1, 1u);
+  EXPECT_EQ(e1, 1u);
+  EXPECT_EQ(hn, (g.table.headers.size() + 1) / 2);
+  EXPECT_EQ(en, (g.emission.size() + 1) / 2);
+  ASSERT_EQ(a.size(), b.size());
+  EXPECT_EQ(std::memcmp(a.data(), b.data(), a.size() * sizeof(gpu::FilmPixel)), 0) << hn << " header pages, " << en << " alias pages";
+  double sum = 0;
+  for (const auto& p : a) sum += p.sum[0];
+  EXPECT_GT(sum, 0.0);
+}

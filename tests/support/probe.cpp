@@ -44,14 +44,15 @@ void runProbe(const char* shader, gpu::FrameConstants fc, const BrickGrid* grid,
   VoxelPages pages = uploadVoxelPages(ctx, grid ? *grid : none, fc.voxel_page_shift);
   std::array<vkx::Buffer, EMBER_BINDING_COUNT> b;
   b[EMBER_BINDING_FRAME] = upload(ctx, std::vector<gpu::FrameConstants>{fc}, "frame");
-  DeviceBrickTable table = uploadBrickTable(ctx, grid ? grid->table : BrickTable{});
+  DeviceBrickTable table =
+      uploadBrickTable(ctx, grid ? grid->table : BrickTable{}, grid ? grid->emission : std::vector<gpu::AliasSlot>{});
   b[EMBER_BINDING_BRICK_HEADERS] = std::move(table.address);
   b[EMBER_BINDING_BRICK_VOXELS] = std::move(pages.table);
   b[EMBER_BINDING_RAYS] = upload(ctx, paths, "paths");
   b[EMBER_BINDING_FILM] = ctx.createStorageBuffer(64, "film");
   b[EMBER_BINDING_COUNTERS] = ctx.createStorageBuffer(64, "counters");
   b[EMBER_BINDING_PATH_LIST] = ctx.createStorageBuffer(64, "pathList");
-  b[EMBER_BINDING_EMISSION] = upload(ctx, grid ? grid->emission : std::vector<gpu::AliasSlot>{}, "emission");
+  b[EMBER_BINDING_EMISSION] = std::move(table.emission.table);
   bool map = environment && environment->isMap();
   b[EMBER_BINDING_ENVIRONMENT_TEXELS] =
       upload(ctx, map ? environment->texels : std::vector<gpu::EnvironmentTexel>{}, "environmentTexels");
