@@ -25,6 +25,16 @@ EMBER_SPEC_CONSTANTS(EMBER_DECLARE_SPEC_CONSTANT)
 #undef EMBER_DECLARE_SPEC_CONSTANT
 
 layout(set = 0, binding = EMBER_BINDING_FRAME, scalar) readonly buffer FrameBuffer { FrameConstants frame; };
+// Effects present in this frame: compiled away when the pipeline was built
+// without them (SPEC_EFFECTS), else the frame's bits (frameEffects() on the host) decide.
+bool has_effect(uint bit) { return (SPEC_EFFECTS & frame.effects & bit) != 0u; }
+bool has_scattering() { return has_effect(EMBER_EFFECT_SCATTERING); }
+bool has_emission() { return has_effect(EMBER_EFFECT_EMISSION); }
+bool has_vacuum_emission() { return has_effect(EMBER_EFFECT_VACUUM_EMISSION); }
+bool has_environment() { return has_effect(EMBER_EFFECT_ENVIRONMENT); }
+bool has_environment_map() { return has_effect(EMBER_EFFECT_ENVIRONMENT_MAP); }
+bool has_paged_tables() { return has_effect(EMBER_EFFECT_PAGED_TABLES); }
+
 // The brick table, sparse in two levels (volume/brick_table.h), read through
 // device addresses, its headers in pages (render/voxel_pages.h): a dense
 // 2672^3 box's headers exceed one allocation's 2 GiB on lavapipe.
@@ -32,10 +42,13 @@ layout(set = 0, binding = EMBER_BINDING_BRICK_HEADERS, scalar) readonly buffer B
 layout(buffer_reference, scalar, buffer_reference_align = 8) readonly buffer PageAddresses { uint64_t a[]; };
 layout(buffer_reference, scalar, buffer_reference_align = 4) readonly buffer BrickHeaderArray { BrickHeader h[]; };
 layout(buffer_reference, scalar, buffer_reference_align = 4) readonly buffer BrickNodeArray { uint n[]; };
-// Header of brick b (inside the table): its node's first header, then b's place in the node.
+// Header of brick b (inside the table): its node's first header, then b's place
+// in the node; in its page where the headers span several (the page address is
+// one more dependent load, compiled away for tables of one page).
 BrickHeader brick_at(ivec3 b) {
   uint node = brick_node_index(brick_node_dims(frame.grid.brick_dims), b);
   uint index = BrickNodeArray(brick_table.nodes).n[node] + brick_node_slot(b);
+  if (!has_paged_tables()) return BrickHeaderArray(brick_table.headers).h[index];
   uint shift = brick_table.header_page_shift;
   uint64_t page = PageAddresses(brick_table.header_pages).a[index >> shift];
   return BrickHeaderArray(page).h[index & ((1u << shift) - 1u)];
@@ -55,6 +68,7 @@ layout(set = 0, binding = EMBER_BINDING_COUNTERS, scalar) buffer Counters { uint
 layout(set = 0, binding = EMBER_BINDING_EMISSION, scalar) readonly buffer EmissionPages { uint64_t emission_pages[]; };
 layout(buffer_reference, scalar, buffer_reference_align = 4) readonly buffer AliasSlotArray { AliasSlot s[]; };
 AliasSlot emission_slot(uint i) {
+  if (!has_paged_tables()) return AliasSlotArray(brick_table.emission).s[i];
   uint shift = brick_table.emission_page_shift;
   return AliasSlotArray(emission_pages[i >> shift]).s[i & ((1u << shift) - 1u)];
 }
@@ -66,14 +80,6 @@ layout(set = 0, binding = EMBER_BINDING_PATH_LIST, scalar) buffer PathList { Pat
 // shared/gpu_types.h PushConstants (what part of the film and which samples a wave holds).
 layout(push_constant, scalar) uniform PushBlock { PushConstants pc; };
 
-// Effects present in this frame: compiled away when the pipeline was built
-// without them (SPEC_EFFECTS), else the frame's bits (frameEffects() on the host) decide.
-bool has_effect(uint bit) { return (SPEC_EFFECTS & frame.effects & bit) != 0u; }
-bool has_scattering() { return has_effect(EMBER_EFFECT_SCATTERING); }
-bool has_emission() { return has_effect(EMBER_EFFECT_EMISSION); }
-bool has_vacuum_emission() { return has_effect(EMBER_EFFECT_VACUUM_EMISSION); }
-bool has_environment() { return has_effect(EMBER_EFFECT_ENVIRONMENT); }
-bool has_environment_map() { return has_effect(EMBER_EFFECT_ENVIRONMENT_MAP); }
 
 // The image pixel (row-major over the camera's whole image: it keys the random
 // sequence) of film pixel q (row-major over the film rectangle).

@@ -160,8 +160,10 @@ struct AliasSlot {
 // pool and the emission alias table, lie in pages (render/voxel_pages.h), so no
 // table is bounded by one allocation (lavapipe: 2 GiB) or one binding (128 MiB).
 struct BrickTableAddresses {
-  uint64_t header_pages;    // uint64 address per page of BrickHeader[]: node 0's empty headers, then 64 per stored node
+  uint64_t headers;         // BrickHeader[] (node 0's empty headers, then 64 per stored node): its first page
   uint64_t nodes;           // uint per node of 4^3 bricks (x fastest): its first header
+  uint64_t header_pages;    // uint64 address per page of the headers (read with EMBER_EFFECT_PAGED_TABLES)
+  uint64_t emission;        // the emission alias table's first page (all of it without EMBER_EFFECT_PAGED_TABLES)
   uint header_page_shift;   // a header page holds 1 << header_page_shift headers
   uint emission_page_shift; // an EMBER_BINDING_EMISSION page holds 1 << emission_page_shift alias slots
 };

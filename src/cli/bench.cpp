@@ -79,6 +79,7 @@ void run(const BenchArgs& a) {
   fc.seed = 1;
   fc.max_steps = 1u << 30;
   fc.voxel_page_shift = voxelPageShift(ctx, grid.storage);
+  if (brickTablePaged(ctx, grid.table.headers.size(), grid.emission.size())) fc.effects |= EMBER_EFFECT_PAGED_TABLES;
   VoxelPages pages = uploadVoxelPages(ctx, grid, fc.voxel_page_shift);
   const std::vector<glm::vec4> dense = denseField(grid, ctx.maxStorageBufferBytes());
   std::array<vkx::Buffer, EMBER_BINDING_COUNT> b;

@@ -174,7 +174,7 @@ void run(const InfoArgs& a) {
   // What `ember render` would hold for this film (default kernel), and whether it fits.
   RenderSettings rs = settingsFromScene(scene, environment);
   rs.velocity = loaded.velocity.cells;
-  const WavePlan plan = planWaves(rs, deviceLimits(ctx), sceneUploadBytes(ctx, grid, environment.get(), rs.velocity.get()));
+  const WavePlan plan = planWaves(rs, deviceLimits(ctx), sceneUploadBytes(ctx, grid, environment.get(), rs.velocity.get(), rs.voxelPageBlocks));
   std::cout << fmt::format("render memory, {}x{} film: {}\n", scene.width, scene.height, describeMemory(plan));
   try {
     checkRenderFitsMemory(ctx, rs, grid, scene.path.string());

@@ -210,7 +210,7 @@ bool runRenderJob(const RenderJob& a, const Scene& frameScene) {
   checkRenderFitsMemory(ctx, rs, grid, scene.path.string());
   Renderer renderer(ctx, grid, rs);
   const double voxelMiB = double(grid.voxels.bytes()) / (1 << 20);
-  const bool paged = grid.voxels.fileBacked() && ctx.canImportHostMemory();
+  const bool paged = grid.voxels.fileBacked() && renderer.poolInPlace();
   grid.voxels.release();  // the device's pages hold them now (on lavapipe: host memory too)
   if (a.profile) renderer.enableProfiling();
   if (firstSample > range.first) {

@@ -53,8 +53,9 @@ DeviceLimits deviceLimits(const vkx::Context& ctx) {
 }
 
 uint64_t sceneUploadBytes(const vkx::Context& ctx, const BrickGrid& grid, const EnvironmentLight* environment,
-                          const VelocityCells* velocity) {
-  const bool paged = grid.voxels.fileBacked() && ctx.canImportHostMemory();
+                          const VelocityCells* velocity, uint64_t voxelPageBlocks) {
+  const bool paged =
+      grid.voxels.fileBacked() && voxelPagesInPlace(ctx, grid.storage, voxelPageShift(ctx, grid.storage, voxelPageBlocks));
   const bool advects = velocity && velocity->moves();  // its cells and emission table replace the grid's
   uint64_t b = grid.table.bytes() + (paged ? 0 : grid.voxels.bytes()) +
                (advects ? velocity->bytes() : grid.emission.size() * sizeof(gpu::AliasSlot)) + sizeof(gpu::FrameConstants);
@@ -65,7 +66,7 @@ uint64_t sceneUploadBytes(const vkx::Context& ctx, const BrickGrid& grid, const 
 
 void checkRenderFitsMemory(const vkx::Context& ctx, const RenderSettings& s, const BrickGrid& grid, const std::string& where) {
   const DeviceLimits limits = deviceLimits(ctx);
-  const WavePlan plan = planWaves(s, limits, sceneUploadBytes(ctx, grid, s.environment.get(), s.velocity.get()));
+  const WavePlan plan = planWaves(s, limits, sceneUploadBytes(ctx, grid, s.environment.get(), s.velocity.get(), s.voxelPageBlocks));
   const bool cpu = ctx.properties().deviceType == vk::PhysicalDeviceType::eCpu;
   const uint64_t need = cpu ? plan.totalBytes() : plan.deviceBytes();
   if (limits.heapBytes == 0 || need <= limits.heapBytes) return;
@@ -117,8 +118,13 @@ Renderer::Renderer(const vkx::Context& ctx, const BrickGrid& grid, const RenderS
   if (film.width == 0 || film.height == 0 || uint64_t(film.x) + film.width > settings.width ||
       uint64_t(film.y) + film.height > settings.height)
     throw std::logic_error("Renderer: the film rectangle lies outside the image");
-  plan_ = planWaves(settings, deviceLimits(ctx), sceneUploadBytes(ctx, grid, settings.environment.get(), settings.velocity.get()));
-  const uint32_t effects = frameEffects(settings, grid);
+  plan_ = planWaves(settings, deviceLimits(ctx), sceneUploadBytes(ctx, grid, settings.environment.get(), settings.velocity.get(),
+                                                                 settings.voxelPageBlocks));
+  // Velocity blur samples emission over the cells' table instead of the grid's.
+  const std::vector<gpu::AliasSlot>& emissionSlots = settings.advects() ? settings.velocity->emission : grid.emission;
+  uint32_t effects = frameEffects(settings, grid);
+  if (brickTablePaged(ctx, grid.table.headers.size(), emissionSlots.size(), settings.tablePageEntries))
+    effects |= EMBER_EFFECT_PAGED_TABLES;
   spec_.filter = settings.filter;
   spec_.storage = grid.storage;
   spec_.estimator = settings.estimator;
@@ -154,7 +160,6 @@ Renderer::Renderer(const vkx::Context& ctx, const BrickGrid& grid, const RenderS
   // Velocity blur: rays are clipped to the cells' box (the table grown by the
   // motion radius), and emission sampling runs over the cells' p_V.
   const bool advects = (effects & EMBER_EFFECT_VELOCITY) != 0u;
-  const std::vector<gpu::AliasSlot>& emissionSlots = advects ? settings.velocity->emission : grid.emission;
   if (advects) {
     const VelocityCells& v = *settings.velocity;
     if (v.dims != grid.table.dims + glm::uvec3(2 * v.marginBricks))

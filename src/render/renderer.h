@@ -84,11 +84,12 @@ uint32_t resolvedResidualPoints(const RenderSettings& settings);
 // The limits a wave plan must respect on this device.
 DeviceLimits deviceLimits(const vkx::Context& ctx);
 // Bytes of scene data a render uploads: brick headers, voxels, emission and environment tables.
-// A voxel pool mapped from a brick cache file and imported in place is not
-// counted: the operating system pages it in and out (out of core).
+// A voxel pool mapped from a brick cache file and imported in place (voxelPagesInPlace
+// for the pages RenderSettings::voxelPageBlocks gives) is not counted: the
+// operating system pages it in and out (out of core).
 // With velocity blur (`velocity` moving) its cells and emission table instead of the grid's emission table.
 uint64_t sceneUploadBytes(const vkx::Context& ctx, const BrickGrid& grid, const EnvironmentLight* environment,
-                          const VelocityCells* velocity = nullptr);
+                          const VelocityCells* velocity = nullptr, uint64_t voxelPageBlocks = 0);
 
 // Throws InputError starting with `where` when the render's memory (render/wave_plan.h)
 // exceeds the device's heap; on a CPU device (lavapipe) host copies count too.
@@ -130,6 +131,7 @@ class Renderer {
   const WavePlan& plan() const { return plan_; }
   // Device buffers the voxel pool is split into (render/voxel_pages.h).
   size_t voxelPageCount() const { return voxelPages_.pages.size(); }
+  bool poolInPlace() const { return voxelPages_.inPlace; }  // the voxel pool's segments imported, not copied
   size_t headerPageCount() const { return brickTable_.headers.pages.size(); }
   size_t emissionPageCount() const { return brickTable_.emission.pages.size(); }
   uint32_t samplesPerWave() const { return plan_.samplesPerWave; }

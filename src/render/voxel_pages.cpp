@@ -8,13 +8,17 @@
 
 namespace ember {
 
+bool voxelPagesInPlace(const vkx::Context& ctx, uint32_t storage, uint32_t shift) {
+  const uint64_t segmentBytes = (uint64_t(gpu::brick_block_words(storage)) * 4) << BlockPool::kSegmentShift;
+  return shift == BlockPool::kSegmentShift && ctx.isCpuDevice() && ctx.canImportHostMemory() &&
+         BlockPool::kSegmentAlignment % ctx.hostImportAlignment() == 0 && segmentBytes <= ctx.maxAddressedBufferBytes();
+}
+
 uint32_t voxelPageShift(const vkx::Context& ctx, uint32_t storage, uint64_t maxPageBlocks) {
   const uint64_t blockBytes = uint64_t(gpu::brick_block_words(storage)) * 4;
   // At most 2^31 bytes a page: the shader computes a block's place in its page in 32 bits.
   uint64_t blocks = std::min<uint64_t>(ctx.maxAddressedBufferBytes(), uint64_t(1) << 31) / blockBytes;
-  if (ctx.canImportHostMemory() && ctx.hostImportAlignment() <= BlockPool::kSegmentAlignment &&
-      (uint64_t(1) << BlockPool::kSegmentShift) <= blocks)
-    blocks = uint64_t(1) << BlockPool::kSegmentShift;
+  if (voxelPagesInPlace(ctx, storage, BlockPool::kSegmentShift)) blocks = uint64_t(1) << BlockPool::kSegmentShift;
   if (maxPageBlocks > 0) blocks = std::min(blocks, maxPageBlocks);
   if (blocks == 0) throw std::runtime_error(ctx.deviceName() + ": one voxel block does not fit an allocation");
   uint32_t shift = 0;
@@ -55,6 +59,12 @@ DevicePages uploadPages(const vkx::Context& ctx, const void* data, uint64_t coun
   return p;
 }
 
+bool brickTablePaged(const vkx::Context& ctx, uint64_t headerCount, uint64_t slotCount, uint64_t maxPageEntries) {
+  const uint64_t headerBytes = sizeof(gpu::BrickHeader), slotBytes = sizeof(gpu::AliasSlot);
+  return headerCount > (uint64_t(1) << tablePageShift(ctx, headerBytes, headerCount, maxPageEntries)) ||
+         slotCount > (uint64_t(1) << tablePageShift(ctx, slotBytes, slotCount, maxPageEntries));
+}
+
 DeviceBrickTable uploadBrickTable(const vkx::Context& ctx, const BrickTable& table, const std::vector<gpu::AliasSlot>& emission,
                                   uint64_t maxPageEntries) {
   DeviceBrickTable t;
@@ -65,7 +75,8 @@ DeviceBrickTable uploadBrickTable(const vkx::Context& ctx, const BrickTable& tab
                            tablePageShift(ctx, slotBytes, emission.size(), maxPageEntries), "emissionAlias");
   t.nodes = ctx.createAddressedBuffer(std::max<uint64_t>(table.nodes.size() * sizeof(uint32_t), 4), "brickNodes");
   if (!table.nodes.empty()) std::memcpy(t.nodes.mapped, table.nodes.data(), table.nodes.size() * sizeof(uint32_t));
-  const gpu::BrickTableAddresses a{t.headers.table.address, t.nodes.address, t.headers.shift, t.emission.shift};
+  const gpu::BrickTableAddresses a{t.headers.pages[0].address, t.nodes.address,     t.headers.table.address,
+                                   t.emission.pages[0].address, t.headers.shift, t.emission.shift};
   t.address = ctx.createStorageBuffer(sizeof(a), "brickTableAddresses");
   std::memcpy(t.address.mapped, &a, sizeof(a));
   return t;
@@ -87,8 +98,7 @@ VoxelPages uploadVoxelPages(const vkx::Context& ctx, const BrickGrid& grid, uint
     addresses.push_back(page.address);
     v.pages.push_back(std::move(page));
   }
-  v.inPlace = shift == BlockPool::kSegmentShift && ctx.canImportHostMemory() &&
-              BlockPool::kSegmentAlignment % ctx.hostImportAlignment() == 0;
+  v.inPlace = voxelPagesInPlace(ctx, grid.storage, shift);
   for (uint64_t k = 0; v.inPlace && k < grid.voxels.segmentCount(); ++k) {
     // Named as one buffer: the out-of-memory fault test injects its failure by this name.
     vkx::Buffer page = ctx.importHostBuffer(grid.voxels.segment(k).get(), grid.voxels.segmentBytes(k), "brickVoxels");

@@ -25,7 +25,15 @@ struct VoxelPages {
   bool inPlace = false;     // pages are the pool's segments, imported
 };
 
-// The pool's segment shift where `ctx` imports host memory (pages in place),
+// The one test of whether voxel pages of 1 << shift blocks of `storage` are the
+// pool's own segments, imported (in place: no copy, and a pool mapped from a
+// brick cache file costs no memory of its own): the shift is the segment's, the
+// device is the CPU and imports host memory at an alignment the segments have,
+// and a segment fits one allocation. Page shift, upload and memory accounting
+// all ask it, so the pool is never copied while counted as in place.
+bool voxelPagesInPlace(const vkx::Context& ctx, uint32_t storage, uint32_t shift);
+
+// The pool's segment shift where its pages can be in place (voxelPagesInPlace),
 // else the largest shift whose page one allocation of `ctx` holds for blocks of
 // `storage`; `maxPageBlocks` > 0 caps the page at that many blocks (rounded
 // down to a power of two: tests use it to spread small volumes over many
@@ -54,6 +62,11 @@ uint32_t tablePageShift(const vkx::Context& ctx, uint64_t entryBytes, uint64_t c
 // `count` entries of `entryBytes` from `data` in pages of 1 << shift entries (one empty page when count is 0).
 DevicePages uploadPages(const vkx::Context& ctx, const void* data, uint64_t count, uint64_t entryBytes, uint32_t shift,
                         const char* name);
+
+// Whether `headerCount` brick headers or `slotCount` emission alias slots need
+// more than one page (uploadBrickTable): the frame's EMBER_EFFECT_PAGED_TABLES,
+// without which the shaders read page 0 alone and skip the page table's load.
+bool brickTablePaged(const vkx::Context& ctx, uint64_t headerCount, uint64_t slotCount, uint64_t maxPageEntries = 0);
 
 // The brick table on the device (volume/brick_table.h): the headers and the
 // emission alias table (`emission`: over dense bricks, or velocity cells) in

@@ -78,6 +78,9 @@ class Context {
   // Whether host memory can be used as device memory in place (VK_EXT_external_memory_host;
   // lavapipe: yes), and the alignment its address and size need (lavapipe: 4 KiB).
   bool canImportHostMemory() const { return hostImportAlignment_ > 0; }
+  // Whether the device is the CPU (lavapipe): its "device memory" is host memory,
+  // so host memory used in place costs nothing (a GPU would read it over the bus).
+  bool isCpuDevice() const { return properties_.deviceType == vk::PhysicalDeviceType::eCpu; }
   uint64_t hostImportAlignment() const { return hostImportAlignment_; }
   // An addressed buffer over `size` bytes of host memory at `host` (aligned to
   // hostImportAlignment, both), read by shaders in place: no copy, no second

@@ -36,6 +36,7 @@ void runProbe(const char* shader, gpu::FrameConstants fc, const BrickGrid* grid,
   if (environment) fc.effects |= EMBER_EFFECT_ENVIRONMENT;
   if (environment && environment->isMap()) fc.effects |= EMBER_EFFECT_ENVIRONMENT_MAP;
   if (fc.max_steps == 0) fc.max_steps = 1u << 20;
+  if (grid && brickTablePaged(ctx, grid->table.headers.size(), grid->emission.size())) fc.effects |= EMBER_EFFECT_PAGED_TABLES;
   // A grid's voxel pages (an empty pool without one: one zero block of the default storage).
   BrickGrid none;
   none.voxels = BlockPool(gpu::brick_block_words(EMBER_STORAGE_FLOAT));
