@@ -141,6 +141,15 @@ void run(const InfoArgs& a) {
     std::cout << fmt::format("  voxel pool: {} in {} device buffer{} of up to {} blocks ({}), read by device address\n",
                              mib(double(grid.voxels.bytes())), pages, pages == 1 ? "" : "s", uint64_t(1) << shift,
                              mib(double(uint64_t(1) << shift) * gpu::brick_block_words(grid.storage) * 4.0));
+    // The headers and the emission alias table likewise, in pages of up to one allocation (no ceiling but memory).
+    auto paged = [&](const char* what, uint64_t count, uint64_t entryBytes) {
+      const uint32_t s = tablePageShift(ctx, entryBytes, ~uint64_t(0));  // the largest page this device allows
+      const uint64_t pages = std::max<uint64_t>(1, (count + (uint64_t(1) << s) - 1) >> s);
+      std::cout << fmt::format("  {}: {} ({}) in {} device buffer{} of up to {} entries, read by device address\n", what, count,
+                               mib(double(count * entryBytes)), pages, pages == 1 ? "" : "s", uint64_t(1) << s);
+    };
+    paged("brick headers", grid.table.headers.size(), sizeof(gpu::BrickHeader));
+    paged("emission alias slots", grid.emission.size(), sizeof(gpu::AliasSlot));
   }
   if (loaded.fromCache)
     std::cout << fmt::format("  loading: from the brick cache: VDB hashed in {:.2f} s, cache mapped and verified in {:.2f} s; "
