@@ -47,6 +47,9 @@ TEST(GpuTypes, LayoutsMatchScalarBlockLayout) {
   EXPECT_EQ(offsetof(FrameConstants, max_depth), 272u);
   EXPECT_EQ(sizeof(AliasSlot), 12u);
   EXPECT_EQ(sizeof(BrickHeader), 56u);
+  EXPECT_EQ(sizeof(BrickTableAddresses), 40u);
+  EXPECT_EQ(offsetof(BrickTableAddresses, emission), 24u);
+  EXPECT_EQ(offsetof(BrickTableAddresses, emission_page_shift), 36u);
   EXPECT_EQ(offsetof(BrickHeader, active_box), 48u);
   EXPECT_EQ(offsetof(BrickHeader, value_min), 16u);
   EXPECT_EQ(sizeof(PathState), 84u);
