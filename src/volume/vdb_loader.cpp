@@ -580,6 +580,22 @@ static VolumeField loadVolumeFieldOf(const VolumeSpec& spec, const std::function
     }
     openvdb::tools::dilateActiveValues(bricks, 1, openvdb::tools::NN_FACE_EDGE_VERTEX, openvdb::tools::EXPAND_TILES);
     field.storedBrickBound = bricks.activeVoxelCount();
+    // A non-zero background is read inside the grid's active bounds and 0 outside
+    // them: every brick whose block (one voxel of apron) straddles a face of those
+    // bounds stores voxels too, at most two bricks deep per face. Counted as the
+    // bounds' bricks grown by one minus those shrunk by one (an upper bound; a
+    // brick also in the mask is counted twice). Without it a 0.5 background over a
+    // 416^3 box estimated 128 blocks where 32,480 were stored.
+    for (const auto& [c, bounds] : {std::pair{&density, densityBounds}, std::pair{&emission, emissionBounds}}) {
+      if (!c->grid || c->grid->background() == 0.0f || bounds.empty()) continue;
+      uint64_t grown = 1, shrunk = 1;
+      for (int a = 0; a < 3; ++a) {
+        const int64_t m = int64_t(floor8(bounds.max()[a])) - int64_t(floor8(bounds.min()[a])) + 1;
+        grown *= uint64_t(m + 2);
+        shrunk *= uint64_t(std::max<int64_t>(m - 2, 0));
+      }
+      field.storedBrickBound += grown - shrunk;
+    }
   }
   field.brickMin = glm::ivec3(floor8(bbox.min().x()), floor8(bbox.min().y()), floor8(bbox.min().z()));
   field.brickMax = glm::ivec3(floor8(bbox.max().x()), floor8(bbox.max().y()), floor8(bbox.max().z()));

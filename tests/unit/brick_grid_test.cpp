@@ -1,4 +1,5 @@
 #include <gtest/gtest.h>
+#include <openvdb/openvdb.h>
 
 #include <cmath>
 #include <filesystem>
@@ -162,5 +163,34 @@ TEST(VdbLoader, BoxRoundTripsThroughOpenVdb) {
     EXPECT_NE(m.find("box.vdb"), std::string::npos) << m;
     EXPECT_NE(m.find("volume.density_grid"), std::string::npos) << m;
     EXPECT_NE(m.find("\"density\""), std::string::npos) << m;
+  }
+}
+
+// The refusal's estimate (VolumeField::storedBrickBound, checked before any
+// brick is built) bounds the bricks that store voxels, also where a grid's
+// non-zero background is read inside its active bounds and 0 outside them, so
+// every brick at the bounds' faces stores voxels (issue 31: 54 estimated, 49,168 stored).
+TEST(VdbLoader, StoredBrickBoundHoldsWithABackground) {
+  openvdb::initialize();
+  const auto dir = std::filesystem::temp_directory_path() / "ember_unit_vdb_background";
+  std::filesystem::create_directories(dir);
+  for (float background : {0.0f, 0.5f}) {
+    openvdb::FloatGrid::Ptr g = openvdb::FloatGrid::create(background);
+    g->setName("density");
+    auto acc = g->getAccessor();
+    for (int origin : {0, 120})  // two 16^3 blobs, far apart: a box of 17^3 bricks between them
+      for (int z = 0; z < 16; ++z)
+        for (int y = 0; y < 16; ++y)
+          for (int x = 0; x < 16; ++x) acc.setValue(openvdb::Coord(origin + x, origin + y, origin + z), 1.0f + 0.25f * float(x % 3));
+    const auto path = dir / "background.vdb";
+    openvdb::io::File(path.string()).write({g});
+    VolumeSpec spec;
+    spec.file = path;
+    VolumeField f = loadVolumeField(spec, [](const std::string&) {});
+    const uint64_t bound = f.storedBrickBound;
+    BrickGrid grid = buildBrickGrid(f, EMBER_STORAGE_FLOAT);
+    EXPECT_LE(grid.stats.bricksWithVoxels, bound) << "background " << background;
+    EXPECT_LE(bound, 2 * grid.stats.bricksWithVoxels + 64) << "a bound, not a blanket; background " << background;
+    if (background != 0.0f) EXPECT_GT(grid.stats.bricksWithVoxels, 1000u) << "the faces' bricks store voxels";
   }
 }
