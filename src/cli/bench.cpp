@@ -79,12 +79,12 @@ void run(const BenchArgs& a) {
   fc.seed = 1;
   fc.max_steps = 1u << 30;
   fc.voxel_page_shift = voxelPageShift(ctx, grid.storage);
-  if (brickTablePaged(ctx, grid.table.headers.size(), grid.emission.size())) fc.effects |= EMBER_EFFECT_PAGED_TABLES;
   VoxelPages pages = uploadVoxelPages(ctx, grid, fc.voxel_page_shift);
   const std::vector<glm::vec4> dense = denseField(grid, ctx.maxStorageBufferBytes());
+  DeviceBrickTable table = uploadBrickTable(ctx, grid.table, grid.emission);
+  if (table.paged()) fc.effects |= EMBER_EFFECT_PAGED_TABLES;
   std::array<vkx::Buffer, EMBER_BINDING_COUNT> b;
   b[EMBER_BINDING_FRAME] = upload(ctx, &fc, sizeof(fc), "frame");
-  DeviceBrickTable table = uploadBrickTable(ctx, grid.table, grid.emission);
   b[EMBER_BINDING_BRICK_HEADERS] = std::move(table.address);
   b[EMBER_BINDING_BRICK_VOXELS] = std::move(pages.table);
   b[EMBER_BINDING_RAYS] = ctx.createStorageBuffer(uint64_t(a.lanes) * sizeof(gpu::PathState), "paths");

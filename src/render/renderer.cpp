@@ -122,9 +122,9 @@ Renderer::Renderer(const vkx::Context& ctx, const BrickGrid& grid, const RenderS
                                                                  settings.voxelPageBlocks));
   // Velocity blur samples emission over the cells' table instead of the grid's.
   const std::vector<gpu::AliasSlot>& emissionSlots = settings.advects() ? settings.velocity->emission : grid.emission;
+  brickTable_ = uploadBrickTable(ctx, grid.table, emissionSlots, settings.tablePageEntries);
   uint32_t effects = frameEffects(settings, grid);
-  if (brickTablePaged(ctx, grid.table.headers.size(), emissionSlots.size(), settings.tablePageEntries))
-    effects |= EMBER_EFFECT_PAGED_TABLES;
+  if (brickTable_.paged()) effects |= EMBER_EFFECT_PAGED_TABLES;
   spec_.filter = settings.filter;
   spec_.storage = grid.storage;
   spec_.estimator = settings.estimator;
@@ -176,7 +176,6 @@ Renderer::Renderer(const vkx::Context& ctx, const BrickGrid& grid, const RenderS
 
   frame_ = ctx.createStorageBuffer(sizeof(fc), "frameConstants");
   std::memcpy(frame_.mapped, &fc, sizeof(fc));
-  brickTable_ = uploadBrickTable(ctx, grid.table, emissionSlots, settings.tablePageEntries);
   voxelPages_ = uploadVoxelPages(ctx, grid, fc.voxel_page_shift);
   // The megakernel keeps paths in registers: one-slot placeholders.
   paths_ = ctx.createStorageBuffer(std::max<uint64_t>(plan_.pathBytes, sizeof(gpu::PathState)), "paths");

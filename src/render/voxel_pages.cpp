@@ -59,12 +59,6 @@ DevicePages uploadPages(const vkx::Context& ctx, const void* data, uint64_t coun
   return p;
 }
 
-bool brickTablePaged(const vkx::Context& ctx, uint64_t headerCount, uint64_t slotCount, uint64_t maxPageEntries) {
-  const uint64_t headerBytes = sizeof(gpu::BrickHeader), slotBytes = sizeof(gpu::AliasSlot);
-  return headerCount > (uint64_t(1) << tablePageShift(ctx, headerBytes, headerCount, maxPageEntries)) ||
-         slotCount > (uint64_t(1) << tablePageShift(ctx, slotBytes, slotCount, maxPageEntries));
-}
-
 DeviceBrickTable uploadBrickTable(const vkx::Context& ctx, const BrickTable& table, const std::vector<gpu::AliasSlot>& emission,
                                   uint64_t maxPageEntries) {
   DeviceBrickTable t;

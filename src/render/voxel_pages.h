@@ -63,11 +63,6 @@ uint32_t tablePageShift(const vkx::Context& ctx, uint64_t entryBytes, uint64_t c
 DevicePages uploadPages(const vkx::Context& ctx, const void* data, uint64_t count, uint64_t entryBytes, uint32_t shift,
                         const char* name);
 
-// Whether `headerCount` brick headers or `slotCount` emission alias slots need
-// more than one page (uploadBrickTable): the frame's EMBER_EFFECT_PAGED_TABLES,
-// without which the shaders read page 0 alone and skip the page table's load.
-bool brickTablePaged(const vkx::Context& ctx, uint64_t headerCount, uint64_t slotCount, uint64_t maxPageEntries = 0);
-
 // The brick table on the device (volume/brick_table.h): the headers and the
 // emission alias table (`emission`: over dense bricks, or velocity cells) in
 // pages, the nodes (4 bytes per 64 bricks) in one addressed buffer, and the
@@ -77,6 +72,9 @@ struct DeviceBrickTable {
   DevicePages headers, emission;
   vkx::Buffer nodes;
   vkx::Buffer address;
+  // More than one page of either: the frame's EMBER_EFFECT_PAGED_TABLES, without
+  // which the shaders read page 0 alone and skip the page table's load.
+  bool paged() const { return headers.pages.size() > 1 || emission.pages.size() > 1; }
 };
 DeviceBrickTable uploadBrickTable(const vkx::Context& ctx, const BrickTable& table, const std::vector<gpu::AliasSlot>& emission,
                                   uint64_t maxPageEntries = 0);

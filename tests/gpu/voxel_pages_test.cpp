@@ -26,6 +26,21 @@ BrickGrid blob(uint32_t storage) {
   }, glm::scale(glm::mat4(1.0f), glm::vec3(0.05f))), storage);
 }
 
+// A small FNEE film of the blob: its walks read every lookup kind, its emission sampling the alias table.
+RenderSettings fneeSettings(uint32_t filter = EMBER_FILTER_TRILINEAR) {
+  RenderSettings s;
+  s.width = 20;
+  s.height = 16;
+  s.camera.position = {1.0f, 1.1f, 4.0f};
+  s.camera.lookAt = {1.0f, 1.0f, 1.0f};
+  s.filter = filter;
+  s.estimator = EMBER_ESTIMATOR_COMBINED;
+  s.albedo = glm::vec3(0.5f);
+  s.technique = EMBER_TECHNIQUE_FNEE;
+  s.maxDepth = 3;
+  return s;
+}
+
 std::vector<gpu::FilmPixel> render(const BrickGrid& g, RenderSettings s, uint64_t pageBlocks, size_t* pages) {
   s.voxelPageBlocks = pageBlocks;
   Renderer r(test::gpuContext(), g, s);
@@ -42,16 +57,7 @@ TEST_F(GpuTest, ManyVoxelPagesRenderTheSameImageAsOne) {
     BrickGrid g = blob(storage);
     ASSERT_GT(g.stats.bricksWithVoxels, 8u);
     for (uint32_t filter : {uint32_t(EMBER_FILTER_TRILINEAR), uint32_t(EMBER_FILTER_NEAREST)}) {
-      RenderSettings s;
-      s.width = 20;
-      s.height = 16;
-      s.camera.position = {1.0f, 1.1f, 4.0f};
-      s.camera.lookAt = {1.0f, 1.0f, 1.0f};
-      s.filter = filter;
-      s.estimator = EMBER_ESTIMATOR_COMBINED;
-      s.albedo = glm::vec3(0.5f);
-      s.technique = EMBER_TECHNIQUE_FNEE;
-      s.maxDepth = 3;
+      RenderSettings s = fneeSettings(filter);
       size_t onePage = 0, manyPages = 0;
       auto a = render(g, s, 0, &onePage), b = render(g, s, 3, &manyPages);  // 3: pages of 2 blocks
       EXPECT_EQ(onePage, 1u);
@@ -73,15 +79,7 @@ TEST_F(GpuTest, ManyVoxelPagesRenderTheSameImageAsOne) {
 TEST_F(GpuTest, ManyHeaderAndAliasPagesRenderTheSameImageAsOne) {
   BrickGrid g = blob(EMBER_STORAGE_FLOAT);
   ASSERT_GT(g.emission.size(), 8u);
-  RenderSettings s;
-  s.width = 20;
-  s.height = 16;
-  s.camera.position = {1.0f, 1.1f, 4.0f};
-  s.camera.lookAt = {1.0f, 1.0f, 1.0f};
-  s.estimator = EMBER_ESTIMATOR_COMBINED;
-  s.albedo = glm::vec3(0.5f);
-  s.technique = EMBER_TECHNIQUE_FNEE;
-  s.maxDepth = 3;
+  RenderSettings s = fneeSettings();
   auto render = [&](uint64_t entries, size_t& headerPages, size_t& emissionPages) {
     s.tablePageEntries = entries;
     Renderer r(test::gpuContext(), g, s);

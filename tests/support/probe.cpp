@@ -36,17 +36,17 @@ void runProbe(const char* shader, gpu::FrameConstants fc, const BrickGrid* grid,
   if (environment) fc.effects |= EMBER_EFFECT_ENVIRONMENT;
   if (environment && environment->isMap()) fc.effects |= EMBER_EFFECT_ENVIRONMENT_MAP;
   if (fc.max_steps == 0) fc.max_steps = 1u << 20;
-  if (grid && brickTablePaged(ctx, grid->table.headers.size(), grid->emission.size())) fc.effects |= EMBER_EFFECT_PAGED_TABLES;
   // A grid's voxel pages (an empty pool without one: one zero block of the default storage).
   BrickGrid none;
   none.voxels = BlockPool(gpu::brick_block_words(EMBER_STORAGE_FLOAT));
   none.voxels.append(std::vector<uint32_t>(none.voxels.wordsPerBlock(), 0u).data());
   fc.voxel_page_shift = voxelPageShift(ctx, grid ? grid->storage : EMBER_STORAGE_FLOAT);
   VoxelPages pages = uploadVoxelPages(ctx, grid ? *grid : none, fc.voxel_page_shift);
-  std::array<vkx::Buffer, EMBER_BINDING_COUNT> b;
-  b[EMBER_BINDING_FRAME] = upload(ctx, std::vector<gpu::FrameConstants>{fc}, "frame");
   DeviceBrickTable table =
       uploadBrickTable(ctx, grid ? grid->table : BrickTable{}, grid ? grid->emission : std::vector<gpu::AliasSlot>{});
+  if (table.paged()) fc.effects |= EMBER_EFFECT_PAGED_TABLES;
+  std::array<vkx::Buffer, EMBER_BINDING_COUNT> b;
+  b[EMBER_BINDING_FRAME] = upload(ctx, std::vector<gpu::FrameConstants>{fc}, "frame");
   b[EMBER_BINDING_BRICK_HEADERS] = std::move(table.address);
   b[EMBER_BINDING_BRICK_VOXELS] = std::move(pages.table);
   b[EMBER_BINDING_RAYS] = upload(ctx, paths, "paths");

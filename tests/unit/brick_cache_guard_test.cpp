@@ -5,7 +5,6 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
-#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -69,72 +68,12 @@ TEST(BrickCacheGuard, ATruncatedMappedCacheIsNamedAndRequeued) {
       ::testing::ExitedWithCode(75), "guard.bricks: the brick cache changed while mapped");
 }
 
-// A crafted header whose facts offset lies near 2^64 (offset + length wraps to a
-// small number) is refused by the bounds check, before any section is read; it
-// used to pass and crash reading the facts (issue 31, item 2).
-TEST(BrickCacheGuard, AWrappingSectionOffsetIsRefused) {
-  const fs::path path = writeCache(fs::temp_directory_path() / "ember_cache_wrap");
-  std::string whyNot;
-  ASSERT_TRUE(readBrickCache(path, "guard-key", whyNot)) << whyNot;  // the control
-  // FileHeader (brick_cache.cpp): magic 8, format 4, storage 4, key 24, then 11 uint64 up to
-  // factsOffset (byte 120) and factsBytes (byte 128).
-  constexpr long kFactsOffsetAt = 120, kFactsBytesAt = 128;
-  FILE* f = std::fopen(path.c_str(), "r+b");
-  ASSERT_NE(f, nullptr);
-  uint64_t factsOffset = 0, factsBytes = 0;
-  std::fseek(f, kFactsOffsetAt, SEEK_SET);
-  ASSERT_EQ(std::fread(&factsOffset, 8, 1, f), 1u);
-  std::fseek(f, kFactsBytesAt, SEEK_SET);
-  ASSERT_EQ(std::fread(&factsBytes, 8, 1, f), 1u);
-  ASSERT_EQ(factsOffset + factsBytes, fs::file_size(path)) << "the facts end the file: the layout above still holds";
-  const uint64_t wrapped = ~uint64_t(0) - 15;  // wrapped + factsBytes = factsBytes - 16 <= the file's size
-  std::fseek(f, kFactsOffsetAt, SEEK_SET);
-  ASSERT_EQ(std::fwrite(&wrapped, 8, 1, f), 1u);
-  std::fclose(f);
-  EXPECT_FALSE(readBrickCache(path, "guard-key", whyNot));
-  EXPECT_NE(whyNot.find("truncated or corrupt"), std::string::npos) << whyNot;
-}
-
-// A brick header pointing past the pool is refused before the content hash is
-// trusted: the hashes are unkeyed, so a crafted file can carry matching ones
-// (issue 31, item 3).
-TEST(BrickCacheGuard, AHeaderPointingPastThePoolIsRefused) {
-  const fs::path path = writeCache(fs::temp_directory_path() / "ember_cache_header");
-  std::string whyNot;
-  ASSERT_TRUE(readBrickCache(path, "guard-key", whyNot)) << whyNot;  // the control
-  // FileHeader (brick_cache.cpp): poolBlocks at byte 48, headersOffset at 72, headerCount at 80;
-  // a BrickHeader starts with voxel_block.
-  FILE* f = std::fopen(path.c_str(), "r+b");
-  ASSERT_NE(f, nullptr);
-  uint64_t poolBlocks = 0, headersOffset = 0, headerCount = 0;
-  std::fseek(f, 48, SEEK_SET);
-  ASSERT_EQ(std::fread(&poolBlocks, 8, 1, f), 1u);
-  std::fseek(f, 72, SEEK_SET);
-  ASSERT_EQ(std::fread(&headersOffset, 8, 1, f), 1u);
-  ASSERT_EQ(std::fread(&headerCount, 8, 1, f), 1u);
-  ASSERT_GT(headerCount, 0u);
-  long at = -1;  // the first header that stores a block (the table's first slots may be empty ones)
-  for (uint64_t i = 0; i < headerCount && at < 0; ++i) {
-    uint32_t block = 0;
-    std::fseek(f, long(headersOffset + i * sizeof(gpu::BrickHeader)), SEEK_SET);
-    ASSERT_EQ(std::fread(&block, 4, 1, f), 1u);
-    if (block < poolBlocks) at = long(headersOffset + i * sizeof(gpu::BrickHeader));
-  }
-  ASSERT_GE(at, 0) << "the layout above still holds: some brick stores a block";
-  const uint32_t past = uint32_t(poolBlocks) + 1000000u;
-  std::fseek(f, at, SEEK_SET);
-  ASSERT_EQ(std::fwrite(&past, 4, 1, f), 1u);
-  std::fclose(f);
-  EXPECT_FALSE(readBrickCache(path, "guard-key", whyNot));
-  EXPECT_NE(whyNot.find("a brick header points at block"), std::string::npos) << whyNot;
-}
-
 namespace {
 
 // FileHeader (brick_cache.cpp) byte offsets the damages below write to.
 constexpr long kFormatAt = 8, kStorageAt = 12, kKeyAt = 16, kFileBytesAt = 40, kPoolBlocksAt = 48, kWordsPerBlockAt = 56,
                kHeadersOffsetAt = 72, kHeaderCountAt = 80, kNodesOffsetAt = 88, kNodeCountAt = 96, kEmissionOffsetAt = 104,
-               kEmissionCountAt = 112, kFactsOffsetAt = 120;
+               kEmissionCountAt = 112, kFactsOffsetAt = 120, kFactsBytesAt = 128;
 
 uint64_t readU64(const fs::path& p, long at) {
   uint64_t v = 0;
@@ -162,7 +101,7 @@ void flipByte(const fs::path& p, long at) {
 
 }  // namespace
 
-// Crafted and damaged caches (issue 31): each is refused with a one-line reason
+// Crafted and damaged caches (issue 31, items 2 and 3): each is refused with a one-line reason
 // (the caller then rebuilds), never read past a buffer or crashed on. The
 // sanitized build of these tests (ember_cache_sanitized_tests) runs them under
 // AddressSanitizer and UBSan, so a read out of bounds fails there even where
@@ -175,6 +114,7 @@ TEST(BrickCacheGuard, DamagedCachesAreRefusedOnOneLine) {
   const uint64_t emissionOffset = readU64(intact, kEmissionOffsetAt), emissionCount = readU64(intact, kEmissionCountAt);
   const uint64_t factsOffset = readU64(intact, kFactsOffsetAt);
   ASSERT_GT(emissionCount, 0u) << "the test field emits, so the alias table has slots to damage";
+  ASSERT_EQ(factsOffset + readU64(intact, kFactsBytesAt), size) << "the facts end the file: the offsets above still hold";
   struct Damage {
     const char* name;
     std::function<void(const fs::path&)> apply;
@@ -201,6 +141,9 @@ TEST(BrickCacheGuard, DamagedCachesAreRefusedOnOneLine) {
        [](const fs::path& p) { writeAt<uint64_t>(p, kHeaderCountAt, (~uint64_t(0) / sizeof(gpu::BrickHeader) + 1) & ~uint64_t(63)); },
        "truncated or corrupt"},
       {"a node count of another table", [](const fs::path& p) { writeAt<uint64_t>(p, kNodeCountAt, 1u << 30); }, "truncated or corrupt"},
+      // Issue 31, item 2: offset + length wrapped to a small number, passed, and the facts read crashed.
+      {"a facts offset near 2^64", [](const fs::path& p) { writeAt<uint64_t>(p, kFactsOffsetAt, ~uint64_t(0) - 15); },
+       "truncated or corrupt"},
       {"an emission count past the facts", [&](const fs::path& p) { writeAt<uint64_t>(p, kEmissionCountAt, emissionCount + 1000000); },
        "truncated or corrupt"},
       {"a flipped header field the bounds allow", [](const fs::path& p) { flipByte(p, 180); }, "corrupt"},
