@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 #include <openvdb/openvdb.h>
+#include <openvdb/io/DelayedLoadMetadata.h>
 #include <openvdb/tools/Count.h>
 #include <openvdb/tools/Interpolation.h>
 #include <openvdb/tools/LevelSetUtil.h>
@@ -16,10 +17,12 @@
 #include <cmath>
 #include <fstream>
 #include <limits>
+#include <map>
 #include <array>
 #include <mutex>
 #include <new>
 #include <string>
+#include <tuple>
 
 #include "shared/sampling.h"
 #include "volume/blackbody.h"
@@ -31,7 +34,15 @@ namespace {
 
 void initOpenVdb() {
   static std::once_flag once;
-  std::call_once(once, [] { openvdb::initialize(); });
+  std::call_once(once, [] {
+    openvdb::initialize();
+    // A file's "file_delayed_load" metadata (per-leaf masks and sizes that speed up
+    // skipping leaves) is trusted by OpenVDB: a corrupt one fails an assertion
+    // (abort) in Debian's build. Unregistered, it reads as opaque metadata and a
+    // leaf's flags and sizes come from the leaf itself, checked as they are read
+    // (the fuzz test found this).
+    openvdb::io::DelayedLoadMetadata::unregisterType();
+  });
 }
 
 // OpenVDB trusts the lengths and counts it reads: a truncated or corrupt file can
@@ -82,7 +93,13 @@ openvdb::io::File openFile(const std::filesystem::path& file) {
   openvdb::io::File f(file.string());
   try {
     ReadMemoryCap cap(file);
-    f.open(false);
+    // Delayed loading: a grid is read as its topology, each leaf's voxels from
+    // the mapped file when first touched, so loading can drop a layer of leaves
+    // once read and never hold a whole grid (docs/design.md, "Loading that
+    // streams"). No private copy (OpenVDB copies files under 500 MB to /tmp
+    // first): the file must not change while it loads, as with any mapping.
+    f.setCopyMaxBytes(0);
+    f.open(true);
   } catch (const std::exception& e) {
     throw InputError(fmt::format("{}: not a readable VDB file ({})", file.string(), readFailure(e)));
   }
@@ -98,9 +115,48 @@ glm::dmat4 toGlm(const openvdb::Mat4d& m) {
   return g;
 }
 
+// OpenVDB's delayed loading is not exception-safe: a leaf whose voxels fail to
+// decode (a corrupt file) keeps its out-of-core flag over the values it had
+// just allocated, and destroying its grid then frees those as file info (SEGV,
+// found by fuzzing; an eager read throws cleanly). A grid that failed to load
+// is therefore kept, never destroyed: the caller reports the file on one line.
+void keepForever(openvdb::GridBase::ConstPtr grid) {
+  static std::mutex m;
+  static auto* kept = new std::vector<openvdb::GridBase::ConstPtr>();
+  std::lock_guard<std::mutex> lock(m);
+  kept->push_back(std::move(grid));
+}
+
+// Reads every leaf of a grid now, for grids that are used whole (converted from
+// double, turned to fog, resampled, sampled for velocity), or throws naming it.
+void loadWhole(const openvdb::GridBase::Ptr& grid, const std::filesystem::path& file, const std::string& name) {
+  try {
+    ReadMemoryCap cap(file);  // a corrupt leaf's lengths are read here
+    grid->baseTree().readNonresidentBuffers();
+  } catch (const std::exception& e) {
+    keepForever(grid);
+    throw InputError(fmt::format("{}: grid \"{}\" cannot be read ({})", file.string(), name, readFailure(e)));
+  }
+}
+
+// A grid as the file holds it (delayed loading: its topology; leaves are read when touched).
+openvdb::GridBase::Ptr readGridNamed(openvdb::io::File& f, const std::filesystem::path& file, const std::string& name) {
+  try {
+    ReadMemoryCap cap(file);
+    return f.readGrid(name);
+  } catch (const std::exception& e) {
+    throw InputError(fmt::format("{}: grid \"{}\" cannot be read ({})", file.string(), name, readFailure(e)));
+  }
+}
+
 struct Channel {
   openvdb::FloatGrid::Ptr grid;
   std::string name;
+  // Its voxels are the file's, read on demand (delayed loading): its leaves may be
+  // dropped once read and the grid read again. False for grids ember made
+  // (converted from double, a level set turned to fog, resampled, refined): those
+  // are whole in memory and read once.
+  bool fromFile = false;
 };
 
 // Moves a grid's voxels to where its convention places them: voxel i at index
@@ -138,16 +194,12 @@ Channel readFloatGrid(openvdb::io::File& f, const std::filesystem::path& file, c
     throw InputError(fmt::format("{}: no grid named \"{}\" ({}; found: {})", file.string(), name, field,
                                  list.empty() ? "no grids" : list));
   }
-  openvdb::GridBase::Ptr base;
-  try {
-    ReadMemoryCap cap(file);
-    base = f.readGrid(name);
-  } catch (const std::exception& e) {
-    throw InputError(fmt::format("{}: grid \"{}\" cannot be read ({})", file.string(), name, readFailure(e)));
-  }
+  openvdb::GridBase::Ptr base = readGridNamed(f, file, name);
   auto grid = openvdb::gridPtrCast<openvdb::FloatGrid>(base);
+  bool fromFile = bool(grid);
   if (auto dbl = openvdb::gridPtrCast<openvdb::DoubleGrid>(base)) {
     // Houdini writes double grids when asked to; ember's bricks hold float anyway.
+    loadWhole(base, file, name);
     grid = openvdb::FloatGrid::create(std::make_shared<openvdb::FloatTree>(dbl->tree()));  // value-converting copy
     grid->setTransform(dbl->transform().copy());
     grid->setGridClass(dbl->getGridClass());
@@ -163,7 +215,9 @@ Channel readFloatGrid(openvdb::io::File& f, const std::filesystem::path& file, c
                                    "set volume.level_set to \"fog\" to render its inside as density 1",
                                    file.string(), name, field));
     const float halfWidth = float(grid->background() / grid->voxelSize()[0]);
+    loadWhole(grid, file, name);
     openvdb::tools::sdfToFogVolume(*grid);
+    fromFile = false;
     warn(fmt::format("{}: level set \"{}\" converted to fog (volume.level_set \"fog\"): 1 inside, 0 outside, "
                      "a ramp over the inner {:.3g} voxels of its narrow band",
                      file.string(), name, halfWidth));
@@ -172,7 +226,17 @@ Channel readFloatGrid(openvdb::io::File& f, const std::filesystem::path& file, c
     throw InputError(fmt::format("{}: grid \"{}\" has a non-linear (frustum) transform, which ember does not support",
                                  file.string(), name));
   placeVoxels(*grid, placement);
-  return {grid, name};
+  return {grid, name, fromFile};
+}
+
+// The grid of `c` again from the file, none of its leaves read yet: after a pass
+// that dropped them (grids ember made stay as they are).
+void rereadFromFile(openvdb::io::File& f, const std::filesystem::path& file, Channel& c, double placement) {
+  if (!c.grid || !c.fromFile) return;
+  openvdb::GridBase::Ptr base = readGridNamed(f, file, c.name);
+  c.grid = openvdb::gridPtrCast<openvdb::FloatGrid>(base);
+  if (!c.grid) throw InputError(fmt::format("{}: grid \"{}\" changed while it loaded", file.string(), c.name));
+  placeVoxels(*c.grid, placement);
 }
 
 // Whether two grids share one index space: their index-to-world matrices agree
@@ -222,10 +286,11 @@ bool fetchBrick(const openvdb::FloatGrid& grid, const openvdb::Coord& origin, co
 
 // What a grid's values hold where ember reads them: active voxels and tiles
 // (each tile voxel counted), and the background that inactive voxels inside the
-// active bounds read. Counted in parallel over the leaves.
+// active bounds read.
 struct ValueCheck {
   uint64_t nonFinite = 0, negative = 0;
-  float mostNegative = 0.0f, max = 0.0f;
+  float mostNegative = 0.0f, max = 0.0f;  // max: at least 0
+  float largest = -std::numeric_limits<float>::infinity();  // of the finite values (-inf: none)
   void add(float v, uint64_t n) {
     if (!std::isfinite(v)) {
       nonFinite += n;
@@ -233,33 +298,60 @@ struct ValueCheck {
     }
     if (v < 0.0f) negative += n, mostNegative = std::min(mostNegative, v);
     max = std::max(max, v);
+    largest = std::max(largest, v);
   }
   void join(const ValueCheck& o) {
     nonFinite += o.nonFinite;
     negative += o.negative;
     mostNegative = std::min(mostNegative, o.mostNegative);
     max = std::max(max, o.max);
+    largest = std::max(largest, o.largest);
   }
 };
 
-ValueCheck checkValues(const openvdb::FloatGrid& grid, const openvdb::CoordBBox& bounds) {
+// The origins of a grid's leaves by brick layer (origin z / 8, ascending):
+// leaves and bricks share their 8^3 alignment, so layer z holds what slab z
+// reads. Topology only: no leaf's voxels are read.
+std::map<int, std::vector<openvdb::Coord>> leafLayers(const openvdb::FloatGrid& grid) {
+  std::map<int, std::vector<openvdb::Coord>> layers;
+  for (auto leaf = grid.tree().cbeginLeaf(); leaf; ++leaf) layers[leaf->origin().z() >> 3].push_back(leaf->origin());
+  return layers;
+}
+
+// Drops the leaves at `origins` for inactive background tiles: a leaf's voxels,
+// once read, stay in memory otherwise. Not safe beside readers of the tree.
+void dropLeaves(openvdb::FloatGrid& grid, const std::vector<openvdb::Coord>& origins) {
+  for (const openvdb::Coord& o : origins) grid.tree().addTile(1, o, grid.background(), false);
+  grid.tree().clearAllAccessors();
+}
+
+// Checks every value a grid holds, layer of leaves by layer (each in parallel).
+// With `dropAsRead` each layer's leaves are dropped once checked, so a grid read
+// on demand from its file never holds more than one layer of voxels here (it is
+// read again for the bricks).
+ValueCheck checkValues(openvdb::FloatGrid& grid, const openvdb::CoordBBox& bounds, bool dropAsRead) {
   using Tree = openvdb::FloatTree;
-  openvdb::tree::LeafManager<const Tree> leaves(grid.tree());
-  ValueCheck c = tbb::parallel_reduce(
-      leaves.leafRange(), ValueCheck{},
-      [](const openvdb::tree::LeafManager<const Tree>::LeafRange& r, ValueCheck acc) {
-        for (auto leaf = r.begin(); leaf; ++leaf)
-          for (auto v = leaf->cbeginValueOn(); v; ++v) acc.add(*v, 1);
-        return acc;
-      },
-      [](ValueCheck a, const ValueCheck& b) {
-        a.join(b);
-        return a;
-      });
+  ValueCheck c;
+  // Tiles and the count first: dropped leaves become inactive tiles.
   Tree::ValueOnCIter tiles = grid.tree().cbeginValueOn();
   tiles.setMaxDepth(Tree::ValueOnCIter::LEAF_DEPTH - 1);
   for (; tiles; ++tiles) c.add(*tiles, tiles.getVoxelCount());
   if (!bounds.empty() && grid.activeVoxelCount() < bounds.volume()) c.add(grid.background(), 1);
+  for (const auto& [z, origins] : leafLayers(grid)) {
+    const Tree& tree = grid.tree();
+    c.join(tbb::parallel_reduce(
+        tbb::blocked_range<size_t>(0, origins.size()), ValueCheck{},
+        [&](const tbb::blocked_range<size_t>& r, ValueCheck acc) {
+          for (size_t i = r.begin(); i != r.end(); ++i)
+            for (auto v = tree.probeConstLeaf(origins[i])->cbeginValueOn(); v; ++v) acc.add(*v, 1);
+          return acc;
+        },
+        [](ValueCheck a, const ValueCheck& b) {
+          a.join(b);
+          return a;
+        }));
+    if (dropAsRead) dropLeaves(grid, origins);
+  }
   return c;
 }
 
@@ -346,7 +438,7 @@ std::vector<GridSummary> listVdbGrids(const std::filesystem::path& file) {
   return out;
 }
 
-static VolumeField loadVolumeFieldOf(const VolumeSpec& spec, const std::function<void(const std::string&)>& warn);
+static VolumeField loadVolumeFieldOf(const VolumeSpec& spec, FieldReads reads, const std::function<void(const std::string&)>& warn);
 
 // Names and value types from the file's header (no voxels are read).
 static std::vector<GridNameType> gridNamesAndTypes(const std::filesystem::path& file) {
@@ -376,11 +468,11 @@ std::vector<std::string> resolveGridNames(VolumeSpec& spec) {
   }
 }
 
-VolumeField loadVolumeField(const VolumeSpec& given, const std::function<void(const std::string&)>& warn) {
+VolumeField loadVolumeField(const VolumeSpec& given, const std::function<void(const std::string&)>& warn, FieldReads reads) {
   VolumeSpec spec = given;
   resolveGridNames(spec);
   try {
-    return loadVolumeFieldOf(spec, warn);
+    return loadVolumeFieldOf(spec, reads, warn);
   } catch (const InputError& e) {
     if (spec.sceneFile.empty()) throw;
     throw InputError(fmt::format("{}: volume.file: {}", spec.sceneFile.string(), e.what()));
@@ -406,233 +498,176 @@ float temperatureKelvin(const EmissionSpec& em, float grid) {
                                                                        : grid * em.temperatureScale + em.temperatureOffset;
 }
 
-static VolumeField loadVolumeFieldOf(const VolumeSpec& spec, const std::function<void(const std::string&)>& warn) {
-  const std::filesystem::path& file = spec.file;
-  auto f = openFile(file);
-  VolumeField field;
-  for (auto it = f.beginName(); it != f.endName(); ++it) field.gridNames.push_back(it.gridName());
-  field.fileBytes = std::filesystem::file_size(file);
+namespace {
 
-  Channel density = readFloatGrid(f, file, spec.densityGrid, "volume.density_grid", spec.levelSet, spec.voxelPlacement, warn);
-  Channel emission;
-  const EmissionSpec& em = spec.emission;
-  if (em.mode != EmissionMode::None)
-    emission = readFloatGrid(f, file, em.grid,
-                             em.mode == EmissionMode::Grid ? "volume.emission.grid" : "volume.emission.temperature_grid",
-                             spec.levelSet, spec.voxelPlacement, warn);
-  if (emission.grid && !sameIndexSpace(*emission.grid, *density.grid)) {
-    // Tools write temperature or emission at another resolution, offset or
-    // orientation than density: sample its own field at the density grid's voxels.
-    const double ev = emission.grid->voxelSize()[0], dv = density.grid->voxelSize()[0];
-    auto resampled = resampleOntoIndexSpace(*emission.grid, density.grid->transform(), spec.filter);
-    warn(fmt::format("{}: grid \"{}\" (voxel {:.4g}) is in another index space than grid \"{}\" (voxel {:.4g}): its {} "
-                     "field is sampled at \"{}\"'s voxels",
-                     file.string(), emission.name, ev, density.name, dv,
-                     spec.filter == EMBER_FILTER_NEAREST ? "nearest-voxel" : "trilinear", density.name));
-    emission.grid = resampled;
+// The law's luminance against the grid value, from a table at 1 K steps up to
+// `hottest` K (pbrt's law integrates a spectrum: too slow for 9 evaluations a
+// cell), linearly interpolated.
+std::function<double(float)> lawLuminance(const EmissionSpec& em, float hottest) {
+  std::vector<double> lum(size_t(std::min(1e6f, std::ceil(hottest))) + 2);
+  for (size_t k = 0; k < lum.size(); ++k) {
+    const double kelvin = double(k);
+    const glm::dvec3 e = kelvin < em.temperatureCutoff ? glm::dvec3(0.0)
+                         : em.law == BlackbodyLaw::Cycles
+                             ? cyclesBlackbodyEmission(kelvin, em.blackbodyIntensity, glm::dvec3(em.tint))
+                             : pbrtBlackbodyRgb(kelvin);
+    lum[k] = 0.2126 * e.x + 0.7152 * e.y + 0.0722 * e.z;
   }
-
-  // Cycles' law applies to the interpolated temperature; ember bakes k_e per voxel.
-  // Refining the lattice first (trilinear refinement reproduces sigma_t's and the
-  // temperature's fields exactly) makes the baked law converge to Cycles' at 1/k^2.
-  if (em.mode == EmissionMode::Blackbody && lawAfterInterpolation(em.law) && spec.filter == EMBER_FILTER_TRILINEAR &&
-      emission.grid->activeVoxelCount() > 0) {
-    // The law's luminance at 1 K steps up to the hottest voxel (pbrt's law integrates a
-    // spectrum: too slow for 9 evaluations a cell), linearly interpolated.
-    const float hottest = std::max(0.0f, temperatureKelvin(em, openvdb::tools::minMax(emission.grid->tree()).max()));
-    std::vector<double> lum(size_t(std::min(1e6f, std::ceil(hottest))) + 2);
-    for (size_t k = 0; k < lum.size(); ++k) {
-      const double kelvin = double(k);
-      const glm::dvec3 e = kelvin < em.temperatureCutoff ? glm::dvec3(0.0)
-                           : em.law == BlackbodyLaw::Cycles
-                               ? cyclesBlackbodyEmission(kelvin, em.blackbodyIntensity, glm::dvec3(em.tint))
-                               : pbrtBlackbodyRgb(kelvin);
-      lum[k] = 0.2126 * e.x + 0.7152 * e.y + 0.0722 * e.z;
-    }
-    auto law = [&em, &lum](float g) {
-      const double k = std::clamp(double(temperatureKelvin(em, g)), 0.0, double(lum.size() - 2));
-      const size_t i = size_t(k);
-      return lum[i] + (k - double(i)) * (lum[i + 1] - lum[i]);
-    };
-    field.mappingError = perVoxelMappingError(*emission.grid, law);
-    int k = spec.temperatureRefine;
-    const uint64_t voxels = std::max(density.grid->activeVoxelCount(), emission.grid->activeVoxelCount());
-    if (k == 0) {
-      k = 1;
-      while (k < 4 && field.mappingError / double(k * k) > kRefinedMappingErrorTarget) ++k;
-      if (k > 1 && voxels * uint64_t(k * k * k) > kRefineVoxelCap) {
-        warn(fmt::format("{}: baking the blackbody per voxel differs from the law of the interpolated temperature "
-                         "by an estimated {:.2g}%; refining {}x would take {} voxels, so the VDB's voxels are used "
-                         "(volume.temperature_refine sets it)",
-                         file.string(), 100 * field.mappingError, k, voxels * uint64_t(k * k * k)));
-        k = 1;
-      }
-    }
-    field.temperatureRefine = k;
-    field.refinedMappingError = field.mappingError / double(k * k);
-    if (k > 1) {
-      auto fine = density.grid->transform().copy();
-      fine->preScale(1.0 / double(k));
-      density.grid = resampleOntoIndexSpace(*density.grid, *fine, spec.filter);
-      emission.grid = resampleOntoIndexSpace(*emission.grid, *fine, spec.filter);
-    }
-  }
-
-  field.worldFromIndex = glm::dmat4(spec.worldFromVdbWorld) *
-                         toGlm(density.grid->transform().baseMap()->getAffineMap()->getMat4());
-
-  // Union of the brick topologies of both grids: every leaf and every non-zero tile.
-  field.densityGrid = density.name;
-  field.emissionGrid = emission.grid ? emission.name : "";
-  const openvdb::CoordBBox densityBounds = density.grid->evalActiveVoxelBoundingBox();
-  const openvdb::CoordBBox emissionBounds = emission.grid ? emission.grid->evalActiveVoxelBoundingBox() : openvdb::CoordBBox();
-  openvdb::CoordBBox bbox = densityBounds;
-  if (emission.grid) bbox.expand(emissionBounds);
-  // A background is the value of every inactive voxel; ember reads it inside
-  // the grid's active bounds only (outside them space is empty, not filled).
-  for (const Channel* c : {&density, &emission})
-    if (c->grid && c->grid->background() != 0.0f)
-      warn(fmt::format("{}: grid \"{}\" has background {:g}: its inactive voxels read as {:g} inside its active bounds "
-                       "and 0 outside them",
-                       file.string(), c->name, c->grid->background(), c->grid->background()));
-  if (bbox.empty()) {
-    // The first frames of a simulation are empty: render them black rather than stop a sequence.
-    warn(fmt::format("{}: grid \"{}\" has no active voxels: the volume is empty and renders black (or the environment)",
-                     file.string(), density.name));
-    return field;
-  }
-  field.voxelMin = {bbox.min().x(), bbox.min().y(), bbox.min().z()};
-  field.voxelMax = {bbox.max().x(), bbox.max().y(), bbox.max().z()};
-
-  // Blackbody table at 1 K steps up to the hottest voxel, normalised so that
-  // reference_kelvin has luminance 1.
-  std::vector<glm::vec3> bbTable;
-  float kelvinMax = 0.0f;
-  if (em.mode == EmissionMode::Blackbody) {
-    auto range = openvdb::tools::minMax(emission.grid->tree());
-    float lo = range.min(), hi = range.max();
-    if (emission.grid->background() != 0.0f)  // inactive voxels inside the bounds read as it
-      lo = std::min(lo, emission.grid->background()), hi = std::max(hi, emission.grid->background());
-    if (!std::isfinite(hi) || !std::isfinite(lo))
-      throw InputError(fmt::format("{}: grid \"{}\" holds NaN or infinite values", file.string(), emission.name));
-    field.temperatureMax = hi;
-    kelvinMax = std::max(0.0f, temperatureKelvin(em, hi));  // both mappings increase with the grid value
-    if (kelvinMax > 1e6f)
-      throw InputError(fmt::format("{}: grid \"{}\" reaches {} K (volume.emission.temperature_scale too large?)",
-                                   file.string(), emission.name, kelvinMax));
-    bbTable.resize(size_t(std::ceil(kelvinMax)) + 2);
-    if (em.law == BlackbodyLaw::Cycles) {
-      // Cycles' law in its own units (no reference): what the Principled Volume emits per unit length.
-      for (size_t k = 0; k < bbTable.size(); ++k)
-        bbTable[k] = glm::vec3(cyclesBlackbodyEmission(double(k), em.blackbodyIntensity, glm::dvec3(em.tint)));
-    } else if (em.law == BlackbodyLaw::Pbrt) {
-      for (size_t k = 0; k < bbTable.size(); ++k) bbTable[k] = glm::vec3(pbrtBlackbodyRgb(double(k)));
-    } else {
-      double norm = 1.0 / blackbodyLuminance(em.referenceKelvin);
-      for (size_t k = 0; k < bbTable.size(); ++k) bbTable[k] = blackbodyRgb(double(k)) * float(norm);
-    }
-  }
-
-
-  // Validated before any brick is built (in parallel over the grids' leaves), so
-  // the slabs below only map values: no error can surface halfway through a build.
-  const ValueCheck dCheck = checkValues(*density.grid, densityBounds);
-  const ValueCheck eCheck = emission.grid ? checkValues(*emission.grid, emissionBounds) : ValueCheck{};
-  if (dCheck.nonFinite || eCheck.nonFinite)
-    throw InputError(fmt::format("{}: grid \"{}\" holds {} NaN or infinite voxel values", file.string(),
-                                 dCheck.nonFinite ? density.name : emission.name,
-                                 dCheck.nonFinite ? dCheck.nonFinite : eCheck.nonFinite));
-  {
-    // The largest sigma_t and k_e after scaling, bounded by products of maxima.
-    const double sigmaTMax = double(std::max(dCheck.max, 0.0f)) * spec.sigmaTScale;
-    double keMax = 0.0;
-    if (em.mode == EmissionMode::Grid)
-      keMax = double(std::max(eCheck.max, 0.0f)) * em.scale * gpu::max_component(em.color);
-    for (auto& c : bbTable) keMax = std::max(keMax, double(em.scale) * gpu::max_component(glm::abs(c)));
-    if (em.weighting == EmissionWeighting::Absorption) keMax *= sigmaTMax * double(gpu::max_component(glm::vec3(1.0f) - spec.albedo));
-    const double limit = std::numeric_limits<float>::max();
-    if (!(sigmaTMax <= limit) || !(keMax <= limit))
-      throw InputError(fmt::format("{}: voxel values overflow float after scaling (volume.sigma_t_scale or "
-                                   "volume.emission.scale too large for the grid's values: sigma_t up to {:.3g}, k_e up to {:.3g})",
-                                   file.string(), sigmaTMax, keMax));
-  }
-  if (dCheck.negative)
-    warn(fmt::format("{}: clamped {} negative voxel values of grid \"{}\" to 0 (most negative: {:g})", file.string(),
-                     dCheck.negative, density.name, dCheck.mostNegative));
-  if (em.mode == EmissionMode::Grid && eCheck.negative)
-    warn(fmt::format("{}: clamped {} negative voxel values of grid \"{}\" to 0", file.string(), eCheck.negative,
-                     emission.name));
-
-  auto floor8 = [](int v) { return v >= 0 ? v / 8 : -((-v + 7) / 8); };
-  {
-    // Bricks that can store a block: one mask voxel per brick with a leaf or an
-    // active tile, dilated by one brick.
-    openvdb::MaskTree bricks;
-    for (const Channel* c : {&density, &emission}) {
-      if (!c->grid) continue;
-      for (auto leaf = c->grid->tree().cbeginLeaf(); leaf; ++leaf) bricks.setValueOn(leaf->origin() >> 3);
-      openvdb::FloatTree::ValueOnCIter tiles = c->grid->tree().cbeginValueOn();
-      tiles.setMaxDepth(openvdb::FloatTree::ValueOnCIter::LEAF_DEPTH - 1);
-      for (; tiles; ++tiles) {
-        openvdb::CoordBBox b = tiles.getBoundingBox();
-        bricks.fill(openvdb::CoordBBox(b.min() >> 3, b.max() >> 3), true, true);
-      }
-    }
-    openvdb::tools::dilateActiveValues(bricks, 1, openvdb::tools::NN_FACE_EDGE_VERTEX, openvdb::tools::EXPAND_TILES);
-    field.storedBrickBound = bricks.activeVoxelCount();
-    // A non-zero background is read inside the grid's active bounds and 0 outside
-    // them: every brick whose block (one voxel of apron) straddles a face of those
-    // bounds stores voxels too, at most two bricks deep per face. Counted as the
-    // bounds' bricks grown by one minus those shrunk by one (an upper bound; a
-    // brick also in the mask is counted twice). Without it a 0.5 background over a
-    // 416^3 box estimated 128 blocks where 32,480 were stored.
-    for (const auto& [c, bounds] : {std::pair{&density, densityBounds}, std::pair{&emission, emissionBounds}}) {
-      if (!c->grid || c->grid->background() == 0.0f || bounds.empty()) continue;
-      uint64_t grown = 1, shrunk = 1;
-      for (int a = 0; a < 3; ++a) {
-        const int64_t m = int64_t(floor8(bounds.max()[a])) - int64_t(floor8(bounds.min()[a])) + 1;
-        grown *= uint64_t(m + 2);
-        shrunk *= uint64_t(std::max<int64_t>(m - 2, 0));
-      }
-      field.storedBrickBound += grown - shrunk;
-    }
-  }
-  field.brickMin = glm::ivec3(floor8(bbox.min().x()), floor8(bbox.min().y()), floor8(bbox.min().z()));
-  field.brickMax = glm::ivec3(floor8(bbox.max().x()), floor8(bbox.max().y()), floor8(bbox.max().z()));
-
-  // Slab z, brick row by brick row in parallel: the grids are only read, which
-  // OpenVDB allows from many threads.
-  struct Source {
-    openvdb::FloatGrid::ConstPtr density, emission;
-    openvdb::CoordBBox densityBounds, emissionBounds;
-    float sigmaTScale;
-    glm::vec3 albedo;
-    EmissionSpec em;
-    std::vector<glm::vec3> bbTable;
-    float kelvinMax;
+  return [em, lum = std::move(lum)](float g) {
+    const double k = std::clamp(double(temperatureKelvin(em, g)), 0.0, double(lum.size() - 2));
+    const size_t i = size_t(k);
+    return lum[i] + (k - double(i)) * (lum[i + 1] - lum[i]);
   };
-  auto src = std::make_shared<const Source>(Source{density.grid, emission.grid, densityBounds, emissionBounds,
-                                                    spec.sigmaTScale, spec.albedo, em, std::move(bbTable), kelvinMax});
-  const glm::ivec3 bmin = field.brickMin, bmax = field.brickMax;
-  field.produceSlab = [src, bmin, bmax](int bz, BrickSlab& out) {
-    const Source& S = *src;
-    auto kE = [&](float g) -> glm::vec3 {
-      if (S.em.mode == EmissionMode::Grid) return std::max(g, 0.0f) * S.em.scale * S.em.color;
-      if (S.em.mode == EmissionMode::Blackbody) {
-        float k = std::clamp(temperatureKelvin(S.em, g), 0.0f, S.kelvinMax);
-        if (k < S.em.temperatureCutoff) return glm::vec3(0.0f);
-        size_t i = size_t(k);
-        float fr = k - float(i);
-        return S.em.scale * ((1.0f - fr) * S.bbTable[i] + fr * S.bbTable[std::min(i + 1, S.bbTable.size() - 1)]);
+}
+
+// Cycles' law applies to the interpolated temperature; ember bakes k_e per voxel.
+// Refining the lattice first (trilinear refinement reproduces sigma_t's and the
+// temperature's fields exactly) makes the baked law converge to Cycles' at 1/k^2.
+// Sets the field's refinement and errors, and refines both grids (in memory).
+void refineForTheLaw(const VolumeSpec& spec, float hottestKelvin, Channel& density, Channel& emission, VolumeField& field,
+                     const std::function<void(const std::string&)>& warn) {
+  field.mappingError = perVoxelMappingError(*emission.grid, lawLuminance(spec.emission, hottestKelvin));
+  int k = spec.temperatureRefine;
+  const uint64_t voxels = std::max(density.grid->activeVoxelCount(), emission.grid->activeVoxelCount());
+  if (k == 0) {
+    k = 1;
+    while (k < 4 && field.mappingError / double(k * k) > kRefinedMappingErrorTarget) ++k;
+    if (k > 1 && voxels * uint64_t(k * k * k) > kRefineVoxelCap) {
+      warn(fmt::format("{}: baking the blackbody per voxel differs from the law of the interpolated temperature "
+                       "by an estimated {:.2g}%; refining {}x would take {} voxels, so the VDB's voxels are used "
+                       "(volume.temperature_refine sets it)",
+                       spec.file.string(), 100 * field.mappingError, k, voxels * uint64_t(k * k * k)));
+      k = 1;
+    }
+  }
+  field.temperatureRefine = k;
+  field.refinedMappingError = field.mappingError / double(k * k);
+  if (k > 1) {
+    auto fine = density.grid->transform().copy();
+    fine->preScale(1.0 / double(k));
+    density = {resampleOntoIndexSpace(*density.grid, *fine, spec.filter), density.name, false};
+    emission = {resampleOntoIndexSpace(*emission.grid, *fine, spec.filter), emission.name, false};
+  }
+}
+
+// The blackbody table at 1 K steps up to `kelvinMax`, in the law's units:
+// Cycles' and pbrt's as they emit, ember's normalised so that reference_kelvin
+// has luminance 1.
+std::vector<glm::vec3> blackbodyTable(const EmissionSpec& em, float kelvinMax) {
+  std::vector<glm::vec3> table(size_t(std::ceil(kelvinMax)) + 2);
+  if (em.law == BlackbodyLaw::Cycles) {
+    for (size_t k = 0; k < table.size(); ++k)
+      table[k] = glm::vec3(cyclesBlackbodyEmission(double(k), em.blackbodyIntensity, glm::dvec3(em.tint)));
+  } else if (em.law == BlackbodyLaw::Pbrt) {
+    for (size_t k = 0; k < table.size(); ++k) table[k] = glm::vec3(pbrtBlackbodyRgb(double(k)));
+  } else {
+    const double norm = 1.0 / blackbodyLuminance(em.referenceKelvin);
+    for (size_t k = 0; k < table.size(); ++k) table[k] = blackbodyRgb(double(k)) * float(norm);
+  }
+  return table;
+}
+
+// The checks of every value of both grids, before any brick is built, so the
+// slabs only map values: no error can surface halfway through a build. Grids
+// read from the file drop their leaves as they are checked (read again after).
+struct GridChecks {
+  ValueCheck density, emission;
+};
+GridChecks checkGrids(const std::filesystem::path& file, Channel& density, Channel& emission,
+                      const openvdb::CoordBBox& densityBounds, const openvdb::CoordBBox& emissionBounds) {
+  GridChecks c;
+  for (auto [ch, bounds, out] : {std::tuple{&density, densityBounds, &c.density}, std::tuple{&emission, emissionBounds, &c.emission}}) {
+    if (!ch->grid) continue;
+    try {
+      ReadMemoryCap cap(file);  // a corrupt leaf's lengths are read here, on demand
+      *out = checkValues(*ch->grid, bounds, ch->fromFile);
+    } catch (const InputError&) {
+      throw;
+    } catch (const std::exception& e) {
+      keepForever(ch->grid);
+      throw InputError(fmt::format("{}: grid \"{}\" cannot be read ({})", file.string(), ch->name, readFailure(e)));
+    }
+  }
+  if (c.density.nonFinite || c.emission.nonFinite)
+    throw InputError(fmt::format("{}: grid \"{}\" holds {} NaN or infinite voxel values", file.string(),
+                                 c.density.nonFinite ? density.name : emission.name,
+                                 c.density.nonFinite ? c.density.nonFinite : c.emission.nonFinite));
+  return c;
+}
+
+// floor(v / 8): the brick holding voxel coordinate v.
+int floorDiv8(int v) { return v >= 0 ? v / 8 : -((-v + 7) / 8); }
+
+// At most this many bricks store a block: one mask voxel per brick with a leaf
+// or an active tile, dilated by one brick (a block reads its neighbours), and a
+// non-zero background's bricks along the faces of its grid's active bounds.
+uint64_t storedBrickBound(const Channel& density, const Channel& emission, const openvdb::CoordBBox& densityBounds,
+                          const openvdb::CoordBBox& emissionBounds) {
+  openvdb::MaskTree bricks;
+  for (const Channel* c : {&density, &emission}) {
+    if (!c->grid) continue;
+    for (auto leaf = c->grid->tree().cbeginLeaf(); leaf; ++leaf) bricks.setValueOn(leaf->origin() >> 3);
+    openvdb::FloatTree::ValueOnCIter tiles = c->grid->tree().cbeginValueOn();
+    tiles.setMaxDepth(openvdb::FloatTree::ValueOnCIter::LEAF_DEPTH - 1);
+    for (; tiles; ++tiles) {
+      openvdb::CoordBBox b = tiles.getBoundingBox();
+      bricks.fill(openvdb::CoordBBox(b.min() >> 3, b.max() >> 3), true, true);
+    }
+  }
+  openvdb::tools::dilateActiveValues(bricks, 1, openvdb::tools::NN_FACE_EDGE_VERTEX, openvdb::tools::EXPAND_TILES);
+  uint64_t bound = bricks.activeVoxelCount();
+  // A non-zero background is read inside the grid's active bounds and 0 outside
+  // them: every brick whose block (one voxel of apron) straddles a face of those
+  // bounds stores voxels too, at most two bricks deep per face. Counted as the
+  // bounds' bricks grown by one minus those shrunk by one (an upper bound; a
+  // brick also in the mask is counted twice). Without it a 0.5 background over a
+  // 416^3 box estimated 128 blocks where 32,480 were stored.
+  for (const auto& [c, bounds] : {std::pair{&density, densityBounds}, std::pair{&emission, emissionBounds}}) {
+    if (!c->grid || c->grid->background() == 0.0f || bounds.empty()) continue;
+    uint64_t grown = 1, shrunk = 1;
+    for (int a = 0; a < 3; ++a) {
+      const int64_t m = int64_t(floorDiv8(bounds.max()[a])) - int64_t(floorDiv8(bounds.min()[a])) + 1;
+      grown *= uint64_t(m + 2);
+      shrunk *= uint64_t(std::max<int64_t>(m - 2, 0));
+    }
+    bound += grown - shrunk;
+  }
+  return bound;
+}
+
+// What the slabs map voxels from: the grids and the scene's channel mapping.
+struct SlabSource {
+  openvdb::FloatGrid::Ptr density, emission;
+  bool dropDensity = false, dropEmission = false;  // their leaves dropped as slabs are produced
+  openvdb::CoordBBox densityBounds, emissionBounds;
+  float sigmaTScale;
+  glm::vec3 albedo;
+  EmissionSpec em;
+  std::vector<glm::vec3> bbTable;
+  float kelvinMax;
+  std::mutex streaming;  // a field read once serialises its slabs
+  int nextSlab = std::numeric_limits<int>::min();
+
+  // (sigma_t, k_e) of one voxel from the grids' values.
+  glm::vec4 channels(float d, float e) const {
+    const float sigmaT = std::max(d, 0.0f) * sigmaTScale;
+    glm::vec3 ke(0.0f);
+    if (em.mode == EmissionMode::Grid) ke = std::max(e, 0.0f) * em.scale * em.color;
+    if (em.mode == EmissionMode::Blackbody) {
+      const float k = std::clamp(temperatureKelvin(em, e), 0.0f, kelvinMax);
+      if (k >= em.temperatureCutoff) {
+        const size_t i = size_t(k);
+        const float fr = k - float(i);
+        ke = em.scale * ((1.0f - fr) * bbTable[i] + fr * bbTable[std::min(i + 1, bbTable.size() - 1)]);
       }
-      return glm::vec3(0.0f);
-    };
-    auto channels = [&](float d, float e) {
-      float sigmaT = std::max(d, 0.0f) * S.sigmaTScale;
-      glm::vec3 ke = kE(e);
-      if (S.em.weighting == EmissionWeighting::Absorption) ke *= sigmaT * (1.0f - S.albedo);  // k_e = sigma_a Le
-      return glm::vec4(sigmaT, ke);
-    };
+    }
+    if (em.weighting == EmissionWeighting::Absorption) ke *= sigmaT * (1.0f - albedo);  // k_e = sigma_a Le
+    return glm::vec4(sigmaT, ke);
+  }
+
+  // Slab bz's non-zero bricks, brick row by brick row in parallel: the grids are
+  // only read, which OpenVDB allows from many threads.
+  void produce(int bz, glm::ivec3 bmin, glm::ivec3 bmax, BrickSlab& out) const {
     std::vector<BrickSlab> rows(size_t(bmax.y - bmin.y + 1));
     tbb::parallel_for(tbb::blocked_range<int>(bmin.y, bmax.y + 1), [&](const tbb::blocked_range<int>& r) {
       std::vector<float> dv, ev;
@@ -640,8 +675,8 @@ static VolumeField loadVolumeFieldOf(const VolumeSpec& spec, const std::function
         for (int bx = bmin.x; bx <= bmax.x; ++bx) {
           openvdb::Coord origin(bx * 8, by * 8, bz * 8);
           float dc = 0.0f, ec = 0.0f;
-          bool dLeaf = fetchBrick(*S.density, origin, S.densityBounds, S.density->background(), dv, dc);
-          bool eLeaf = S.emission ? fetchBrick(*S.emission, origin, S.emissionBounds, S.emission->background(), ev, ec) : false;
+          bool dLeaf = fetchBrick(*density, origin, densityBounds, density->background(), dv, dc);
+          bool eLeaf = emission ? fetchBrick(*emission, origin, emissionBounds, emission->background(), ev, ec) : false;
           SourceBrick b;
           if (!dLeaf && !eLeaf) {
             b.constant = true;
@@ -662,7 +697,145 @@ static VolumeField loadVolumeFieldOf(const VolumeSpec& spec, const std::function
     out.clear();
     for (auto& row : rows)
       for (auto& b : row) out.push_back(std::move(b));
-  };
+  }
+
+  // Drops layer bz's leaves (what slab bz read) from the grids read from the file.
+  void dropLayer(int bz, glm::ivec3 bmin, glm::ivec3 bmax) {
+    for (auto [grid, drop] : {std::pair{density.get(), dropDensity}, std::pair{emission.get(), dropEmission}}) {
+      if (!grid || !drop) continue;
+      std::vector<openvdb::Coord> origins;
+      for (int by = bmin.y; by <= bmax.y; ++by)
+        for (int bx = bmin.x; bx <= bmax.x; ++bx)
+          if (grid->tree().probeConstLeaf(openvdb::Coord(bx * 8, by * 8, bz * 8)))
+            origins.emplace_back(bx * 8, by * 8, bz * 8);
+      dropLeaves(*grid, origins);
+    }
+  }
+};
+
+}  // namespace
+
+static VolumeField loadVolumeFieldOf(const VolumeSpec& spec, FieldReads reads, const std::function<void(const std::string&)>& warn) {
+  const std::filesystem::path& file = spec.file;
+  auto f = openFile(file);
+  VolumeField field;
+  for (auto it = f.beginName(); it != f.endName(); ++it) field.gridNames.push_back(it.gridName());
+  field.fileBytes = std::filesystem::file_size(file);
+
+  Channel density = readFloatGrid(f, file, spec.densityGrid, "volume.density_grid", spec.levelSet, spec.voxelPlacement, warn);
+  Channel emission;
+  const EmissionSpec& em = spec.emission;
+  if (em.mode != EmissionMode::None)
+    emission = readFloatGrid(f, file, em.grid,
+                             em.mode == EmissionMode::Grid ? "volume.emission.grid" : "volume.emission.temperature_grid",
+                             spec.levelSet, spec.voxelPlacement, warn);
+
+  // A background is the value of every inactive voxel; ember reads it inside
+  // the grid's active bounds only (outside them space is empty, not filled).
+  for (const Channel* c : {&density, &emission})
+    if (c->grid && c->grid->background() != 0.0f)
+      warn(fmt::format("{}: grid \"{}\" has background {:g}: its inactive voxels read as {:g} inside its active bounds "
+                       "and 0 outside them",
+                       file.string(), c->name, c->grid->background(), c->grid->background()));
+  auto activeBounds = [](const Channel& c) { return c.grid ? c.grid->evalActiveVoxelBoundingBox() : openvdb::CoordBBox(); };
+  if (activeBounds(density).empty() && activeBounds(emission).empty()) {
+    // The first frames of a simulation are empty: render them black rather than stop a sequence.
+    warn(fmt::format("{}: grid \"{}\" has no active voxels: the volume is empty and renders black (or the environment)",
+                     file.string(), density.name));
+    return field;
+  }
+
+  const GridChecks checks = checkGrids(file, density, emission, activeBounds(density), activeBounds(emission));
+  rereadFromFile(f, file, density, spec.voxelPlacement);
+  rereadFromFile(f, file, emission, spec.voxelPlacement);
+  if (emission.grid && !sameIndexSpace(*emission.grid, *density.grid)) {
+    // Tools write temperature or emission at another resolution, offset or
+    // orientation than density: sample its own field at the density grid's voxels.
+    const double ev = emission.grid->voxelSize()[0], dv = density.grid->voxelSize()[0];
+    auto resampled = resampleOntoIndexSpace(*emission.grid, density.grid->transform(), spec.filter);
+    warn(fmt::format("{}: grid \"{}\" (voxel {:.4g}) is in another index space than grid \"{}\" (voxel {:.4g}): its {} "
+                     "field is sampled at \"{}\"'s voxels",
+                     file.string(), emission.name, ev, density.name, dv,
+                     spec.filter == EMBER_FILTER_NEAREST ? "nearest-voxel" : "trilinear", density.name));
+    emission = {resampled, emission.name, false};
+  }
+  const float hottest = emission.grid && std::isfinite(checks.emission.largest) ? checks.emission.largest : 0.0f;
+  if (em.mode == EmissionMode::Blackbody && lawAfterInterpolation(em.law) && spec.filter == EMBER_FILTER_TRILINEAR &&
+      emission.grid->activeVoxelCount() > 0)
+    refineForTheLaw(spec, std::max(0.0f, temperatureKelvin(em, hottest)), density, emission, field, warn);
+
+  field.worldFromIndex = glm::dmat4(spec.worldFromVdbWorld) *
+                         toGlm(density.grid->transform().baseMap()->getAffineMap()->getMat4());
+  // Union of the brick topologies of both grids: every leaf and every non-zero tile.
+  field.densityGrid = density.name;
+  field.emissionGrid = emission.grid ? emission.name : "";
+  const openvdb::CoordBBox densityBounds = activeBounds(density), emissionBounds = activeBounds(emission);
+  openvdb::CoordBBox bbox = densityBounds;
+  bbox.expand(emissionBounds);
+  field.voxelMin = {bbox.min().x(), bbox.min().y(), bbox.min().z()};
+  field.voxelMax = {bbox.max().x(), bbox.max().y(), bbox.max().z()};
+
+  std::vector<glm::vec3> bbTable;
+  float kelvinMax = 0.0f;
+  if (em.mode == EmissionMode::Blackbody) {
+    field.temperatureMax = hottest;
+    kelvinMax = std::max(0.0f, temperatureKelvin(em, hottest));  // both mappings increase with the grid value
+    if (kelvinMax > 1e6f)
+      throw InputError(fmt::format("{}: grid \"{}\" reaches {} K (volume.emission.temperature_scale too large?)",
+                                   file.string(), emission.name, kelvinMax));
+    bbTable = blackbodyTable(em, kelvinMax);
+  }
+  {
+    // The largest sigma_t and k_e after scaling, bounded by products of maxima.
+    const double sigmaTMax = double(checks.density.max) * spec.sigmaTScale;
+    double keMax = 0.0;
+    if (em.mode == EmissionMode::Grid) keMax = double(checks.emission.max) * em.scale * gpu::max_component(em.color);
+    for (auto& c : bbTable) keMax = std::max(keMax, double(em.scale) * gpu::max_component(glm::abs(c)));
+    if (em.weighting == EmissionWeighting::Absorption) keMax *= sigmaTMax * double(gpu::max_component(glm::vec3(1.0f) - spec.albedo));
+    const double limit = std::numeric_limits<float>::max();
+    if (!(sigmaTMax <= limit) || !(keMax <= limit))
+      throw InputError(fmt::format("{}: voxel values overflow float after scaling (volume.sigma_t_scale or "
+                                   "volume.emission.scale too large for the grid's values: sigma_t up to {:.3g}, k_e up to {:.3g})",
+                                   file.string(), sigmaTMax, keMax));
+  }
+  if (checks.density.negative)
+    warn(fmt::format("{}: clamped {} negative voxel values of grid \"{}\" to 0 (most negative: {:g})", file.string(),
+                     checks.density.negative, density.name, checks.density.mostNegative));
+  if (em.mode == EmissionMode::Grid && checks.emission.negative)
+    warn(fmt::format("{}: clamped {} negative voxel values of grid \"{}\" to 0", file.string(), checks.emission.negative,
+                     emission.name));
+
+  field.storedBrickBound = storedBrickBound(density, emission, densityBounds, emissionBounds);
+  field.brickMin = glm::ivec3(floorDiv8(bbox.min().x()), floorDiv8(bbox.min().y()), floorDiv8(bbox.min().z()));
+  field.brickMax = glm::ivec3(floorDiv8(bbox.max().x()), floorDiv8(bbox.max().y()), floorDiv8(bbox.max().z()));
+
+  auto src = std::make_shared<SlabSource>();
+  src->density = density.grid;
+  src->emission = emission.grid;
+  src->dropDensity = reads == FieldReads::OnceAscending && density.fromFile;
+  src->dropEmission = reads == FieldReads::OnceAscending && emission.fromFile;
+  src->densityBounds = densityBounds;
+  src->emissionBounds = emissionBounds;
+  src->sigmaTScale = spec.sigmaTScale;
+  src->albedo = spec.albedo;
+  src->em = em;
+  src->bbTable = std::move(bbTable);
+  src->kelvinMax = kelvinMax;
+  const glm::ivec3 bmin = field.brickMin, bmax = field.brickMax;
+  if (reads == FieldReads::Repeatable) {
+    field.produceSlab = [src, bmin, bmax](int bz, BrickSlab& out) { src->produce(bz, bmin, bmax, out); };
+  } else {
+    // Each slab once, ascending: a layer's leaves are dropped once its slab is
+    // made, so the grids hold their topology and about one layer of voxels.
+    field.produceSlab = [src, bmin, bmax](int bz, BrickSlab& out) {
+      std::lock_guard<std::mutex> lock(src->streaming);
+      if (bz < src->nextSlab)
+        throw std::logic_error(fmt::format("slab {} asked of a field read once, after slab {}", bz, src->nextSlab - 1));
+      src->nextSlab = bz + 1;
+      src->produce(bz, bmin, bmax, out);
+      src->dropLayer(bz, bmin, bmax);
+    };
+  }
   return field;
 }
 
@@ -733,15 +906,6 @@ std::optional<VelocityGrids> findVelocityGrids(const VolumeSpec& spec, const std
   return std::nullopt;
 }
 
-openvdb::GridBase::Ptr readGridNamed(openvdb::io::File& f, const std::filesystem::path& file, const std::string& name) {
-  try {
-    ReadMemoryCap cap(file);
-    return f.readGrid(name);
-  } catch (const std::exception& e) {
-    throw InputError(fmt::format("{}: grid \"{}\" cannot be read ({})", file.string(), name, readFailure(e)));
-  }
-}
-
 // Trilinear value of a grid at a VDB world position (0 outside its active voxels: the background, Houdini's 0).
 template <class GridT>
 auto sampleAtWorld(const GridT& grid, const openvdb::Vec3d& world) {
@@ -792,6 +956,7 @@ std::optional<VelocitySource> loadVelocitySource(const VolumeSpec& spec, glm::iv
     std::function<openvdb::Vec3d(const openvdb::Vec3d&)> atWorld;
     if (found->names.size() == 1) {
       openvdb::GridBase::Ptr base = readGridNamed(f, spec.file, found->names[0]);
+      loadWhole(base, spec.file, found->names[0]);  // sampled anywhere, while cells are built
       placeVoxels(*base, spec.voxelPlacement);
       const bool staggered = base->getGridClass() == openvdb::GRID_STAGGERED;
       src.grids = fmt::format("\"{}\" ({}{})", found->names[0], base->valueType(),
@@ -815,9 +980,11 @@ std::optional<VelocitySource> loadVelocitySource(const VolumeSpec& spec, glm::iv
     } else {
       // Components as float grids (double ones converted, as the density's are).
       std::array<openvdb::FloatGrid::Ptr, 3> c;
-      for (size_t a = 0; a < 3; ++a)
+      for (size_t a = 0; a < 3; ++a) {
         c[a] = readFloatGrid(f, spec.file, found->names[a], "volume.motion.velocity_grid", LevelSetMode::Refuse,
                              spec.voxelPlacement, warn).grid;
+        loadWhole(c[a], spec.file, found->names[a]);  // sampled anywhere, while cells are built
+      }
       src.grids = fmt::format("\"{}\", \"{}\", \"{}\" (float components)", found->names[0], found->names[1], found->names[2]);
       atWorld = [c](const openvdb::Vec3d& w) {
         return openvdb::Vec3d(sampleAtWorld(*c[0], w), sampleAtWorld(*c[1], w), sampleAtWorld(*c[2], w));

@@ -37,10 +37,18 @@ std::string explainNoEmission(const VolumeSpec& spec, const VolumeField& field);
 // names and types in its header; returns what was chosen and why, one line each.
 std::vector<std::string> resolveGridNames(VolumeSpec& spec);
 
+// How a loaded field's slabs will be read. Repeatable: any slab, any number of
+// times (tests, converge's several builds). OnceAscending: each slab at most
+// once, in ascending z (one brick build): each layer of the grids' leaves is
+// dropped once its slab is made, so loading holds the grids' topology and about
+// one layer of voxels whatever the VDB's size; asking a slab again throws.
+enum class FieldReads { Repeatable, OnceAscending };
+
 // `warn` receives warnings (one line each, e.g. clamped negative densities).
 // Grids the scene leaves unnamed are resolved on a copy of `spec`; callers that
 // state the choice or key renders by it call resolveGridNames first.
-VolumeField loadVolumeField(const VolumeSpec& spec, const std::function<void(const std::string&)>& warn);
+VolumeField loadVolumeField(const VolumeSpec& spec, const std::function<void(const std::string&)>& warn,
+                            FieldReads reads = FieldReads::Repeatable);
 
 // A VDB's velocity grid for volume.motion: a vec3 grid (Houdini's "vel",
 // Blender's "velocity", "v") or split float components (vel.x / vel_x, ...),

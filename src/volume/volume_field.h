@@ -3,8 +3,10 @@
 // Built from OpenVDB grids (vdb_loader) or procedurally (tests). A VDB's field
 // is not held brick by brick (16 B a voxel, four times the grids): it hands out
 // one slab of bricks (one brick coordinate z) at a time, mapped from the grids
-// as the brick build asks for it, so loading holds the grids, three slabs and
-// the finished bricks.
+// as the brick build asks for it; the grids' voxels are read from the file on
+// demand and, for one build, dropped once their slab is made, so loading holds
+// the grids' topology, about a layer of their voxels, three slabs and the
+// finished bricks (vdb_loader.h, FieldReads).
 #pragma once
 #include <cstdint>
 #include <functional>
@@ -40,7 +42,8 @@ struct VolumeField {
   // Held by in-memory fields (tests, procedural); empty when `produceSlab` is set.
   std::map<glm::ivec3, SourceBrick, IVec3Less> bricks;
   // A streamed field (the VDB loader): fills the slab of brick coordinate z,
-  // which lies within [brickMin, brickMax]. Safe to call from several threads at once.
+  // which lies within [brickMin, brickMax]. Safe to call from several threads at
+  // once (a field read once serialises them and refuses a slab asked again).
   std::function<void(int z, BrickSlab& out)> produceSlab;
   glm::ivec3 brickMin{0}, brickMax{-1};  // bricks that may be non-zero (inclusive; empty when max < min)
   // VDB index space (voxel centres at integers) to scene world, in double: index

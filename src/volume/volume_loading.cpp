@@ -99,7 +99,7 @@ static LoadedVolume loadBricks(const VolumeSpec& volume, const VolumeLoadOptions
   };
   auto build = [&](const std::function<void(const std::string&)>& w, BlockPool::SegmentSink sink) {
     auto t = std::chrono::steady_clock::now();
-    VolumeField field = loadVolumeField(volume, w);
+    VolumeField field = loadVolumeField(volume, w, FieldReads::OnceAscending);
     out.readSeconds = since(t);
     checkFits(field, bool(sink));
     t = std::chrono::steady_clock::now();

@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <random>
 
 #include "shared/bindings.h"
@@ -193,4 +194,104 @@ TEST(VdbLoader, StoredBrickBoundHoldsWithABackground) {
     EXPECT_LE(bound, 2 * grid.stats.bricksWithVoxels + 64) << "a bound, not a blanket; background " << background;
     if (background != 0.0f) EXPECT_GT(grid.stats.bricksWithVoxels, 1000u) << "the faces' bricks store voxels";
   }
+}
+
+// A field read once (FieldReads::OnceAscending, as a render's build reads it:
+// each layer of the grids' leaves dropped once its slab is made, the values
+// checked beforehand on a first reading that drops them too) builds the very
+// bricks a repeatable field builds: a density with a background and an active
+// tile, a temperature as float (read from the file on demand) and as double
+// (converted whole in memory, never dropped). A slab asked again is refused.
+TEST(VdbLoader, AFieldReadOnceBuildsTheSameBricks) {
+  openvdb::initialize();
+  const auto dir = std::filesystem::temp_directory_path() / "ember_unit_vdb_read_once";
+  std::filesystem::create_directories(dir);
+  for (bool doubleTemperature : {false, true}) {
+    openvdb::FloatGrid::Ptr d = openvdb::FloatGrid::create(0.25f);
+    d->setName("density");
+    openvdb::DoubleGrid::Ptr td = openvdb::DoubleGrid::create(0.0);
+    openvdb::FloatGrid::Ptr tf = openvdb::FloatGrid::create(0.0f);
+    auto da = d->getAccessor();
+    auto tda = td->getAccessor();
+    auto tfa = tf->getAccessor();
+    for (int z = 0; z < 40; ++z)
+      for (int y = 0; y < 30; ++y)
+        for (int x = 0; x < 36; ++x) {
+          if ((x - 18) * (x - 18) + (y - 15) * (y - 15) + (z - 20) * (z - 20) > 15 * 15) continue;
+          const openvdb::Coord c(x, y, z);
+          da.setValue(c, 1.0f + 0.5f * std::sin(0.3f * float(x + 2 * y - z)));
+          const double kelvin = 900.0 + 40.0 * double((x * 7 + y * 3 + z) % 37);
+          tda.setValue(c, kelvin);
+          tfa.setValue(c, float(kelvin));
+        }
+    d->tree().addTile(1, openvdb::Coord(48, 8, 16), 2.0f, true);  // one active 8^3 tile beside the ball
+    openvdb::GridBase::Ptr t = doubleTemperature ? openvdb::GridBase::Ptr(td) : openvdb::GridBase::Ptr(tf);
+    t->setName("temperature");
+    const auto path = dir / "ball.vdb";
+    openvdb::io::File(path.string()).write({d, t});
+    VolumeSpec spec;
+    spec.file = path;
+    spec.emission.mode = EmissionMode::Blackbody;
+    spec.emission.grid = "temperature";
+    const VolumeField repeatable = loadVolumeField(spec, [](const std::string&) {});
+    const VolumeField once = loadVolumeField(spec, [](const std::string&) {}, FieldReads::OnceAscending);
+    EXPECT_EQ(once.storedBrickBound, repeatable.storedBrickBound);
+    EXPECT_EQ(once.temperatureMax, repeatable.temperatureMax);
+    EXPECT_FLOAT_EQ(repeatable.temperatureMax, 900.0f + 40.0f * 36.0f);
+    const BrickGrid a = buildBrickGrid(repeatable, EMBER_STORAGE_FLOAT);
+    const BrickGrid again = buildBrickGrid(repeatable, EMBER_STORAGE_FLOAT);  // repeatable: a second build reads it all again
+    const BrickGrid b = buildBrickGrid(once, EMBER_STORAGE_FLOAT);
+    EXPECT_GT(a.stats.bricksWithVoxels, 20u);
+    EXPECT_EQ(a.contentHash(), again.contentHash()) << "double " << doubleTemperature;
+    EXPECT_EQ(a.contentHash(), b.contentHash()) << "double " << doubleTemperature;
+    BrickSlab slab;
+    EXPECT_THROW(once.slab(once.brickMin.z, slab), std::logic_error) << "a slab of a field read once, asked again";
+  }
+}
+
+// A leaf whose voxels fail to decode (its compressed data damaged) is found by
+// the values' check, which reads the leaves on demand: one InputError naming
+// the file, and no crash after it (OpenVDB leaves such a leaf half-loaded, and
+// destroying its grid then freed its values as file info: a SEGV found by
+// fuzzing). The damage is searched for: runs of zeros over the file until one
+// lands in a leaf's compressed chunk.
+TEST(VdbLoader, ALeafThatFailsToDecodeIsRefusedCleanly) {
+  openvdb::initialize();
+  const auto dir = std::filesystem::temp_directory_path() / "ember_unit_vdb_undecodable";
+  std::filesystem::create_directories(dir);
+  openvdb::FloatGrid::Ptr g = openvdb::FloatGrid::create(0.0f);
+  g->setName("density");
+  auto acc = g->getAccessor();
+  for (int z = 0; z < 32; ++z)
+    for (int y = 0; y < 32; ++y)
+      for (int x = 0; x < 32; ++x) acc.setValue(openvdb::Coord(x, y, z), 1.0f + float((x * 7 + y * 13 + z * 5) % 11));
+  const auto good = dir / "good.vdb";
+  {
+    openvdb::io::File out(good.string());
+    out.setCompression(openvdb::io::COMPRESS_BLOSC | openvdb::io::COMPRESS_ACTIVE_MASK);
+    out.write({g});
+  }
+  std::string bytes;
+  {
+    std::ifstream in(good, std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  ASSERT_GT(bytes.size(), 4096u);
+  VolumeSpec spec;
+  spec.file = dir / "damaged.vdb";
+  std::string found;
+  for (size_t at = bytes.size() / 4; at + 16 < bytes.size() && found.empty(); at += 37) {
+    std::string damaged = bytes;
+    std::fill(damaged.begin() + std::ptrdiff_t(at), damaged.begin() + std::ptrdiff_t(at + 16), '\0');
+    std::ofstream(spec.file, std::ios::binary) << damaged;
+    try {
+      (void)loadVolumeField(spec, [](const std::string&) {});
+    } catch (const InputError& e) {
+      const std::string m = e.what();
+      if (m.find("decompress") != std::string::npos) found = m;
+    }
+  }
+  ASSERT_FALSE(found.empty()) << "no run of zeros reached a leaf's compressed data";
+  EXPECT_NE(found.find("damaged.vdb: grid \"density\" cannot be read"), std::string::npos) << found;
+  EXPECT_EQ(found.find('\n'), std::string::npos) << found;
 }
