@@ -630,8 +630,17 @@ void BrickCacheWriter::commit(const BrickGrid& g, const VolumeField& facts, cons
   h.stats = g.stats;
   h.contentHash = g.contentHashWithPool(poolHash_.digest());
   h.checksum = headerChecksum(h, factsText);
+  // Its own check recorded: the content hash is of the very bytes written, so
+  // the first reuse need not read the pool again (a 48.6 GB pool took 28 s). The
+  // mtime is set back by more than kSettledSeconds first, so any later change in
+  // place moves it off the record, however fine the file system's timestamps.
+  struct timespec times[2] {};
+  ::clock_gettime(CLOCK_REALTIME, &times[1]);
+  times[0].tv_nsec = UTIME_OMIT;
+  times[1].tv_sec -= time_t(kSettledSeconds) + 1;
   struct stat sb {};
-  if (::pwrite(fd_, &h, sizeof(h), 0) != ssize_t(sizeof(h)) || ::fsync(fd_) != 0 || ::fstat(fd_, &sb) != 0)
+  if (::pwrite(fd_, &h, sizeof(h), 0) != ssize_t(sizeof(h)) || ::fsync(fd_) != 0 || ::futimens(fd_, times) != 0 ||
+      ::fstat(fd_, &sb) != 0)
     throw OutputError(fmt::format("{}: cannot be written ({})", tmp_.string(), std::strerror(errno)));
   device_ = uint64_t(sb.st_dev);
   inode_ = uint64_t(sb.st_ino);
@@ -639,6 +648,7 @@ void BrickCacheWriter::commit(const BrickGrid& g, const VolumeField& facts, cons
   fd_ = -1;
   replaceWith(tmp_, path_);
   tmp_.clear();
+  record(verifiedRecordPath(path_), sb, fmt::format("{:016x}", h.contentHash));
 }
 
 }  // namespace ember

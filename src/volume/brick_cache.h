@@ -50,7 +50,7 @@ struct CachedBricks {
   BrickGrid grid;            // pool mapped from the file; knownContentHash verified
   VolumeField facts;         // grid names, bounds, temperature range (no bricks)
   std::vector<std::string> warnings;  // what loading the VDB warned about, said again
-  bool verifiedFromRecord = false;    // the pool's hash was taken from the record of a full check
+  bool verifiedFromRecord = false;    // the pool's hash was taken from the record of its build or a full check
 };
 
 // The locks of one cache: fcntl record locks (which NFS honours) on two bytes

@@ -143,7 +143,7 @@ static LoadedVolume loadBricks(const VolumeSpec& volume, const VolumeLoadOptions
     out.field = std::move(cached.facts);
     out.fromCache = true;
     out.cache = fmt::format("used {}{}", path.string(),
-                            cached.verifiedFromRecord ? " (its pool's check from the record of its last full check)"
+                            cached.verifiedFromRecord ? " (its pool's check from the record of its build or last full check)"
                             : verify                  ? " (verified in full)"
                                                       : " (verified in full, recorded)");
     touchBrickCache(path);

@@ -223,8 +223,9 @@ void ageFile(const fs::path& file, int seconds) {
   ASSERT_EQ(::utimensat(AT_FDCWD, file.c_str(), times, 0), 0) << file;
 }
 
-// Reuse is cheap: after one full check a cache (and the VDB's hash) is
-// recorded against its device, inode, size and modification time, and a
+// Reuse is cheap: from its build (the hash of the bytes written) or after one
+// full check a cache (and the VDB's hash) is recorded against its device,
+// inode, size and modification time, and a
 // reuse checks its header and indices but not the pool's bytes. A change in
 // place moves the mtime and is caught (rebuilt); damage that keeps the mtime
 // is what `--cache verify` is for (every check in full).
@@ -245,13 +246,18 @@ TEST(BrickCache, ReuseChecksByRecordAndVerifyChecksInFull) {
   EXPECT_NE(first.err.find("brick cache: written"), std::string::npos) << first.err;
   const fs::path cache = onlyCache(dir / "cache");
   ASSERT_FALSE(cache.empty());
+  // Its builder recorded the hash of the bytes it wrote: the first reuse reads no pool.
+  EXPECT_TRUE(fs::exists(verifiedRecordPath(cache)));
+  CliResult reuse = run("reuse.exr", "--cache on");
+  EXPECT_NE(reuse.err.find("(its pool's check from the record of its build"), std::string::npos) << reuse.err;
+  // A moved mtime is off the record: checked in full, and recorded again.
   ageFile(cache, 10);
   CliResult second = run("second.exr", "--cache on");
   EXPECT_NE(second.err.find("(verified in full, recorded)"), std::string::npos) << second.err;
   EXPECT_TRUE(fs::exists(verifiedRecordPath(cache)));
   CliResult third = run("third.exr", "--cache on");
-  EXPECT_NE(third.err.find("from the record of its last full check"), std::string::npos) << third.err;
-  for (const char* img : {"first.exr", "second.exr", "third.exr"}) expectSameImage(dir / "off.exr", dir / img);
+  EXPECT_NE(third.err.find("from the record of its build or last full check"), std::string::npos) << third.err;
+  for (const char* img : {"first.exr", "reuse.exr", "second.exr", "third.exr"}) expectSameImage(dir / "off.exr", dir / img);
 
   // Damage in place: its mtime moves off the record, so the full check runs and rebuilds.
   const uint64_t poolByte = 4096 + 100;  // inside the pool, past the header block
@@ -299,47 +305,58 @@ TEST(BrickCache, FullDiskLeavesNoPartialCache) {
   EXPECT_EQ(files, 0u) << "no cache and no temporary";
 }
 
-// Out of core: bricks of at least twice the memory limit render, from the
-// cache file mapped in place, the same image as without the limit.
-TEST(OutOfCore, BricksTwiceTheMemoryLimitRender) {
+// Out of core, from the first load: a volume whose bricks are three times the
+// memory limit is built into the brick cache and rendered within that limit,
+// the same image as without it. Building holds the grids' topology and about
+// a layer of their voxels (delayed loading, each layer dropped once its slab is
+// made): the control, the same build reading whole grids
+// (OPENVDB_DISABLE_DELAYED_LOAD), is killed for memory under the same limit.
+TEST(OutOfCore, BricksThreeTimesTheMemoryLimitAreBuiltAndRenderedWithinIt) {
   const fs::path cgroups = "/sys/fs/cgroup/memory";
-  const fs::path group = cgroups / fmt::format("ember-out-of-core-{}", ::getpid());
-  std::error_code ec;
-  if (!fs::create_directory(group, ec) || !fs::exists(group / "memory.limit_in_bytes"))
-    GTEST_SKIP() << "cannot create a cgroup v1 memory group under " << cgroups << " (needs root and the memory controller)";
+  const uint64_t limit = uint64_t(320) << 20;
+  // A fresh memory group with `limit`; its path, or empty when cgroups v1 cannot be used.
+  auto makeGroup = [&](const char* name) {
+    const fs::path group = cgroups / fmt::format("ember-{}-{}", name, ::getpid());
+    std::error_code ec;
+    if (!fs::create_directory(group, ec) || !fs::exists(group / "memory.limit_in_bytes")) return fs::path();
+    writeText(group / "memory.limit_in_bytes", std::to_string(limit));
+    writeText(group / "memory.memsw.limit_in_bytes", std::to_string(limit));  // no swapping around it, where swap accounting is on
+    return group;
+  };
+  const fs::path group = makeGroup("out-of-core");
+  if (group.empty()) GTEST_SKIP() << "cannot create a cgroup v1 memory group under " << cgroups << " (needs root and the memory controller)";
   fs::path dir = freshWorkDir("ember_brick_cache", "out_of_core");
-  ASSERT_EQ(runEmber("mkvol explosion big.vdb --res 480", dir).exitCode, 0);
+  ASSERT_EQ(runEmber("mkvol explosion big.vdb --res 560", dir).exitCode, 0);
   std::string text = slurp(kScenes / "explosion.json");
   writeText(dir / "big.json", std::regex_replace(text, std::regex("\"file\": *\"[^\"]*\""), "\"file\": \"big.vdb\""));
-  const std::string args = "render big.json --width 32 --height 32 --spp 1 --no-preview --cache on --cache-dir cache";
-  CliResult free = runEmber(args + " -o free.exr", dir);  // builds the cache (building holds the VDB's grids)
+  const std::string args = "render big.json --width 16 --height 16 --spp 1 --no-preview";
+  CliResult free = runEmber(args + " --cache off -o free.exr", dir);  // the bricks in memory, no limit
   ASSERT_EQ(free.exitCode, 0) << free.err;
-  const fs::path cache = onlyCache(dir / "cache");
-  ASSERT_FALSE(cache.empty());
-  const uint64_t limit = uint64_t(320) << 20;
-  ASSERT_GE(fs::file_size(cache), 2 * limit) << "the bricks must be at least twice the limit";
-  // Page cache is charged to the cgroup that reads it first: drop the file's
-  // pages (the build outside the limit read them), so the limited render pays for its own.
-  {
-    const int fd = ::open(cache.c_str(), O_RDONLY);
-    ASSERT_GE(fd, 0);
-    EXPECT_EQ(::posix_fadvise(fd, 0, 0, POSIX_FADV_DONTNEED), 0);
-    ::close(fd);
-  }
-  writeText(group / "memory.limit_in_bytes", std::to_string(limit));
-  writeText(group / "memory.memsw.limit_in_bytes", std::to_string(limit));  // no swapping around it, where swap accounting is on
-  CliResult limited = runEmber(args + " -o limited.exr", dir, fmt::format("echo $$ > '{}/cgroup.procs' &&", group.string()));
+  auto inGroup = [](const fs::path& g) { return fmt::format("echo $$ > '{}/cgroup.procs' &&", g.string()); };
+  CliResult limited = runEmber(args + " --cache on --cache-dir cache -o limited.exr", dir, inGroup(group));
   const std::string failcnt = slurp(group / "memory.failcnt");
   const std::string maxUsage = slurp(group / "memory.max_usage_in_bytes");
+  std::error_code ec;
   fs::remove(group, ec);
   ASSERT_EQ(limited.exitCode, 0) << limited.err;
-  EXPECT_NE(limited.err.find("brick cache: used"), std::string::npos) << limited.err;
-  // It reached the limit with bricks twice its size: pages were evicted and read again.
+  EXPECT_NE(limited.err.find("brick cache: written"), std::string::npos) << limited.err;
+  const fs::path cache = onlyCache(dir / "cache");
+  ASSERT_FALSE(cache.empty());
+  ASSERT_GE(fs::file_size(cache), 3 * limit) << "the bricks must be at least three times the limit";
+  // It reached the limit with bricks three times its size: pages were evicted and read again.
   EXPECT_GE(std::stoull(maxUsage), limit / 10 * 9) << "the render never came near the limit: it did not run out of core";
   std::cerr << "cgroup limit " << (limit >> 20) << " MiB, bricks " << (fs::file_size(cache) >> 20) << " MiB, limit hit "
             << failcnt.substr(0, failcnt.find('\n')) << " times (memory.failcnt), peak usage "
             << (std::stoull(maxUsage) >> 20) << " MiB\n";
   expectSameImage(dir / "free.exr", dir / "limited.exr");
+
+  // The control: whole grids in memory do not fit the limit, so the test can fail.
+  const fs::path control = makeGroup("whole-grids");
+  ASSERT_FALSE(control.empty());
+  CliResult whole = runEmber("info big.json --cache on --cache-dir cache-whole", dir,
+                             "export OPENVDB_DISABLE_DELAYED_LOAD=1 && " + inGroup(control));
+  fs::remove(control, ec);
+  EXPECT_NE(whole.exitCode, 0) << "reading whole grids fit the limit too: it no longer tells streaming apart";
 }
 
 // A pool that fits neither the memory the process may use nor the cache's disk
