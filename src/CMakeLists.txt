@@ -1,7 +1,6 @@
 add_library(ember_core STATIC
   vk/context.cpp
   vk/compute_passes.cpp
-  vk/host_memory.cpp
   vk/pass_profiler.cpp
   vk/pipeline_cache.cpp
   scene/scene.cpp
@@ -20,6 +19,7 @@ add_library(ember_core STATIC
   volume/velocity_cells.cpp
   volume/brick_table.cpp
   volume/brick_grid.cpp
+  volume/brick_shaping.cpp
   sampling/alias_table.cpp
   volume/procedural.cpp
   light/environment_light.cpp
@@ -30,6 +30,7 @@ add_library(ember_core STATIC
   render/adaptive_sampling.cpp
   render/voxel_pages.cpp
   io/atomic_file.cpp
+  system/host_resources.cpp
   io/exr.cpp
   io/film_state.cpp
   analysis/image_metrics.cpp

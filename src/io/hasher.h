@@ -29,4 +29,7 @@ class Hasher {
   XXH3_state_t* state_;
 };
 
+// 64-bit content hash (XXH3) of bytes, as 16 hex digits.
+inline std::string contentHash(const void* data, size_t bytes) { return fmt::format("{:016x}", XXH3_64bits(data, bytes)); }
+
 }  // namespace ember

@@ -13,6 +13,7 @@
 
 #include "render/renderer.h"
 #include "scene/scene.h"
+#include "volume/brick_shaping.h"
 
 namespace ember {
 
@@ -32,17 +33,9 @@ struct RenderIdentity {
 RenderIdentity renderIdentity(const RenderSettings& settings, const VolumeSpec& volume, const EnvironmentSpec& environment,
                               const BrickGrid& grid);
 
-// The scene's volume settings that shape its bricks (grids, scales, storage,
-// emission mapping; not the filter or phase, which act at render time), as
-// named in the scene file: part of every render identity, and of the brick
-// cache's key (volume/brick_cache.h) with the VDB's content.
-std::vector<std::pair<std::string, std::string>> brickShapingFields(const VolumeSpec& volume);
 
 // The fields that differ, one phrase each ("volume.sigma_t_scale 2 (saved: 1)"), joined by "; ";
 // empty when the identities are equal.
 std::string describeDifferences(const RenderIdentity& saved, const RenderIdentity& now);
-
-// 64-bit content hash (XXH3) of bytes, as 16 hex digits.
-std::string contentHash(const void* data, size_t bytes);
 
 }  // namespace ember

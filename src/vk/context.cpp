@@ -1,5 +1,5 @@
 #include "vk/context.h"
-#include "vk/host_memory.h"
+#include "system/host_resources.h"
 
 #include <fmt/format.h>
 

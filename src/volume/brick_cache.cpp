@@ -25,8 +25,8 @@
 #include "brick_builder_hash.h"
 #include "io/atomic_file.h"
 #include "io/hasher.h"
-#include "render/render_identity.h"
 #include "shared/brick_layout.h"
+#include "volume/brick_shaping.h"
 
 namespace ember {
 namespace {

@@ -1,11 +1,14 @@
-#include "vk/host_memory.h"
+#include "system/host_resources.h"
 
-#include <filesystem>
+#include <sys/statvfs.h>
+#include <unistd.h>
+
+#include <cstdio>
 #include <fstream>
 #include <sstream>
 #include <string>
 
-namespace ember::vkx {
+namespace ember {
 
 namespace {
 
@@ -55,4 +58,27 @@ uint64_t processMemoryLimitBytes() {
   return best;
 }
 
-}  // namespace ember::vkx
+uint64_t memoryLeftBytes() {
+  uint64_t limit = processMemoryLimitBytes();
+  const long pages = ::sysconf(_SC_PHYS_PAGES), pageSize = ::sysconf(_SC_PAGESIZE);
+  const uint64_t ram = pages > 0 && pageSize > 0 ? uint64_t(pages) * uint64_t(pageSize) : 0;
+  if (limit == 0 || (ram > 0 && ram < limit)) limit = ram;
+  uint64_t resident = 0;
+  if (FILE* f = std::fopen("/proc/self/statm", "r")) {
+    unsigned long size = 0, rss = 0;
+    if (std::fscanf(f, "%lu %lu", &size, &rss) == 2) resident = uint64_t(rss) * uint64_t(pageSize);
+    std::fclose(f);
+  }
+  return limit > resident ? limit - resident : 0;
+}
+
+uint64_t diskFreeBytes(const std::filesystem::path& dir) {
+  std::error_code ec;
+  std::filesystem::path p = dir;
+  while (!p.empty() && !std::filesystem::exists(p, ec)) p = p.parent_path();  // the folder may not exist yet
+  struct statvfs s {};
+  if (p.empty() || ::statvfs(p.c_str(), &s) != 0) return UINT64_MAX;
+  return uint64_t(s.f_bavail) * uint64_t(s.f_frsize);
+}
+
+}  // namespace ember
