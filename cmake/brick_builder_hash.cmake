@@ -1,7 +1,7 @@
 # Writes OUT, a header defining EMBER_BRICK_BUILDER_HASH: a hash of the
 # sources that decide what a brick cache holds (FILES, '|'-separated, each
 # named relative to ROOT so the hash does not depend on the checkout's
-# place). It is part of the cache key (volume/brick_cache.h), so a change to
+# place). It is part of the cache key (volume/cache/brick_cache.h), so a change to
 # how bricks are built can never map a cache an older build wrote.
 # The header is rewritten only when the hash changes.
 string(REPLACE "|" ";" files "${FILES}")

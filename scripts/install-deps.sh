@@ -35,7 +35,7 @@ add_backports
 $SUDO apt-get update -q
 
 # colord-data: the CIE 1931 colour matching functions pbrt's blackbody law integrates against
-# (src/volume/cie_1931.h).
+# (src/volume/emission/cie_1931.h).
 $SUDO apt-get install -y -q --no-install-recommends \
   build-essential cmake ninja-build pkg-config git \
   libvulkan-dev vulkan-validationlayers glslang-tools spirv-tools vulkan-tools \

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Writes the volumes the scenes in scenes/ reference (generated, not committed;
-# regenerated every time so they follow the generator in src/volume/procedural.cpp).
+# regenerated every time so they follow the generator in src/volume/vdb/procedural.cpp).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build/ember mkvol explosion scenes/explosion.vdb --res 128 >/dev/null

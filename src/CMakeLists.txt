@@ -7,21 +7,21 @@ add_library(ember_core STATIC
   scene/motion.cpp
   scene/effects.cpp
   scene/frame_pattern.cpp
-  volume/volume_field.cpp
-  volume/block_pool.cpp
-  volume/brick_cache.cpp
-  volume/volume_loading.cpp
-  volume/blackbody.cpp
-  volume/cie_1931.cpp
-  volume/grid_names.cpp
-  volume/vdb_loader.cpp
-  volume/grid_resampling.cpp
-  volume/velocity_cells.cpp
-  volume/brick_table.cpp
-  volume/brick_grid.cpp
-  volume/brick_shaping.cpp
+  volume/bricks/volume_field.cpp
+  volume/bricks/block_pool.cpp
+  volume/cache/brick_cache.cpp
+  volume/loading/volume_loading.cpp
+  volume/emission/blackbody.cpp
+  volume/emission/cie_1931.cpp
+  volume/vdb/grid_names.cpp
+  volume/vdb/vdb_loader.cpp
+  volume/vdb/grid_resampling.cpp
+  volume/motion/velocity_cells.cpp
+  volume/bricks/brick_table.cpp
+  volume/bricks/brick_grid.cpp
+  volume/bricks/brick_shaping.cpp
   sampling/alias_table.cpp
-  volume/procedural.cpp
+  volume/vdb/procedural.cpp
   light/environment_light.cpp
   render/renderer.cpp
   render/wave_plan.cpp
@@ -43,7 +43,7 @@ target_include_directories(ember_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 # The brick builder's own hash, part of every brick cache's key (cmake/brick_builder_hash.cmake).
 # Everything a cache's bytes can depend on: the volume layer (readers, builder,
 # the cache's own format), sampling (the emission table) and the shared layouts.
-file(GLOB brick_builder_sources CONFIGURE_DEPENDS
+file(GLOB_RECURSE brick_builder_sources CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/volume/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/volume/*.h
   ${CMAKE_CURRENT_SOURCE_DIR}/sampling/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/sampling/*.h
   ${PROJECT_SOURCE_DIR}/shaders/shared/*.h)

@@ -35,10 +35,10 @@ gtest_discover_tests(ember_unit_tests DISCOVERY_MODE PRE_TEST PROPERTIES LABELS 
 # are never pulled in; the rest of ember_core stays uninstrumented (ASan allows it).
 add_executable(ember_cache_sanitized_tests
   unit/brick_cache_guard_test.cpp
-  ${PROJECT_SOURCE_DIR}/src/volume/brick_cache.cpp
-  ${PROJECT_SOURCE_DIR}/src/volume/brick_grid.cpp
-  ${PROJECT_SOURCE_DIR}/src/volume/brick_table.cpp
-  ${PROJECT_SOURCE_DIR}/src/volume/block_pool.cpp)
+  ${PROJECT_SOURCE_DIR}/src/volume/cache/brick_cache.cpp
+  ${PROJECT_SOURCE_DIR}/src/volume/bricks/brick_grid.cpp
+  ${PROJECT_SOURCE_DIR}/src/volume/bricks/brick_table.cpp
+  ${PROJECT_SOURCE_DIR}/src/volume/bricks/block_pool.cpp)
 add_dependencies(ember_cache_sanitized_tests ember_core)  # brick_cache.cpp includes its generated builder hash
 target_include_directories(ember_cache_sanitized_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/src/generated)
 set(ember_sanitizers -fsanitize=address,undefined -fno-sanitize-recover=all)

@@ -35,7 +35,7 @@ bool has_environment() { return has_effect(EMBER_EFFECT_ENVIRONMENT); }
 bool has_environment_map() { return has_effect(EMBER_EFFECT_ENVIRONMENT_MAP); }
 bool has_paged_tables() { return has_effect(EMBER_EFFECT_PAGED_TABLES); }
 
-// The brick table, sparse in two levels (volume/brick_table.h), read through
+// The brick table, sparse in two levels (volume/bricks/brick_table.h), read through
 // device addresses, its headers in pages (render/voxel_pages.h): a dense
 // 2672^3 box's headers exceed one allocation's 2 GiB on lavapipe.
 layout(set = 0, binding = EMBER_BINDING_BRICK_HEADERS, scalar) readonly buffer BrickTable { BrickTableAddresses brick_table; };

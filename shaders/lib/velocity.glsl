@@ -1,5 +1,5 @@
 // Velocity (Eulerian) blur (docs/design.md "Velocity blur"; host side
-// volume/velocity_cells.h). At path time t the field is the static one
+// volume/motion/velocity_cells.h). At path time t the field is the static one
 // advected back along the velocity, f_t(x) = f(x - v(x) t), the semi-Lagrangian
 // step production renderers take, with v constant over each velocity cell (one
 // brick of the lattice). Inside one cell the blurred field along a ray is the

@@ -48,7 +48,7 @@
 #define EMBER_EFFECT_ENVIRONMENT_MAP 8u
 #define EMBER_EFFECT_VACUUM_EMISSION 16u  // emission where sigma_t = 0 (bricks flagged EMBER_BRICK_VACUUM_EMISSION)
 #define EMBER_EFFECT_MOTION 32u          // the volume's transform keys move it over the shutter (scene/motion.h)
-#define EMBER_EFFECT_VELOCITY 64u        // a velocity grid advects the field over the shutter (volume/velocity_cells.h)
+#define EMBER_EFFECT_VELOCITY 64u        // a velocity grid advects the field over the shutter (volume/motion/velocity_cells.h)
 #define EMBER_EFFECT_PAGED_TABLES 128u   // brick headers or emission alias slots in more than one page (render/voxel_pages.h)
 #define EMBER_EFFECTS_ALL 255u
 #define EMBER_MOTION_MAX_KEYS 8          // volume.transform keys (gpu::MotionInfo)

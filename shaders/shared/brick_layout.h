@@ -34,7 +34,7 @@ EMBER_INLINE uint brick_voxel_shift(uint storage, uint c) {
 
 EMBER_INLINE uint brick_quant_mask(uint storage) { return storage == EMBER_STORAGE_U16 ? 0xFFFFu : 0xFFu; }
 
-// The brick table's sparse top level (volume/brick_table.h): nodes of 4^3
+// The brick table's sparse top level (volume/bricks/brick_table.h): nodes of 4^3
 // bricks; a node whose bricks are all empty shares node 0's headers.
 #define EMBER_BRICK_NODE_SHIFT 2
 #define EMBER_BRICK_NODE_SIZE 4

@@ -68,7 +68,7 @@ struct MotionInfo {
   MotionKey keys[EMBER_MOTION_MAX_KEYS];
 };
 
-// Velocity (Eulerian) blur (volume/velocity_cells.h, lib/velocity.glsl): the
+// Velocity (Eulerian) blur (volume/motion/velocity_cells.h, lib/velocity.glsl): the
 // field at path time t is the static one advected back, f_t(x) = f(x - v t),
 // with v constant over each velocity cell, one brick of the grid's lattice
 // (brick coordinates c, region [8c - 0.5, 8c + 7.5]). The cells cover the
@@ -156,7 +156,7 @@ struct AliasSlot {
 };
 
 // What the EMBER_BINDING_BRICK_HEADERS buffer holds: device addresses of the
-// brick table's two levels (volume/brick_table.h). The headers, like the voxel
+// brick table's two levels (volume/bricks/brick_table.h). The headers, like the voxel
 // pool and the emission alias table, lie in pages (render/voxel_pages.h), so no
 // table is bounded by one allocation (lavapipe: 2 GiB) or one binding (128 MiB).
 struct BrickTableAddresses {

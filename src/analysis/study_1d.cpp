@@ -5,7 +5,7 @@
 #include <glm/gtc/matrix_transform.hpp>
 
 #include "render/renderer.h"
-#include "volume/brick_grid.h"
+#include "volume/bricks/brick_grid.h"
 
 namespace ember {
 

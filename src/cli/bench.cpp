@@ -18,9 +18,9 @@
 #include "render/renderer.h"
 #include "scene/scene.h"
 #include "shared/bindings.h"
-#include "volume/brick_grid.h"
-#include "volume/vdb_loader.h"
-#include "volume/volume_loading.h"
+#include "volume/bricks/brick_grid.h"
+#include "volume/vdb/vdb_loader.h"
+#include "volume/loading/volume_loading.h"
 #include "vk/compute_passes.h"
 #include "vk/context.h"
 

@@ -19,9 +19,9 @@
 #include "light/environment_light.h"
 #include "render/renderer.h"
 #include "scene/scene.h"
-#include "volume/brick_grid.h"
-#include "volume/vdb_loader.h"
-#include "volume/volume_loading.h"
+#include "volume/bricks/brick_grid.h"
+#include "volume/vdb/vdb_loader.h"
+#include "volume/loading/volume_loading.h"
 
 namespace ember::cli {
 namespace {

@@ -15,11 +15,11 @@
 #include "render/wave_plan.h"
 #include "scene/effects.h"
 #include "scene/scene.h"
-#include "volume/brick_grid.h"
-#include "volume/grid_names.h"
-#include "volume/vdb_loader.h"
-#include "volume/brick_cache.h"
-#include "volume/volume_loading.h"
+#include "volume/bricks/brick_grid.h"
+#include "volume/vdb/grid_names.h"
+#include "volume/vdb/vdb_loader.h"
+#include "volume/cache/brick_cache.h"
+#include "volume/loading/volume_loading.h"
 #include "vk/context.h"
 
 namespace ember::cli {

@@ -6,7 +6,7 @@
 
 #include "cli/commands.h"
 #include "scene/scene.h"
-#include "volume/procedural.h"
+#include "volume/vdb/procedural.h"
 
 namespace ember::cli {
 

@@ -17,10 +17,10 @@
 #include "render/progressive.h"
 #include "render/renderer.h"
 #include "scene/effects.h"
-#include "volume/brick_grid.h"
-#include "volume/grid_names.h"
-#include "volume/vdb_loader.h"
-#include "volume/volume_loading.h"
+#include "volume/bricks/brick_grid.h"
+#include "volume/vdb/grid_names.h"
+#include "volume/vdb/vdb_loader.h"
+#include "volume/loading/volume_loading.h"
 
 namespace ember::cli {
 namespace {

@@ -13,7 +13,7 @@
 
 #include "render/renderer.h"
 #include "scene/scene.h"
-#include "volume/brick_shaping.h"
+#include "volume/bricks/brick_shaping.h"
 
 namespace ember {
 

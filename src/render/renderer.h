@@ -9,8 +9,8 @@
 #include "render/image.h"
 #include "render/wave_plan.h"
 #include "scene/scene.h"
-#include "volume/brick_grid.h"
-#include "volume/velocity_cells.h"
+#include "volume/bricks/brick_grid.h"
+#include "volume/motion/velocity_cells.h"
 #include "vk/compute_passes.h"
 #include "vk/context.h"
 #include "render/voxel_pages.h"
@@ -29,7 +29,7 @@ struct RenderSettings {
   FilmRect crop;
   CameraSpec camera;             // camera.shutter: the interval paths draw their time from
   std::vector<TransformKey> transformKeys;  // the volume's keys (scene/motion.h); moving ones turn motion on
-  // Velocity blur's cells for this shutter (volume/velocity_cells.h; LoadedVolume::velocity); null: none.
+  // Velocity blur's cells for this shutter (volume/motion/velocity_cells.h; LoadedVolume::velocity); null: none.
   // Cells that move turn EMBER_EFFECT_VELOCITY on.
   std::shared_ptr<const VelocityCells> velocity;
   uint32_t estimator = EMBER_ESTIMATOR_COMBINED;

@@ -5,13 +5,13 @@
 // header holds its block index; the page is index >> shift. The page table is
 // the EMBER_BINDING_BRICK_VOXELS buffer: one uint64 device address per page.
 // Where the device can import host memory (lavapipe can), a page is one of the
-// pool's segments used in place (volume/block_pool.h): no copy, so the pool is
+// pool's segments used in place (volume/bricks/block_pool.h): no copy, so the pool is
 // in memory once, not twice; otherwise pages are device buffers it is copied into.
 #pragma once
 #include <cstdint>
 #include <vector>
 
-#include "volume/brick_grid.h"
+#include "volume/bricks/brick_grid.h"
 #include "vk/context.h"
 
 namespace ember {
@@ -63,7 +63,7 @@ uint32_t tablePageShift(const vkx::Context& ctx, uint64_t entryBytes, uint64_t c
 DevicePages uploadPages(const vkx::Context& ctx, const void* data, uint64_t count, uint64_t entryBytes, uint32_t shift,
                         const char* name);
 
-// The brick table on the device (volume/brick_table.h): the headers and the
+// The brick table on the device (volume/bricks/brick_table.h): the headers and the
 // emission alias table (`emission`: over dense bricks, or velocity cells) in
 // pages, the nodes (4 bytes per 64 bricks) in one addressed buffer, and the
 // EMBER_BINDING_BRICK_HEADERS buffer holding their addresses and page shifts

@@ -6,8 +6,8 @@
 
 #include "light/environment_light.h"
 #include "scene/scene.h"
-#include "volume/brick_grid.h"
-#include "volume/velocity_cells.h"
+#include "volume/bricks/brick_grid.h"
+#include "volume/motion/velocity_cells.h"
 
 namespace ember {
 

@@ -375,7 +375,7 @@ const char* conventionName(VolumeConvention c) {
 //                            [3] (1), "g" (0), "Lescale" (1), "temperatureoffset" (default temperaturecutoff, default
 //                            0), "temperaturecutoff", "temperaturescale" (1)
 // volume.density_grid string float grid name; default: "density", or the file's only scalar grid
-//                            that no tool's name gives another role (volume/grid_names.h)
+//                            that no tool's name gives another role (volume/vdb/grid_names.h)
 // volume.sigma_t_scale number sigma_t = density * this, 1/world unit, [0, 1e12], default 1
 // volume.albedo   [3]|number in [0,1] per channel, default 0: sigma_s = albedo * sigma_t; > 0 turns scattering on
 // volume.phase_g  number     Henyey-Greenstein asymmetry in [-0.99, 0.99], default 0 (isotropic)
@@ -408,7 +408,7 @@ const char* conventionName(VolumeConvention c) {
 //                            EMBER_MOTION_MAX_KEYS; translate and the three angles are interpolated linearly
 //                            between keys (so a pair of keys may spin past half a turn) and held outside them;
 //                            scale must be the same in every key (rigid motion)
-// volume.motion   object     velocity (Eulerian) blur while camera.shutter is open (volume/velocity_cells.h):
+// volume.motion   object     velocity (Eulerian) blur while camera.shutter is open (volume/motion/velocity_cells.h):
 //                            {"velocity_grid" string (default: the file's vel, velocity or v, a vec3 grid or split
 //                            _x/_y/_z or .x/.y/.z floats; "none": no velocity blur), "velocity_scale" number
 //                            (default 1), "fps" number > 0 (default 24), "unit" "second" (default: world units per

@@ -31,7 +31,7 @@ struct CameraSpec {
 };
 
 // Auto: volume.emission names no grid; the loader picks temperature or flame
-// by the names tools write (volume/grid_names.h) and sets Grid or Blackbody.
+// by the names tools write (volume/vdb/grid_names.h) and sets Grid or Blackbody.
 enum class EmissionMode { None, Grid, Blackbody, Auto };
 
 // How the emission grid's value becomes k_e (docs/design.md, "Emission conventions").
@@ -46,7 +46,7 @@ enum class TemperatureMapping {
   OffsetThenScale,  // kelvin = (grid - offset) * scale (pbrt-v4's temperatureoffset / temperaturescale)
 };
 
-// Which blackbody law maps a temperature to emission (volume/blackbody.h).
+// Which blackbody law maps a temperature to emission (volume/emission/blackbody.h).
 enum class BlackbodyLaw {
   Ember,   // Planck's colour normalised so reference_kelvin emits luminance `scale` (ember's, openvdb convention)
   Cycles,  // Blender's Principled Volume: tint x sigma / pi x mix(1, T^4, intensity) x Cycles' Rec. 709 fit
@@ -92,7 +92,7 @@ enum class LevelSetMode {
   Fog,     // OpenVDB's sdfToFogVolume: 1 inside, 0 outside, a ramp over the inner narrow band
 };
 
-// volume.motion: velocity (Eulerian) blur from a velocity grid (volume/velocity_cells.h).
+// volume.motion: velocity (Eulerian) blur from a velocity grid (volume/motion/velocity_cells.h).
 struct VelocitySpec {
   std::string grid;                 // "": the file's vel / velocity / v (a vec3 grid or split components); "none": off
   float scale = 1.0f;               // velocity_scale: multiplies the grid's velocity
@@ -104,7 +104,7 @@ struct VelocitySpec {
 struct VolumeSpec {
   std::filesystem::path file;       // absolute (resolved against the scene file's folder)
   std::filesystem::path sceneFile;  // the scene that names it: loading errors start with it
-  std::string densityGrid;          // "": picked from the file by name (volume/grid_names.h)
+  std::string densityGrid;          // "": picked from the file by name (volume/vdb/grid_names.h)
   float sigmaTScale = 1.0f;         // sigma_t = density * sigmaTScale, 1/world unit
   glm::vec3 albedo{0, 0, 0};
   float phaseG = 0.0f;              // Henyey-Greenstein asymmetry

@@ -1,4 +1,4 @@
-// The brick cache (volume/brick_cache.h): a second render maps the bricks the
+// The brick cache (volume/cache/brick_cache.h): a second render maps the bricks the
 // first one wrote and makes the same image; a truncated, corrupt or stale cache
 // is said to be so and rebuilt; a full disk leaves no partial cache and the
 // render goes on; and a volume whose bricks are twice the memory a render may
@@ -19,7 +19,7 @@
 
 #include "io/exr.h"
 #include "support/cli_runner.h"
-#include "volume/brick_cache.h"
+#include "volume/cache/brick_cache.h"
 
 using namespace ember;
 using namespace ember::test;

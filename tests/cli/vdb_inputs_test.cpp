@@ -13,9 +13,9 @@
 #include "render/renderer.h"
 #include "support/cli_runner.h"
 #include "support/reference_ray.h"
-#include "volume/brick_grid.h"
+#include "volume/bricks/brick_grid.h"
 #include "scene/scene.h"
-#include "volume/vdb_loader.h"
+#include "volume/vdb/vdb_loader.h"
 
 using namespace ember;
 using namespace ember::test;

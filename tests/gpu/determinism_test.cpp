@@ -5,7 +5,7 @@
 #include <glm/gtc/matrix_transform.hpp>
 
 #include "support/gpu_fixture.h"
-#include "volume/brick_grid.h"
+#include "volume/bricks/brick_grid.h"
 
 using namespace ember;
 using ember::test::GpuTest;

@@ -19,7 +19,7 @@
 #include "support/gpu_fixture.h"
 #include "support/reference_ray.h"
 #include "support/segment_estimators.h"
-#include "volume/brick_grid.h"
+#include "volume/bricks/brick_grid.h"
 
 using namespace ember;
 using ember::test::GpuTest;

@@ -13,9 +13,9 @@
 
 #include "support/gpu_fixture.h"
 #include "support/segment_estimators.h"
-#include "volume/brick_grid.h"
-#include "volume/procedural.h"
-#include "volume/vdb_loader.h"
+#include "volume/bricks/brick_grid.h"
+#include "volume/vdb/procedural.h"
+#include "volume/vdb/vdb_loader.h"
 
 using namespace ember;
 using ember::test::GpuTest;

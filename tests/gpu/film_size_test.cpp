@@ -11,8 +11,8 @@
 #include <glm/gtc/matrix_transform.hpp>
 
 #include "support/gpu_fixture.h"
-#include "volume/brick_grid.h"
-#include "volume/volume_field.h"
+#include "volume/bricks/brick_grid.h"
+#include "volume/bricks/volume_field.h"
 
 using namespace ember;
 using ember::test::GpuTest;

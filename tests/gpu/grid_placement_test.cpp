@@ -17,8 +17,8 @@
 #include <string>
 
 #include "support/gpu_fixture.h"
-#include "volume/brick_grid.h"
-#include "volume/vdb_loader.h"
+#include "volume/bricks/brick_grid.h"
+#include "volume/vdb/vdb_loader.h"
 
 using namespace ember;
 using ember::test::GpuTest;

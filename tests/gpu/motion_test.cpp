@@ -1,4 +1,4 @@
-// Transform and velocity blur (issue 16, scene/motion.h, volume/velocity_cells.h):
+// Transform and velocity blur (issue 16, scene/motion.h, volume/motion/velocity_cells.h):
 // a homogeneous emitting box that moves or rotates over the shutter (by
 // transform keys, or advected by a velocity field), rendered by every estimator and the exact
 // integrator, against the time-averaged radiance computed on the host (closed
@@ -13,9 +13,9 @@
 
 #include "support/gpu_fixture.h"
 #include "support/segment_estimators.h"
-#include "volume/brick_grid.h"
-#include "volume/procedural.h"
-#include "volume/velocity_cells.h"
+#include "volume/bricks/brick_grid.h"
+#include "volume/vdb/procedural.h"
+#include "volume/motion/velocity_cells.h"
 
 using namespace ember;
 using ember::test::GpuTest;

@@ -17,7 +17,7 @@
 #include "analysis/replicate_error.h"
 #include "render/film_sums.h"
 #include "support/gpu_fixture.h"
-#include "volume/brick_grid.h"
+#include "volume/bricks/brick_grid.h"
 
 using namespace ember;
 using ember::test::GpuTest;

@@ -9,8 +9,8 @@
 
 #include "support/gpu_fixture.h"
 #include "support/sky_map.h"
-#include "volume/brick_grid.h"
-#include "volume/velocity_cells.h"
+#include "volume/bricks/brick_grid.h"
+#include "volume/motion/velocity_cells.h"
 
 using namespace ember;
 using ember::test::GpuTest;
@@ -177,7 +177,7 @@ TEST_F(GpuTest, TechniquesAgreeUnderAnEnvironmentMap) {
 }
 
 
-// Velocity blur (volume/velocity_cells.h): every technique agrees on the
+// Velocity blur (volume/motion/velocity_cells.h): every technique agrees on the
 // advected blob, region by region, with the emission distribution dilated over
 // the cells the emitter sweeps.
 TEST_F(GpuTest, TechniquesAgreeOnAnAdvectedVolume) {

@@ -11,7 +11,7 @@
 
 #include "shared/brick_layout.h"
 #include "support/gpu_fixture.h"
-#include "volume/brick_grid.h"
+#include "volume/bricks/brick_grid.h"
 
 using namespace ember;
 using ember::test::GpuTest;

@@ -7,7 +7,7 @@
 
 #include "render/renderer.h"
 #include "vk/context.h"
-#include "volume/brick_grid.h"
+#include "volume/bricks/brick_grid.h"
 
 namespace ember::test {
 

@@ -7,7 +7,7 @@
 
 #include "light/environment_light.h"
 #include "shared/gpu_types.h"
-#include "volume/brick_grid.h"
+#include "volume/bricks/brick_grid.h"
 #include "vk/compute_passes.h"
 
 namespace ember::test {

@@ -13,7 +13,7 @@
 
 #include "render/renderer.h"
 #include "support/gpu_fixture.h"
-#include "volume/brick_grid.h"
+#include "volume/bricks/brick_grid.h"
 
 namespace ember::test {
 

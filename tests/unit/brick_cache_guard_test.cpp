@@ -13,9 +13,9 @@
 #include <string>
 #include <vector>
 
-#include "volume/brick_cache.h"
-#include "volume/brick_grid.h"
-#include "volume/procedural.h"
+#include "volume/cache/brick_cache.h"
+#include "volume/bricks/brick_grid.h"
+#include "volume/vdb/procedural.h"
 
 using namespace ember;
 namespace fs = std::filesystem;

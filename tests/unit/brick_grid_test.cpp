@@ -8,9 +8,9 @@
 
 #include "shared/bindings.h"
 #include "shared/sampling.h"
-#include "volume/brick_grid.h"
-#include "volume/procedural.h"
-#include "volume/vdb_loader.h"
+#include "volume/bricks/brick_grid.h"
+#include "volume/vdb/procedural.h"
+#include "volume/vdb/vdb_loader.h"
 
 using namespace ember;
 

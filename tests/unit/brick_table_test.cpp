@@ -1,4 +1,4 @@
-// The sparse brick table (volume/brick_table.h): what it stores and what a
+// The sparse brick table (volume/bricks/brick_table.h): what it stores and what a
 // lookup returns, against the dense table it stands for.
 #include <gtest/gtest.h>
 
@@ -8,9 +8,9 @@
 #include <random>
 
 #include "shared/bindings.h"
-#include "volume/brick_grid.h"
-#include "volume/brick_table.h"
-#include "volume/procedural.h"
+#include "volume/bricks/brick_grid.h"
+#include "volume/bricks/brick_table.h"
+#include "volume/vdb/procedural.h"
 
 using namespace ember;
 

@@ -9,10 +9,10 @@
 #include <regex>
 #include <sstream>
 
-#include "volume/blackbody.h"
-#include "volume/cie_1931.h"
-#include "volume/procedural.h"
-#include "volume/vdb_loader.h"
+#include "volume/emission/blackbody.h"
+#include "volume/emission/cie_1931.h"
+#include "volume/vdb/procedural.h"
+#include "volume/vdb/vdb_loader.h"
 
 using namespace ember;
 
@@ -192,7 +192,7 @@ TEST(EmissionConventions, PbrtBlackbodyIsPeakNormalised) {
   EXPECT_EQ(pbrtBlackbodyRgb(0), glm::dvec3(0.0));
 }
 
-// The CIE 1931 table pbrt's law integrates against (volume/cie_1931.h), from Debian's colord-data.
+// The CIE 1931 table pbrt's law integrates against (volume/emission/cie_1931.h), from Debian's colord-data.
 TEST(EmissionConventions, Cie1931TableIsReadAndDamageIsNamed) {
   const Cie1931Table& t = cie1931Table();
   ASSERT_EQ(t.xyz.size(), 95u);

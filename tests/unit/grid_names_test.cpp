@@ -1,7 +1,7 @@
-// Grids picked by the names tools write when a scene names none (volume/grid_names.h).
+// Grids picked by the names tools write when a scene names none (volume/vdb/grid_names.h).
 #include <gtest/gtest.h>
 
-#include "volume/grid_names.h"
+#include "volume/vdb/grid_names.h"
 
 using namespace ember;
 

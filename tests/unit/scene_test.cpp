@@ -116,7 +116,7 @@ TEST(Scene, MaxDepthMinusOneIsUnbounded) {
             9u);
   EXPECT_EQ(loadScene(writeScene("rr5.json", R"({"volume": {"file": "v.vdb"}})")).integrator.rrDepth, 5u)
       << "roulette from depth 5 by default (docs/design.md)";
-  // A volume.emission naming no grid leaves the choice to the file (volume/grid_names.h).
+  // A volume.emission naming no grid leaves the choice to the file (volume/vdb/grid_names.h).
   Scene a = loadScene(writeScene("auto.json", R"({"volume": {"file": "v.vdb", "emission": {"convention": "blender"}}})"));
   EXPECT_EQ(a.volume.emission.mode, EmissionMode::Auto);
   EXPECT_EQ(a.volume.emission.temperatureScale, 1000.0f);

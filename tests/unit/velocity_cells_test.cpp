@@ -1,4 +1,4 @@
-// Velocity blur's cells (volume/velocity_cells.h): the margin covers the motion
+// Velocity blur's cells (volume/motion/velocity_cells.h): the margin covers the motion
 // radius, speeds are clamped as asked, and emission sampling p_V can draw every
 // cell where the blurred emission can be non-zero at some time in the shutter.
 #include <gtest/gtest.h>
@@ -6,8 +6,8 @@
 #include <cmath>
 
 #include "sampling/alias_table.h"
-#include "volume/brick_grid.h"
-#include "volume/velocity_cells.h"
+#include "volume/bricks/brick_grid.h"
+#include "volume/motion/velocity_cells.h"
 
 using namespace ember;
 

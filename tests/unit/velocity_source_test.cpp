@@ -8,7 +8,7 @@
 
 #include <filesystem>
 
-#include "volume/vdb_loader.h"
+#include "volume/vdb/vdb_loader.h"
 
 using namespace ember;
 

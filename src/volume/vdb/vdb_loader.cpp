@@ -1,4 +1,4 @@
-#include "volume/vdb_loader.h"
+#include "volume/vdb/vdb_loader.h"
 
 #include <fmt/format.h>
 #include <openvdb/openvdb.h>
@@ -25,9 +25,9 @@
 #include <tuple>
 
 #include "shared/sampling.h"
-#include "volume/blackbody.h"
-#include "volume/grid_names.h"
-#include "volume/grid_resampling.h"
+#include "volume/emission/blackbody.h"
+#include "volume/vdb/grid_names.h"
+#include "volume/vdb/grid_resampling.h"
 
 namespace ember {
 namespace {

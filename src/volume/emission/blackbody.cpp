@@ -1,8 +1,8 @@
-#include "volume/blackbody.h"
+#include "volume/emission/blackbody.h"
 
 #include <cmath>
 
-#include "volume/cie_1931.h"
+#include "volume/emission/cie_1931.h"
 
 namespace ember {
 namespace {

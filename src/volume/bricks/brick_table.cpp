@@ -1,4 +1,4 @@
-#include "volume/brick_table.h"
+#include "volume/bricks/brick_table.h"
 
 #include <cstring>
 #include <stdexcept>

@@ -1,4 +1,4 @@
-#include "volume/grid_resampling.h"
+#include "volume/vdb/grid_resampling.h"
 
 #include <openvdb/tools/Interpolation.h>
 #include <openvdb/tree/LeafManager.h>

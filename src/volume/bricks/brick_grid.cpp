@@ -1,4 +1,4 @@
-#include "volume/brick_grid.h"
+#include "volume/bricks/brick_grid.h"
 
 #include <algorithm>
 #include <cmath>

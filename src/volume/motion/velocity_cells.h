@@ -23,7 +23,7 @@
 #include <glm/glm.hpp>
 
 #include "shared/gpu_types.h"
-#include "volume/brick_grid.h"
+#include "volume/bricks/brick_grid.h"
 
 namespace ember {
 

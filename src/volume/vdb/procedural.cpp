@@ -1,4 +1,4 @@
-#include "volume/procedural.h"
+#include "volume/vdb/procedural.h"
 
 #include <openvdb/openvdb.h>
 #include <openvdb/tools/Prune.h>

@@ -1,7 +1,7 @@
 // The scene's volume settings that shape its bricks (grids, scales, storage,
 // emission mapping; not the filter or phase, which act at render time), as
 // named in the scene file: part of every render identity (render/render_identity.h),
-// and of the brick cache's key (volume/brick_cache.h) with the VDB's content.
+// and of the brick cache's key (volume/cache/brick_cache.h) with the VDB's content.
 #pragma once
 #include <string>
 #include <utility>

@@ -21,8 +21,8 @@
 
 #include "io/hasher.h"
 #include "scene/scene.h"
-#include "volume/brick_grid.h"
-#include "volume/volume_field.h"
+#include "volume/bricks/brick_grid.h"
+#include "volume/bricks/volume_field.h"
 
 namespace ember {
 

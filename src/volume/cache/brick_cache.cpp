@@ -1,4 +1,4 @@
-#include "volume/brick_cache.h"
+#include "volume/cache/brick_cache.h"
 
 #include <fcntl.h>
 #include <fmt/format.h>
@@ -26,7 +26,7 @@
 #include "io/atomic_file.h"
 #include "io/hasher.h"
 #include "shared/brick_layout.h"
-#include "volume/brick_shaping.h"
+#include "volume/bricks/brick_shaping.h"
 
 namespace ember {
 namespace {

@@ -1,5 +1,5 @@
 // A scene's volume from its VDB to a brick grid, through the brick cache
-// (volume/brick_cache.h) when that pays: what render, info, bench and converge
+// (volume/cache/brick_cache.h) when that pays: what render, info, bench and converge
 // share. It says what it did (cache used, written, rebuilt and why) and what
 // each step cost, for `ember info` and the render log.
 #pragma once
@@ -9,9 +9,9 @@
 #include <string>
 
 #include "scene/scene.h"
-#include "volume/brick_grid.h"
-#include "volume/velocity_cells.h"
-#include "volume/volume_field.h"
+#include "volume/bricks/brick_grid.h"
+#include "volume/motion/velocity_cells.h"
+#include "volume/bricks/volume_field.h"
 
 namespace ember {
 
@@ -26,7 +26,7 @@ BrickCacheMode parseBrickCacheMode(const std::string& text, const std::string& w
 struct VolumeLoadOptions {
   BrickCacheMode cache = BrickCacheMode::Auto;
   std::filesystem::path cacheDir;  // empty: defaultBrickCacheDir()
-  glm::vec2 shutter{0.0f};         // camera.shutter: velocity blur is sampled for it (volume/velocity_cells.h)
+  glm::vec2 shutter{0.0f};         // camera.shutter: velocity blur is sampled for it (volume/motion/velocity_cells.h)
 };
 
 // Velocity blur (volume.motion): the velocity cells for a shutter, read from

@@ -8,8 +8,8 @@
 #include <vector>
 
 #include "scene/scene.h"
-#include "volume/velocity_cells.h"
-#include "volume/volume_field.h"
+#include "volume/motion/velocity_cells.h"
+#include "volume/bricks/volume_field.h"
 
 namespace ember {
 
@@ -33,7 +33,7 @@ float temperatureKelvin(const EmissionSpec& em, float grid);
 // grid, as Blender's, needs "convention": "blender" or a temperature_scale).
 std::string explainNoEmission(const VolumeSpec& spec, const VolumeField& field);
 
-// Fills in the grids `spec` leaves to the file (volume/grid_names.h) from the
+// Fills in the grids `spec` leaves to the file (volume/vdb/grid_names.h) from the
 // names and types in its header; returns what was chosen and why, one line each.
 std::vector<std::string> resolveGridNames(VolumeSpec& spec);
 

@@ -1,4 +1,4 @@
-#include "volume/block_pool.h"
+#include "volume/bricks/block_pool.h"
 
 #include <algorithm>
 #include <cstdlib>

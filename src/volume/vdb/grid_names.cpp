@@ -1,4 +1,4 @@
-#include "volume/grid_names.h"
+#include "volume/vdb/grid_names.h"
 
 #include <fmt/format.h>
 

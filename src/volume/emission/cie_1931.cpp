@@ -1,4 +1,4 @@
-#include "volume/cie_1931.h"
+#include "volume/emission/cie_1931.h"
 
 #include <fmt/format.h>
 

@@ -1,4 +1,4 @@
-#include "volume/brick_shaping.h"
+#include "volume/bricks/brick_shaping.h"
 
 #include <fmt/format.h>
 

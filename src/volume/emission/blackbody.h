@@ -28,7 +28,7 @@ glm::dvec3 cyclesBlackbodyEmission(double kelvin, double intensity, const glm::d
 
 // pbrt-v4's BlackbodySpectrum(T) (Planck's law divided by its own peak, Wien's
 // lambda_max = 2.8977721e-3 m K / T) seen by its default film: XYZ = the integral of the
-// spectrum against the CIE 1931 matching functions (the CIE's table, volume/cie_1931.h,
+// spectrum against the CIE 1931 matching functions (the CIE's table, volume/emission/cie_1931.h,
 // as pbrt's) over 360..830 nm at 1 nm, then linear sRGB. Not divided by the CIE Y integral (106.856895): pbrt's
 // PixelSensor::ToSensorRGB does not divide, and its media normalise only an `Le`
 // spectrum (by its photometric value), never the temperature's blackbody (measured

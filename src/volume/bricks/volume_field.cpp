@@ -1,4 +1,4 @@
-#include "volume/volume_field.h"
+#include "volume/bricks/volume_field.h"
 
 namespace ember {
 

@@ -2,7 +2,7 @@
 // 8^3 voxels (one per OpenVDB leaf), stored as a block of 10^3 voxels (its own
 // and a one-voxel apron, so a lookup reads one brick); bricks whose block is
 // constant need no voxel storage; the brick table (with one empty brick of margin per side;
-// sparse, volume/brick_table.h) maps brick coordinates to headers holding the
+// sparse, volume/bricks/brick_table.h) maps brick coordinates to headers holding the
 // quantisation range and the majorant.
 #pragma once
 #include <array>
@@ -11,9 +11,9 @@
 #include <vector>
 
 #include "shared/gpu_types.h"
-#include "volume/block_pool.h"
-#include "volume/brick_table.h"
-#include "volume/volume_field.h"
+#include "volume/bricks/block_pool.h"
+#include "volume/bricks/brick_table.h"
+#include "volume/bricks/volume_field.h"
 
 namespace ember {
 
@@ -66,7 +66,7 @@ uint64_t poolHash(const BlockPool& pool);
 
 // `majorantScale` < 1 deliberately breaks the majorant bound (negative-control tests only).
 // `sink` set: the pool is written segment by segment through it and not kept
-// (BlockPool's file-backed build; volume/brick_cache.h).
+// (BlockPool's file-backed build; volume/cache/brick_cache.h).
 BrickGrid buildBrickGrid(const VolumeField& field, uint32_t storage, float majorantScale = 1.0f,
                          BlockPool::SegmentSink sink = {});
 

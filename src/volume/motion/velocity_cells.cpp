@@ -1,4 +1,4 @@
-#include "volume/velocity_cells.h"
+#include "volume/motion/velocity_cells.h"
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>

@@ -1,4 +1,4 @@
-#include "volume/volume_loading.h"
+#include "volume/loading/volume_loading.h"
 
 #include <sys/stat.h>
 
@@ -9,8 +9,8 @@
 #include "io/atomic_file.h"
 #include "shared/brick_layout.h"
 #include "system/host_resources.h"
-#include "volume/brick_cache.h"
-#include "volume/vdb_loader.h"
+#include "volume/cache/brick_cache.h"
+#include "volume/vdb/vdb_loader.h"
 
 namespace ember {
 namespace {
