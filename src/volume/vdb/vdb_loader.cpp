@@ -254,16 +254,18 @@ bool sameIndexSpace(const openvdb::FloatGrid& a, const openvdb::FloatGrid& b) {
 
 // Values of one grid over the 512 voxels of brick `b` (x fastest), or a
 // constant. Inactive voxels read as `background` inside the active bounds
-// `bounds` and 0 outside them, whatever the file stores there.
-bool fetchBrick(const openvdb::FloatGrid& grid, const openvdb::Coord& origin, const openvdb::CoordBBox& bounds,
+// `bounds` and 0 outside them, whatever the file stores there. Through a
+// thread's accessor, which keeps the path to the last leaf: the next brick of
+// a row is usually under the same internal node.
+bool fetchBrick(const openvdb::FloatGrid::ConstAccessor& acc, const openvdb::Coord& origin, const openvdb::CoordBBox& bounds,
                 float background, std::vector<float>& out, float& constant) {
-  const auto* leaf = grid.tree().probeConstLeaf(origin);
+  const auto* leaf = acc.probeConstLeaf(origin);
   const openvdb::CoordBBox brick(origin, origin.offsetBy(7));
   const bool inside = bounds.isInside(brick);
   if (!leaf) {
     // A tile or the background: constant over the brick where it lies inside the bounds.
-    const bool active = grid.tree().isValueOn(origin);
-    const float v = active ? grid.tree().getValue(origin) : background;
+    const bool active = acc.isValueOn(origin);
+    const float v = active ? acc.getValue(origin) : background;
     if (inside || v == 0.0f) {
       constant = v;
       return false;
@@ -276,8 +278,8 @@ bool fetchBrick(const openvdb::FloatGrid& grid, const openvdb::Coord& origin, co
       for (int z = 0; z < 8; ++z) {
         const openvdb::Coord c = origin.offsetBy(x, y, z);
         const unsigned o = unsigned(x << 6 | y << 3 | z);
-        const bool on = leaf ? leaf->isValueOn(o) : grid.tree().isValueOn(origin);
-        float v = on ? (leaf ? leaf->getValue(o) : grid.tree().getValue(origin)) : background;
+        const bool on = leaf ? leaf->isValueOn(o) : acc.isValueOn(origin);
+        float v = on ? (leaf ? leaf->getValue(o) : acc.getValue(origin)) : background;
         if (!on && !bounds.isInside(c)) v = 0.0f;
         out[size_t(x + 8 * (y + 8 * z))] = v;
       }
@@ -671,12 +673,14 @@ struct SlabSource {
     std::vector<BrickSlab> rows(size_t(bmax.y - bmin.y + 1));
     tbb::parallel_for(tbb::blocked_range<int>(bmin.y, bmax.y + 1), [&](const tbb::blocked_range<int>& r) {
       std::vector<float> dv, ev;
+      const openvdb::FloatGrid::ConstAccessor da = density->getConstAccessor();
+      const openvdb::FloatGrid::ConstAccessor ea = (emission ? emission : density)->getConstAccessor();
       for (int by = r.begin(); by != r.end(); ++by)
         for (int bx = bmin.x; bx <= bmax.x; ++bx) {
           openvdb::Coord origin(bx * 8, by * 8, bz * 8);
           float dc = 0.0f, ec = 0.0f;
-          bool dLeaf = fetchBrick(*density, origin, densityBounds, density->background(), dv, dc);
-          bool eLeaf = emission ? fetchBrick(*emission, origin, emissionBounds, emission->background(), ev, ec) : false;
+          bool dLeaf = fetchBrick(da, origin, densityBounds, density->background(), dv, dc);
+          bool eLeaf = emission ? fetchBrick(ea, origin, emissionBounds, emission->background(), ev, ec) : false;
           SourceBrick b;
           if (!dLeaf && !eLeaf) {
             b.constant = true;
