@@ -127,16 +127,24 @@ void keepForever(openvdb::GridBase::ConstPtr grid) {
   kept->push_back(std::move(grid));
 }
 
-// Reads every leaf of a grid now, for grids that are used whole (converted from
-// double, turned to fog, resampled, sampled for velocity), or throws naming it.
-void loadWhole(const openvdb::GridBase::Ptr& grid, const std::filesystem::path& file, const std::string& name) {
+// Runs `read`, which reads leaves of `grid` on demand, under the read's memory
+// cap (a corrupt leaf's lengths are read then); a failure keeps the grid and
+// throws one line naming it.
+template <class Read>
+void readingLeaves(const openvdb::GridBase::Ptr& grid, const std::filesystem::path& file, const std::string& name, Read read) {
   try {
-    ReadMemoryCap cap(file);  // a corrupt leaf's lengths are read here
-    grid->baseTree().readNonresidentBuffers();
+    ReadMemoryCap cap(file);
+    read();
   } catch (const std::exception& e) {
     keepForever(grid);
     throw InputError(fmt::format("{}: grid \"{}\" cannot be read ({})", file.string(), name, readFailure(e)));
   }
+}
+
+// Reads every leaf of a grid now, for grids that are used whole (converted from
+// double, turned to fog, resampled, sampled for velocity), or throws naming it.
+void loadWhole(const openvdb::GridBase::Ptr& grid, const std::filesystem::path& file, const std::string& name) {
+  readingLeaves(grid, file, name, [&] { grid->baseTree().readNonresidentBuffers(); });
 }
 
 // A grid as the file holds it (delayed loading: its topology; leaves are read when touched).
@@ -580,15 +588,7 @@ GridChecks checkGrids(const std::filesystem::path& file, Channel& density, Chann
   GridChecks c;
   for (auto [ch, bounds, out] : {std::tuple{&density, densityBounds, &c.density}, std::tuple{&emission, emissionBounds, &c.emission}}) {
     if (!ch->grid) continue;
-    try {
-      ReadMemoryCap cap(file);  // a corrupt leaf's lengths are read here, on demand
-      *out = checkValues(*ch->grid, bounds, ch->fromFile);
-    } catch (const InputError&) {
-      throw;
-    } catch (const std::exception& e) {
-      keepForever(ch->grid);
-      throw InputError(fmt::format("{}: grid \"{}\" cannot be read ({})", file.string(), ch->name, readFailure(e)));
-    }
+    readingLeaves(ch->grid, file, ch->name, [&] { *out = checkValues(*ch->grid, bounds, ch->fromFile); });
   }
   if (c.density.nonFinite || c.emission.nonFinite)
     throw InputError(fmt::format("{}: grid \"{}\" holds {} NaN or infinite voxel values", file.string(),
@@ -742,14 +742,16 @@ static VolumeField loadVolumeFieldOf(const VolumeSpec& spec, FieldReads reads, c
                        "and 0 outside them",
                        file.string(), c->name, c->grid->background(), c->grid->background()));
   auto activeBounds = [](const Channel& c) { return c.grid ? c.grid->evalActiveVoxelBoundingBox() : openvdb::CoordBBox(); };
-  if (activeBounds(density).empty() && activeBounds(emission).empty()) {
+  // Each a walk of the topology: taken once for the checks, again after any refinement.
+  const openvdb::CoordBBox fileDensityBounds = activeBounds(density), fileEmissionBounds = activeBounds(emission);
+  if (fileDensityBounds.empty() && fileEmissionBounds.empty()) {
     // The first frames of a simulation are empty: render them black rather than stop a sequence.
     warn(fmt::format("{}: grid \"{}\" has no active voxels: the volume is empty and renders black (or the environment)",
                      file.string(), density.name));
     return field;
   }
 
-  const GridChecks checks = checkGrids(file, density, emission, activeBounds(density), activeBounds(emission));
+  const GridChecks checks = checkGrids(file, density, emission, fileDensityBounds, fileEmissionBounds);
   rereadFromFile(f, file, density, spec.voxelPlacement);
   rereadFromFile(f, file, emission, spec.voxelPlacement);
   if (emission.grid && !sameIndexSpace(*emission.grid, *density.grid)) {
